@@ -1,2 +1,25 @@
 #![no_std]
-//! placeholder
+//! `ankle-protocol`: the wire protocol between the ankle-hil host and the bench
+//! MCU (real STM32F103 firmware or the virtual MCU).
+//!
+//! * [`messages`]: every message with its units ([`HostToMcu`], [`McuToHost`],
+//!   [`Telemetry`] …), each sent inside an [`Envelope`] with a per-direction
+//!   sequence number.
+//! * [`framing`]: `COBS(postcard(envelope) ‖ CRC-32/ISO-HDLC as u32 LE) ‖ 0x00`,
+//!   [`encode_frame`], the streaming [`FrameDecoder`] and [`LinkCounters`].
+//! * [`version`]: [`PROTOCOL_VERSION`], [`SCHEMA_FINGERPRINT`] and
+//!   [`check_handshake`].
+//!
+//! The crate is `no_std` without an allocator; the `std` feature adds
+//! `Vec`-returning helpers. Byte-level specification: `protocol/SPEC.md`.
+
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod framing;
+pub mod messages;
+pub mod version;
+
+pub use framing::*;
+pub use messages::*;
+pub use version::*;
