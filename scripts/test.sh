@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The one test command: installs what the tests need (the rerun viewer CLI
+# from PyPI, into .venv/), builds the binaries the end-to-end tests spawn,
+# checks the no_std crates, then runs every test of the workspace.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== installing test tools"
+bash scripts/install-rerun.sh
+
+echo "== no_std check (protocol, firmware core)"
+bash scripts/check-no-std.sh
+
+echo "== building the binaries the end-to-end tests spawn"
+cargo build --workspace --bins
+
+echo "== cargo test --workspace"
+cargo test --workspace
