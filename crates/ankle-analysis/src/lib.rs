@@ -1,1 +1,20 @@
-//! placeholder
+//! Run metrics over a stream of telemetry samples: angle RMSE and error range
+//! (the paper's Table 3 and Fig. 15), stall intervals (Fig. 8–9),
+//! recruitment histogram and time line (Fig. 10, 12–14), lost samples, air.
+//!
+//! The one piece of code both the offline emulator (`ankle-emulator
+//! simulate`) and the daemon use, so that both give the same figures for the
+//! same samples: feed every `Telemetry` to [`MetricsAccumulator::push`] in
+//! arrival order, then [`MetricsAccumulator::finish`].
+
+mod metrics;
+pub mod recruitment;
+mod sample;
+mod sequence;
+pub mod stall;
+
+pub use metrics::{MetricsAccumulator, RunMetrics};
+pub use recruitment::{RecruitmentHistogram, RecruitmentSegment};
+pub use sample::Sample;
+pub use sequence::SequenceStats;
+pub use stall::StallCriteria;
