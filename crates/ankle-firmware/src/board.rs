@@ -1,0 +1,83 @@
+//! The only door to the hardware: valves, encoder, force transducer, pressure
+//! sensors and the MCU clock.
+//!
+//! A board crate (STM32F103 timers, GPIO, ADC) or the emulator's virtual
+//! bench implements [`Board`]; the control core never touches anything else.
+
+/// Encoder counts per revolution of the ankle shaft (GTH08, 2500 lines in
+/// quadrature). Count 0 is θ = 0; positive counts are counterclockwise.
+pub const COUNTS_PER_REV: i32 = 10_000;
+
+/// Degrees per encoder count (360 / 10 000 = 0.036°).
+pub const DEG_PER_COUNT: f32 = 360.0 / COUNTS_PER_REV as f32;
+
+/// Most PMAs per side the drive has (and the valve mask can describe).
+pub const MAX_PMAS_PER_SIDE: u8 = 4;
+
+/// One side of the antagonistic drive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Side {
+    /// Side A: agonist for positive (counterclockwise) rotation, contracts as θ grows
+    /// (ε_A = ε0 + r θ, eq 17).
+    A,
+    /// Side B: agonist for negative (clockwise) rotation (ε_B = ε0 − r θ, eq 17).
+    B,
+}
+
+impl Side {
+    /// +1 for side A, −1 for side B: the sign of the rotation this side drives.
+    pub const fn direction(self) -> f32 {
+        match self {
+            Side::A => 1.0,
+            Side::B => -1.0,
+        }
+    }
+
+    /// The opposite side.
+    pub const fn other(self) -> Side {
+        match self {
+            Side::A => Side::B,
+            Side::B => Side::A,
+        }
+    }
+}
+
+/// Hardware access of the control core.
+///
+/// Every method is called once per control period by
+/// [`crate::Controller::step`], in this order: `now_us`, `encoder_counts`,
+/// `force_n`, `pressure_mpa(A)`, `pressure_mpa(B)`, then `set_valves`.
+pub trait Board {
+    /// Drive the valves. Bit i of `mask_a` (`mask_b`) = PMA i of side A (B)
+    /// connected to the supply; a 0 bit closes the supply and vents that PMA
+    /// to atmosphere. Bits 4..7 are always 0.
+    fn set_valves(&mut self, mask_a: u8, mask_b: u8);
+
+    /// Quadrature encoder position, counts ([`COUNTS_PER_REV`] per revolution,
+    /// 0 = θ 0, positive = counterclockwise).
+    fn encoder_counts(&mut self) -> i32;
+
+    /// Force transducer on the drive: net tendon force F_A − F_B, newtons.
+    fn force_n(&mut self) -> f32;
+
+    /// Pressure of `side`'s PMA manifold, MPa gauge.
+    fn pressure_mpa(&mut self, side: Side) -> f32;
+
+    /// Free-running MCU clock, microseconds since reset (monotonic).
+    fn now_us(&self) -> u64;
+}
+
+/// Encoder counts → ankle angle θ, degrees.
+pub fn counts_to_deg(counts: i32) -> f32 {
+    counts as f32 * DEG_PER_COUNT
+}
+
+/// Valve bitmask of the first `n` PMAs of a side (`n` clamped to 4).
+pub const fn first_n_mask(n: u8) -> u8 {
+    let n = if n > MAX_PMAS_PER_SIDE {
+        MAX_PMAS_PER_SIDE
+    } else {
+        n
+    };
+    ((1u16 << n) - 1) as u8
+}
