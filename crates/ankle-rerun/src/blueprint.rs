@@ -1,0 +1,76 @@
+//! The default viewer layout, built with rerun 0.36's Rust blueprint API and
+//! sent with every recording (so the `.rrd` opens with it too).
+//!
+//! ```text
+//! ┌──────────── angle (deg) ───────────┬─ ankle schematic ─┐
+//! ├──── force (N) ────┬ recruitment ───┤                   │
+//! ├── pressure (MPa) ─┬─ duty (%) ─────┼─ events / valves  │
+//! └────────────────── link health (tab) ───────────────────┘
+//! ```
+
+use rerun::blueprint::{
+    Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, TextLogView, TimePanel,
+    TimeSeriesView, Vertical,
+};
+
+use ankle_protocol::{MAX_PMAS_PER_SIDE, Side};
+
+use crate::entities::{self as ent, SIDES};
+
+fn series<S: AsRef<str>>(name: &str, contents: &[S]) -> ContainerLike {
+    TimeSeriesView::new(name)
+        .with_origin("/")
+        .with_contents(contents.iter().map(|c| format!("/{}", c.as_ref())))
+        .into()
+}
+
+fn per_pma(pmas_per_side: u8, path: fn(Side, u8) -> String) -> Vec<String> {
+    SIDES
+        .into_iter()
+        .flat_map(|side| (0..pmas_per_side).map(move |i| path(side, i)))
+        .collect()
+}
+
+/// The default layout: angle, force, recruitment, pressure and duty plots on
+/// the left, the animated schematic and the event log on the right, link
+/// health and valves in tabs; the time panel follows `bench_time`.
+/// `pmas_per_side` selects the per-PMA series (1..=4).
+pub fn default_blueprint(pmas_per_side: u8) -> Blueprint {
+    let n = pmas_per_side.clamp(1, MAX_PMAS_PER_SIDE);
+    let pressures = per_pma(n, ent::pma_pressure);
+    let valves = per_pma(n, ent::pma_valve);
+    let plots = Vertical::new([
+        series("Angle (deg)", &["ankle/angle/**"]),
+        Horizontal::new([
+            series(
+                "Force (N)",
+                &["pma/a/force_n", "pma/b/force_n", ent::NET_FORCE],
+            ),
+            series("Recruited PMAs", &["pma/a/recruited", "pma/b/recruited"]),
+        ])
+        .into(),
+        Horizontal::new([
+            series("Pressure (MPa)", &pressures),
+            series("Duty (%)", &["pma/a/duty", "pma/b/duty"]),
+        ])
+        .into(),
+    ])
+    .with_row_shares([1.2, 1.0, 1.0]);
+    let side = Vertical::new([
+        Spatial2DView::new("Ankle schematic")
+            .with_origin(format!("/{}", ent::SCHEMATIC))
+            .into(),
+        Tabs::new([
+            TextLogView::new("Events")
+                .with_origin(format!("/{}", ent::EVENTS))
+                .into(),
+            series("Valves (open = 1)", &valves),
+            series("Link health", &["link/**"]),
+            series("State flags", &["mcu/**"]),
+        ])
+        .into(),
+    ])
+    .with_row_shares([1.4, 1.0]);
+    Blueprint::new(Horizontal::new([plots.into(), side.into()]).with_column_shares([1.6, 1.0]))
+        .with_time_panel(TimePanel::new().with_timeline(ent::BENCH_TIME))
+}
