@@ -1,0 +1,569 @@
+//! The plant: ankle, PMAs, valves and air, integrated with a fixed-step RK4.
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+
+use crate::ankle::{
+    Side, angular_acceleration_rad_s2, contraction_mm, contraction_rate_mm_per_s, pma_torque_nm,
+};
+use crate::consts::{ATMOSPHERIC_PRESSURE_PA, PA_PER_MPA};
+use crate::flow::{Orifice, pressure_rate_pa_per_s};
+use crate::params::{MAX_PMAS_PER_SIDE, ParamsError, PlantParams, ValveFault};
+use crate::pma::ChamberVolume;
+
+/// PMA slots: 4 on side A (bits 0..3), 4 on side B (bits 4..7).
+const PMA_SLOTS: usize = 2 * MAX_PMAS_PER_SIDE;
+const ANGLE: usize = 0;
+const VELOCITY: usize = 1;
+const PRESSURE0: usize = 2;
+const SUPPLY_MASS: usize = PRESSURE0 + PMA_SLOTS;
+const STATE_LEN: usize = SUPPLY_MASS + 1;
+
+/// A slack, exhausted PMA this close to the atmosphere has finished venting
+/// and is set to exactly atmospheric pressure, Pa (0.01 kPa, below any
+/// sensor's resolution; a numerical tolerance, not a physical parameter).
+const VENTED_SNAP_TOLERANCE_PA: f64 = 10.0;
+
+type StateVec = [f64; STATE_LEN];
+
+/// Bit of PMA `pma` (0..4) of `side` in a valve or recruitment mask: bit i =
+/// PMA i of side A, bit 4 + i = PMA i of side B (the protocol's convention).
+pub fn pma_bit(side: Side, pma: usize) -> u8 {
+    1u8 << slot(side, pma)
+}
+
+fn slot(side: Side, pma: usize) -> usize {
+    side.index() * MAX_PMAS_PER_SIDE + pma
+}
+
+/// What the controller applies to the plant for one interval.
+///
+/// Masks use bit i = PMA i of side A, bit 4 + i = PMA i of side B.
+/// An open valve connects its PMA to the supply; a closed one exhausts it.
+/// A recruited PMA's tendon is engaged on the pulley; a non-recruited PMA
+/// is slack: it gives no force and its chamber keeps its rest volume, but its
+/// pressure still follows its valve (opening the valve of a non-recruited
+/// PMA just inflates it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct ValveInputs {
+    /// Valve command, bit set = open (to the supply).
+    pub open_mask: u8,
+    /// Recruited PMAs, bit set = engaged.
+    pub recruited_mask: u8,
+}
+
+impl ValveInputs {
+    /// Inputs from the two masks.
+    pub fn new(open_mask: u8, recruited_mask: u8) -> Self {
+        Self {
+            open_mask,
+            recruited_mask,
+        }
+    }
+
+    /// The first `n_a` PMAs of side A and the first `n_b` of side B
+    /// recruited, every valve closed.
+    pub fn recruit_first(n_a: usize, n_b: usize) -> Self {
+        let side_mask = |n: usize| ((1u16 << n.min(MAX_PMAS_PER_SIDE)) - 1) as u8;
+        Self {
+            open_mask: 0,
+            recruited_mask: side_mask(n_a) | (side_mask(n_b) << MAX_PMAS_PER_SIDE),
+        }
+    }
+
+    /// The same inputs with the valve of one PMA opened or closed.
+    pub fn with_valve(mut self, side: Side, pma: usize, open: bool) -> Self {
+        let bit = pma_bit(side, pma);
+        if open {
+            self.open_mask |= bit;
+        } else {
+            self.open_mask &= !bit;
+        }
+        self
+    }
+
+    /// True if the valve of this PMA is commanded open.
+    pub fn is_open(&self, side: Side, pma: usize) -> bool {
+        self.open_mask & pma_bit(side, pma) != 0
+    }
+
+    /// True if this PMA is recruited.
+    pub fn is_recruited(&self, side: Side, pma: usize) -> bool {
+        self.recruited_mask & pma_bit(side, pma) != 0
+    }
+}
+
+/// Everything observable of the plant at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PlantSnapshot {
+    /// Plant time since the last reset, s.
+    pub time_s: f64,
+    /// Ankle angle θ, rad (positive = counter-clockwise = contracts side A).
+    pub angle_rad: f64,
+    /// Angular velocity θ̇, rad/s.
+    pub angular_velocity_rad_s: f64,
+    /// Contraction of side A and B, mm (eq 17).
+    pub contraction_mm: [f64; 2],
+    /// Gauge pressure of every PMA `[side][pma]`, MPa.
+    pub pressure_mpa: [[f64; MAX_PMAS_PER_SIDE]; 2],
+    /// Tendon force of side A and B (sum over recruited PMAs), N (eq 16).
+    pub tendon_force_n: [f64; 2],
+    /// Valves actually open (after dead time and faults), mask.
+    pub valve_open_mask: u8,
+    /// Recruited PMAs, mask.
+    pub recruited_mask: u8,
+    /// Air drawn from the supply since the last reset, g.
+    pub supply_air_used_g: f64,
+    /// Valve switchings (open↔closed) since the last reset.
+    pub valve_switch_count: u64,
+}
+
+/// Quantities derived once from the parameters.
+#[derive(Debug, Clone)]
+struct Derived {
+    chamber: ChamberVolume,
+    rest_volume_m3: f64,
+    valve: Orifice,
+    leaks: [Orifice; PMA_SLOTS],
+    supply_pa: f64,
+    inertia_kg_m2: f64,
+    hysteresis_half_n: f64,
+    hysteresis_smoothing_mm_per_s: f64,
+    dead_time_s: f64,
+    stuck_open_mask: u8,
+    stuck_closed_mask: u8,
+    mounted_mask: u8,
+}
+
+impl Derived {
+    fn new(params: &PlantParams) -> Self {
+        let chamber = ChamberVolume::new(&params.pma_geometry);
+        let mut leaks = [Orifice::new(0.0, 0.0); PMA_SLOTS];
+        let mut stuck_open_mask = 0u8;
+        let mut stuck_closed_mask = 0u8;
+        let mut mounted_mask = 0u8;
+        for side in Side::BOTH {
+            for pma in 0..MAX_PMAS_PER_SIDE {
+                let (s, p) = (side.index(), pma);
+                leaks[slot(side, pma)] = Orifice::new(
+                    params.faults.leak_diameter_mm[s][p],
+                    params.valve.discharge_coefficient,
+                );
+                match params.faults.valve_faults[s][p] {
+                    ValveFault::None => {}
+                    ValveFault::StuckOpen => stuck_open_mask |= pma_bit(side, pma),
+                    ValveFault::StuckClosed => stuck_closed_mask |= pma_bit(side, pma),
+                }
+                if pma < params.pmas_per_side {
+                    mounted_mask |= pma_bit(side, pma);
+                }
+            }
+        }
+        Self {
+            rest_volume_m3: chamber.volume_m3(0.0),
+            chamber,
+            valve: Orifice::new(
+                params.valve.port_diameter_mm,
+                params.valve.discharge_coefficient,
+            ),
+            leaks,
+            supply_pa: ATMOSPHERIC_PRESSURE_PA + params.supply_mpa * PA_PER_MPA,
+            inertia_kg_m2: params.ankle.total_inertia_kg_m2(),
+            hysteresis_half_n: params.pma_hysteresis_n / 2.0,
+            hysteresis_smoothing_mm_per_s: params.ankle.coulomb_smoothing_rad_s
+                * params.ankle.pulley_radius_m
+                * 1.0e3,
+            dead_time_s: params.valve.dead_time_ms * 1.0e-3,
+            stuck_open_mask: stuck_open_mask & mounted_mask,
+            stuck_closed_mask: stuck_closed_mask & mounted_mask,
+            mounted_mask,
+        }
+    }
+}
+
+/// A valve command waiting out the valves' dead time.
+#[derive(Debug, Clone, Copy)]
+struct PendingCommand {
+    effective_time_s: f64,
+    open_mask: u8,
+}
+
+/// The ankle plant: state, parameters and the RK4 integrator.
+///
+/// State: θ, θ̇, the absolute pressure of each of the 8 PMA slots, and the
+/// mass drawn from the supply. Call [`Plant::advance`] once per control
+/// period with the valve inputs held over that period; it sub-steps with
+/// RK4 at `physics_step_s`.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    params: PlantParams,
+    derived: Derived,
+    state: StateVec,
+    time_s: f64,
+    commanded_open_mask: u8,
+    pending: VecDeque<PendingCommand>,
+    latched_open_mask: u8,
+    valve_open_mask: u8,
+    recruited_mask: u8,
+    valve_switch_count: u64,
+}
+
+impl Plant {
+    /// A plant at rest at θ = 0, every PMA at atmospheric pressure, every
+    /// valve closed and nothing recruited.
+    pub fn new(params: PlantParams) -> Result<Self, ParamsError> {
+        params.validate()?;
+        let derived = Derived::new(&params);
+        let mut plant = Self {
+            params,
+            derived,
+            state: [0.0; STATE_LEN],
+            time_s: 0.0,
+            commanded_open_mask: 0,
+            pending: VecDeque::new(),
+            latched_open_mask: 0,
+            valve_open_mask: 0,
+            recruited_mask: 0,
+            valve_switch_count: 0,
+        };
+        plant.reset(0.0);
+        Ok(plant)
+    }
+
+    /// Back to rest at `angle_rad`: θ̇ = 0, every PMA vented to the
+    /// atmosphere, valves closed (faults still apply), nothing recruited,
+    /// time, air and switch counters zeroed.
+    pub fn reset(&mut self, angle_rad: f64) {
+        self.state = [0.0; STATE_LEN];
+        self.state[ANGLE] = angle_rad;
+        for p in &mut self.state[PRESSURE0..PRESSURE0 + PMA_SLOTS] {
+            *p = ATMOSPHERIC_PRESSURE_PA;
+        }
+        self.time_s = 0.0;
+        self.commanded_open_mask = 0;
+        self.pending.clear();
+        self.latched_open_mask = 0;
+        self.recruited_mask = 0;
+        self.valve_open_mask = self.physical_valves(0);
+        self.valve_switch_count = 0;
+    }
+
+    /// Replaces the parameters (load, disturbance, faults, …) and keeps the
+    /// state; PMAs no longer mounted are vented.
+    pub fn set_params(&mut self, params: PlantParams) -> Result<(), ParamsError> {
+        params.validate()?;
+        self.derived = Derived::new(&params);
+        self.params = params;
+        let mounted = self.derived.mounted_mask;
+        for s in 0..PMA_SLOTS {
+            if mounted & (1 << s) == 0 {
+                self.state[PRESSURE0 + s] = ATMOSPHERIC_PRESSURE_PA;
+            }
+        }
+        self.recruited_mask &= mounted;
+        self.commanded_open_mask &= mounted;
+        self.latched_open_mask &= mounted;
+        self.update_valves(self.latched_open_mask);
+        Ok(())
+    }
+
+    /// The parameters in force.
+    pub fn params(&self) -> &PlantParams {
+        &self.params
+    }
+
+    /// Sets the ankle's angle and angular velocity (tests, scenario set-up).
+    pub fn set_motion(&mut self, angle_rad: f64, angular_velocity_rad_s: f64) {
+        self.state[ANGLE] = angle_rad;
+        self.state[VELOCITY] = angular_velocity_rad_s;
+    }
+
+    /// Advances the plant by `dt_s` seconds with `inputs` held constant:
+    /// ⌈dt / physics_step⌉ equal RK4 steps (a 1 ms control period at the
+    /// default 0.1 ms step is 10 steps). Valve commands take effect after
+    /// the valves' dead time; stuck valves ignore them. A non-positive or
+    /// non-finite `dt_s` does nothing.
+    pub fn advance(&mut self, dt_s: f64, inputs: &ValveInputs) {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return;
+        }
+        let mounted = self.derived.mounted_mask;
+        self.recruited_mask = inputs.recruited_mask & mounted;
+        let open = inputs.open_mask & mounted;
+        if open != self.commanded_open_mask {
+            self.commanded_open_mask = open;
+            self.pending.push_back(PendingCommand {
+                effective_time_s: self.time_s + self.derived.dead_time_s,
+                open_mask: open,
+            });
+        }
+        let steps = (dt_s / self.params.physics_step_s - 1.0e-9).ceil().max(1.0) as u64;
+        let step_s = dt_s / steps as f64;
+        for _ in 0..steps {
+            self.apply_due_commands(step_s);
+            self.rk4_step(step_s);
+            self.time_s += step_s;
+            self.settle_vented_slack_pmas();
+        }
+    }
+
+    fn apply_due_commands(&mut self, step_s: f64) {
+        let horizon_s = self.time_s + 0.5 * step_s;
+        let mut latched = self.latched_open_mask;
+        while let Some(cmd) = self.pending.front().copied() {
+            if cmd.effective_time_s > horizon_s {
+                break;
+            }
+            latched = cmd.open_mask;
+            self.pending.pop_front();
+        }
+        self.latched_open_mask = latched;
+        self.update_valves(latched);
+    }
+
+    fn physical_valves(&self, latched: u8) -> u8 {
+        ((latched & !self.derived.stuck_closed_mask) | self.derived.stuck_open_mask)
+            & self.derived.mounted_mask
+    }
+
+    fn update_valves(&mut self, latched: u8) {
+        let physical = self.physical_valves(latched);
+        self.valve_switch_count += u64::from((physical ^ self.valve_open_mask).count_ones());
+        self.valve_open_mask = physical;
+    }
+
+    fn rk4_step(&mut self, h: f64) {
+        let x = self.state;
+        let k1 = self.derivative(&x);
+        let k2 = self.derivative(&axpy(&x, 0.5 * h, &k1));
+        let k3 = self.derivative(&axpy(&x, 0.5 * h, &k2));
+        let k4 = self.derivative(&axpy(&x, h, &k3));
+        for i in 0..STATE_LEN {
+            self.state[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+
+    /// A slack PMA with its valve closed and no leak vents to exactly the
+    /// atmosphere once within [`VENTED_SNAP_TOLERANCE_PA`].
+    fn settle_vented_slack_pmas(&mut self) {
+        let idle = self.derived.mounted_mask & !self.recruited_mask & !self.valve_open_mask;
+        for s in 0..PMA_SLOTS {
+            let p = &mut self.state[PRESSURE0 + s];
+            if idle & (1 << s) != 0
+                && self.derived.leaks[s].is_closed()
+                && (*p - ATMOSPHERIC_PRESSURE_PA).abs() < VENTED_SNAP_TOLERANCE_PA
+            {
+                *p = ATMOSPHERIC_PRESSURE_PA;
+            }
+        }
+    }
+
+    /// Time derivative of the state: eq 9–12 for θ, eq 20–23 for each PMA,
+    /// the filling flow for the supply mass.
+    fn derivative(&self, x: &StateVec) -> StateVec {
+        let ankle = &self.params.ankle;
+        let d = &self.derived;
+        let (angle, velocity) = (x[ANGLE], x[VELOCITY]);
+        let mut dx = [0.0; STATE_LEN];
+        dx[ANGLE] = velocity;
+        let mut side_force_n = [0.0; 2];
+        for side in Side::BOTH {
+            let eps_mm = contraction_mm(ankle, side, angle);
+            let eps_rate = contraction_rate_mm_per_s(ankle, side, velocity);
+            let engaged_volume_m3 = d.chamber.volume_m3(eps_mm);
+            let engaged_rate_m3_s = d.chamber.volume_rate_m3_per_s(eps_mm, eps_rate);
+            for pma in 0..self.params.pmas_per_side {
+                let s = slot(side, pma);
+                let bit = 1u8 << s;
+                let p_pa = x[PRESSURE0 + s];
+                let recruited = self.recruited_mask & bit != 0;
+                let open = self.valve_open_mask & bit != 0;
+                let (volume, volume_rate) = if recruited {
+                    (engaged_volume_m3, engaged_rate_m3_s)
+                } else {
+                    (d.rest_volume_m3, 0.0)
+                };
+                let reservoir_pa = if open {
+                    d.supply_pa
+                } else {
+                    ATMOSPHERIC_PRESSURE_PA
+                };
+                let valve_inflow = d.valve.net_inflow_kg_per_s(reservoir_pa, p_pa);
+                let leak_inflow = if d.leaks[s].is_closed() {
+                    0.0
+                } else {
+                    d.leaks[s].net_inflow_kg_per_s(ATMOSPHERIC_PRESSURE_PA, p_pa)
+                };
+                dx[PRESSURE0 + s] =
+                    pressure_rate_pa_per_s(p_pa, volume, volume_rate, valve_inflow + leak_inflow);
+                if open && valve_inflow > 0.0 {
+                    dx[SUPPLY_MASS] += valve_inflow;
+                }
+                if recruited {
+                    side_force_n[side.index()] += self.pma_force_n(eps_mm, p_pa, eps_rate);
+                }
+            }
+        }
+        let torque = pma_torque_nm(ankle, side_force_n[0], side_force_n[1]);
+        dx[VELOCITY] = angular_acceleration_rad_s2(ankle, d.inertia_kg_m2, torque, angle, velocity);
+        dx
+    }
+
+    /// Force of one recruited PMA, N: eq 13 at its gauge pressure, with the
+    /// optional hysteresis (a shortening PMA pulls h/2 less, a lengthening
+    /// one h/2 more), never below 0.
+    fn pma_force_n(
+        &self,
+        contraction_mm: f64,
+        pressure_pa: f64,
+        contraction_rate_mm_per_s: f64,
+    ) -> f64 {
+        let gauge_mpa = (pressure_pa - ATMOSPHERIC_PRESSURE_PA) / PA_PER_MPA;
+        let static_n = self.params.pma_force.force_n(contraction_mm, gauge_mpa);
+        let half = self.derived.hysteresis_half_n;
+        if half == 0.0 || static_n == 0.0 {
+            return static_n;
+        }
+        let direction =
+            (contraction_rate_mm_per_s / self.derived.hysteresis_smoothing_mm_per_s).tanh();
+        (static_n - half * direction).max(0.0)
+    }
+
+    /// Plant time since the last reset, s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Ankle angle θ, rad.
+    pub fn angle_rad(&self) -> f64 {
+        self.state[ANGLE]
+    }
+
+    /// Angular velocity θ̇, rad/s.
+    pub fn angular_velocity_rad_s(&self) -> f64 {
+        self.state[VELOCITY]
+    }
+
+    /// Contraction of one side's PMAs, mm (eq 17).
+    pub fn contraction_mm(&self, side: Side) -> f64 {
+        contraction_mm(&self.params.ankle, side, self.angle_rad())
+    }
+
+    /// Gauge pressure of one PMA, MPa (0 for a PMA that is not mounted).
+    pub fn pma_pressure_mpa(&self, side: Side, pma: usize) -> f64 {
+        if pma >= self.params.pmas_per_side {
+            return 0.0;
+        }
+        (self.state[PRESSURE0 + slot(side, pma)] - ATMOSPHERIC_PRESSURE_PA) / PA_PER_MPA
+    }
+
+    /// Mean gauge pressure of one side's recruited PMAs, MPa (0 when none is
+    /// recruited): what the side's pressure sensor reports.
+    pub fn side_pressure_mpa(&self, side: Side) -> f64 {
+        let (sum, count) = (0..self.params.pmas_per_side)
+            .filter(|&pma| self.recruited_mask & pma_bit(side, pma) != 0)
+            .fold((0.0, 0u32), |(sum, n), pma| {
+                (sum + self.pma_pressure_mpa(side, pma), n + 1)
+            });
+        if count == 0 {
+            0.0
+        } else {
+            sum / f64::from(count)
+        }
+    }
+
+    /// Tendon force of one side, N: the sum of eq 13 over its recruited
+    /// PMAs (eq 16).
+    pub fn tendon_force_n(&self, side: Side) -> f64 {
+        let eps_mm = self.contraction_mm(side);
+        let eps_rate =
+            contraction_rate_mm_per_s(&self.params.ankle, side, self.angular_velocity_rad_s());
+        (0..self.params.pmas_per_side)
+            .filter(|&pma| self.recruited_mask & pma_bit(side, pma) != 0)
+            .map(|pma| {
+                let p_pa = self.state[PRESSURE0 + slot(side, pma)];
+                self.pma_force_n(eps_mm, p_pa, eps_rate)
+            })
+            .sum()
+    }
+
+    /// F_A − F_B, N: what the force transducer measures.
+    pub fn net_tendon_force_n(&self) -> f64 {
+        self.tendon_force_n(Side::A) - self.tendon_force_n(Side::B)
+    }
+
+    /// Torque of the PMAs on the shaft, N m (eq 18).
+    pub fn pma_torque_nm(&self) -> f64 {
+        pma_torque_nm(
+            &self.params.ankle,
+            self.tendon_force_n(Side::A),
+            self.tendon_force_n(Side::B),
+        )
+    }
+
+    /// Total inertia J about the shaft, kg m² (eq 10–11).
+    pub fn inertia_kg_m2(&self) -> f64 {
+        self.derived.inertia_kg_m2
+    }
+
+    /// Mechanical energy, J: ½ J θ̇² + ((m1 + 2 m2)/2) g d1 (1 − cos θ), the
+    /// potential of T_m (eq 10) with its zero at the bottom θ = 0.
+    pub fn mechanical_energy_j(&self) -> f64 {
+        let amplitude_nm = self.params.ankle.gravity_torque_amplitude_nm();
+        0.5 * self.derived.inertia_kg_m2 * self.angular_velocity_rad_s().powi(2)
+            + amplitude_nm * (1.0 - self.angle_rad().cos())
+    }
+
+    /// Valves actually open now (after dead time and faults), mask.
+    pub fn valve_open_mask(&self) -> u8 {
+        self.valve_open_mask
+    }
+
+    /// Recruited PMAs, mask.
+    pub fn recruited_mask(&self) -> u8 {
+        self.recruited_mask
+    }
+
+    /// Air drawn from the supply since the last reset, g (the integral of
+    /// the filling flow q_m of eq 22).
+    pub fn supply_air_used_g(&self) -> f64 {
+        self.state[SUPPLY_MASS] * 1.0e3
+    }
+
+    /// Valve switchings (each valve open↔closed counts one) since the last reset.
+    pub fn valve_switch_count(&self) -> u64 {
+        self.valve_switch_count
+    }
+
+    /// Everything observable, at once.
+    pub fn snapshot(&self) -> PlantSnapshot {
+        let mut pressure_mpa = [[0.0; MAX_PMAS_PER_SIDE]; 2];
+        for side in Side::BOTH {
+            for (pma, p) in pressure_mpa[side.index()].iter_mut().enumerate() {
+                *p = self.pma_pressure_mpa(side, pma);
+            }
+        }
+        PlantSnapshot {
+            time_s: self.time_s,
+            angle_rad: self.angle_rad(),
+            angular_velocity_rad_s: self.angular_velocity_rad_s(),
+            contraction_mm: [self.contraction_mm(Side::A), self.contraction_mm(Side::B)],
+            pressure_mpa,
+            tendon_force_n: [self.tendon_force_n(Side::A), self.tendon_force_n(Side::B)],
+            valve_open_mask: self.valve_open_mask,
+            recruited_mask: self.recruited_mask,
+            supply_air_used_g: self.supply_air_used_g(),
+            valve_switch_count: self.valve_switch_count,
+        }
+    }
+}
+
+/// x + a·y, element-wise.
+fn axpy(x: &StateVec, a: f64, y: &StateVec) -> StateVec {
+    let mut out = *x;
+    for (o, yi) in out.iter_mut().zip(y) {
+        *o += a * yi;
+    }
+    out
+}
