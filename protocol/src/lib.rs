@@ -18,6 +18,7 @@ extern crate std;
 
 pub mod framing;
 pub mod messages;
+pub mod samples;
 pub mod version;
 
 pub use framing::*;

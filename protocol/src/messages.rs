@@ -815,3 +815,42 @@ pub enum McuToHost {
     /// Emulator-only air and valve statistics of the run.
     PlantReport(PlantReport),
 }
+
+impl HostToMcu {
+    /// Name of the variant (for logs and coverage checks).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            HostToMcu::Hello { .. } => "Hello",
+            HostToMcu::Configure(_) => "Configure",
+            HostToMcu::SetTrajectory(_) => "SetTrajectory",
+            HostToMcu::BeginPoints { .. } => "BeginPoints",
+            HostToMcu::PointsChunk { .. } => "PointsChunk",
+            HostToMcu::Arm => "Arm",
+            HostToMcu::Start => "Start",
+            HostToMcu::Stop => "Stop",
+            HostToMcu::Abort => "Abort",
+            HostToMcu::Heartbeat { .. } => "Heartbeat",
+            HostToMcu::EStop => "EStop",
+            HostToMcu::EStopReset => "EStopReset",
+            HostToMcu::Emulator(_) => "Emulator",
+        }
+    }
+}
+
+impl McuToHost {
+    /// Name of the variant (for logs and coverage checks).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            McuToHost::HelloReply(_) => "HelloReply",
+            McuToHost::Telemetry(_) => "Telemetry",
+            McuToHost::State(_) => "State",
+            McuToHost::Fault(_) => "Fault",
+            McuToHost::Ack { .. } => "Ack",
+            McuToHost::Nack { .. } => "Nack",
+            McuToHost::ChunkAck { .. } => "ChunkAck",
+            McuToHost::RunFinished { .. } => "RunFinished",
+            McuToHost::Log { .. } => "Log",
+            McuToHost::PlantReport(_) => "PlantReport",
+        }
+    }
+}
