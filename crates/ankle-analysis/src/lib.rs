@@ -14,7 +14,7 @@ mod sequence;
 pub mod stall;
 
 pub use metrics::{MetricsAccumulator, RunMetrics};
-pub use recruitment::{RecruitmentHistogram, RecruitmentSegment};
+pub use recruitment::{RecruitmentHistogram, RecruitmentSegment, summarize_timeline};
 pub use sample::Sample;
 pub use sequence::SequenceStats;
 pub use stall::StallCriteria;

@@ -81,6 +81,26 @@ impl RecruitmentTracker {
     }
 }
 
+/// The time line with every segment shorter than `min_duration_s` absorbed
+/// into the segment before it (the first segment is always kept), then
+/// neighbours of equal counts merged: the recruitment "as the eye reads it"
+/// in the paper's Fig. 10(b), without the 50 ms chatter of a count that
+/// flips at the error band.
+pub fn summarize_timeline(
+    timeline: &[RecruitmentSegment],
+    min_duration_s: f64,
+) -> Vec<RecruitmentSegment> {
+    let mut out: Vec<RecruitmentSegment> = Vec::new();
+    for seg in timeline {
+        match out.last_mut() {
+            Some(last) if seg.end_s - seg.start_s < min_duration_s => last.end_s = seg.end_s,
+            Some(last) if last.n_a == seg.n_a && last.n_b == seg.n_b => last.end_s = seg.end_s,
+            _ => out.push(*seg),
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -110,5 +130,27 @@ mod tests {
                 (3.0, 3.0, 7, 0)
             ]
         );
+    }
+
+    #[test]
+    fn summary_absorbs_short_segments_and_merges_equal_neighbours() {
+        let seg = |start_s, end_s, n_a| RecruitmentSegment {
+            start_s,
+            end_s,
+            n_a,
+            n_b: 1,
+        };
+        let line = [
+            seg(0.0, 1.0, 1),
+            seg(1.0, 1.05, 2),
+            seg(1.05, 1.2, 1),
+            seg(1.2, 2.4, 2),
+            seg(2.4, 2.45, 1),
+            seg(2.45, 2.5, 2),
+            seg(2.5, 4.0, 1),
+        ];
+        let s = summarize_timeline(&line, 0.1);
+        let got: Vec<_> = s.iter().map(|s| (s.start_s, s.end_s, s.n_a)).collect();
+        assert_eq!(got, vec![(0.0, 1.2, 1), (1.2, 2.5, 2), (2.5, 4.0, 1)]);
     }
 }

@@ -1,1 +1,15 @@
-//! placeholder
+//! `ankle-emulator`: the virtual MCU of the ankle-hil bench.
+//!
+//! * [`VirtualBench`] — the `ankle-firmware` control core driving the
+//!   `ankle-model` plant on a virtual clock, behind the `ankle-protocol`
+//!   messages: [`VirtualBench::handle`] answers host messages,
+//!   [`VirtualBench::step`] runs one control period of bench time.
+//! * [`offline`] — the offline commands: `simulate` (one closed-loop run
+//!   driven with the daemon's message sequence, metrics from
+//!   `ankle-analysis`), `reproduce` (the paper's cases beside its figures)
+//!   and `pma-curve` (eq 13 as a table).
+
+pub mod offline;
+pub mod virtual_bench;
+
+pub use virtual_bench::{BenchError, LinkFaults, VirtualBench};

@@ -1,1 +1,256 @@
-fn main() {}
+//! `ankle-emulator`: the virtual MCU's command line.
+//!
+//! Offline commands: `simulate`, `reproduce`, `pma-curve` (see `--help`).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand};
+
+use ankle_analysis::{RecruitmentSegment, RunMetrics, summarize_timeline};
+use ankle_emulator::offline::pma_curve::{contractions_mm, write_pma_curve};
+use ankle_emulator::offline::reproduce::{RECRUITMENT_SUMMARY_MIN_S, render_text};
+use ankle_emulator::offline::{
+    PlantOverrides, ReproduceOptions, SampleCsv, SimulateRequest, plant_params, reproduce, simulate,
+};
+use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "ankle-emulator",
+    version,
+    about = "Virtual MCU of the ankle-hil bench"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// One closed-loop run (firmware core + plant); JSON summary on stdout.
+    Simulate(SimulateArgs),
+    /// The paper's cases beside the paper's published figures.
+    Reproduce(ReproduceArgs),
+    /// Force of one PMA against contraction (eq 13, Table 1) as CSV.
+    PmaCurve(PmaCurveArgs),
+}
+
+/// Plant effects not in the paper's equations, over the profile's values.
+#[derive(Debug, Args)]
+struct EffectArgs {
+    /// Valve switching dead time, ms.
+    #[arg(long)]
+    valve_dead_time_ms: Option<f64>,
+    /// Width of the PMA force hysteresis loop, N.
+    #[arg(long)]
+    pma_hysteresis_n: Option<f64>,
+    /// Joint Coulomb friction, N m.
+    #[arg(long)]
+    friction_nm: Option<f64>,
+}
+
+impl EffectArgs {
+    fn overrides(&self) -> PlantOverrides {
+        PlantOverrides {
+            valve_dead_time_ms: self.valve_dead_time_ms,
+            pma_hysteresis_n: self.pma_hysteresis_n,
+            friction_nm: self.friction_nm,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+struct SimulateArgs {
+    /// Bench profile (TOML), e.g. bench-configs/multi-pma-4.toml.
+    #[arg(long)]
+    profile: PathBuf,
+    /// Trajectory: sine:AMPLITUDE_DEG:OMEGA_RAD_S[:OFFSET_DEG], step:FROM:TO:AT_S,
+    /// ramp:FROM:TO:RATE_DEG_S, chirp:AMPLITUDE_DEG:F0_HZ:F1_HZ.
+    #[arg(long)]
+    trajectory: String,
+    /// Run length, s.
+    #[arg(long)]
+    duration: f64,
+    /// Load mass m2, kg (default: the profile's).
+    #[arg(long)]
+    load_kg: Option<f64>,
+    /// Gain set: experiment or simulation (default: the profile's).
+    #[arg(long, value_parser = parse_gain_set)]
+    gains: Option<GainSet>,
+    /// Seed of the plant noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Write one CSV row per telemetry sample of the run here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    #[command(flatten)]
+    effects: EffectArgs,
+}
+
+#[derive(Debug, Args)]
+struct ReproduceArgs {
+    /// Print a JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Directory of the bench profiles.
+    #[arg(long, default_value = "bench-configs")]
+    profiles_dir: PathBuf,
+    /// Load mass m2, kg.
+    #[arg(long, default_value_t = 3.0)]
+    load_kg: f64,
+    /// Seed of the plant noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Bench effects of the experiment-section cases (over the calibrated ones).
+    #[command(flatten)]
+    effects: EffectArgs,
+}
+
+#[derive(Debug, Args)]
+struct PmaCurveArgs {
+    /// Bench profile (TOML) whose `[pma.force]` coefficients are used.
+    #[arg(long)]
+    profile: PathBuf,
+    /// Pressures, MPa gauge, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.1,0.2,0.3,0.4")]
+    pressures: Vec<f64>,
+    /// Contraction step, mm.
+    #[arg(long, default_value_t = 1.0)]
+    step_mm: f64,
+    /// Largest contraction, mm.
+    #[arg(long, default_value_t = 40.0)]
+    max_mm: f64,
+}
+
+fn parse_gain_set(s: &str) -> Result<GainSet, String> {
+    s.parse::<GainSet>().map_err(|e| e.to_string())
+}
+
+/// The JSON summary of `simulate`.
+#[derive(Debug, serde::Serialize)]
+struct SimulateSummary<'a> {
+    profile: &'a str,
+    trajectory: &'a str,
+    duration_s: f64,
+    load_kg: f64,
+    gains: GainSet,
+    seed: u64,
+    effects: PlantOverrides,
+    finish_reason: &'a str,
+    mcu_reported_samples: u32,
+    faults: &'a [String],
+    /// The time line without chatter shorter than 0.15 s.
+    recruitment_summary: Vec<RecruitmentSegment>,
+    #[serde(flatten)]
+    metrics: &'a RunMetrics,
+}
+
+fn run_simulate(args: &SimulateArgs) -> Result<()> {
+    let profile = BenchProfile::load(&args.profile)?;
+    let trajectory = TrajectorySpec::parse(&args.trajectory)?;
+    let gains = args.gains.unwrap_or_else(|| profile.default_gain_set());
+    let mut req = SimulateRequest::new(&profile, trajectory, args.duration, gains, args.seed);
+    req.load_kg = args.load_kg;
+    req.overrides = args.effects.overrides();
+    let mut csv = match &args.csv {
+        Some(path) => {
+            let file =
+                File::create(path).with_context(|| format!("creating {}", path.display()))?;
+            Some(SampleCsv::new(BufWriter::new(file))?)
+        }
+        None => None,
+    };
+    let mut csv_error = None;
+    let outcome = simulate(&req, |t| {
+        if let Some(w) = csv.as_mut()
+            && csv_error.is_none()
+            && let Err(e) = w.write(t)
+        {
+            csv_error = Some(e);
+        }
+    })?;
+    if let Some(e) = csv_error {
+        return Err(e).context("writing the CSV");
+    }
+    if let Some(w) = csv {
+        w.finish()?.flush()?;
+    }
+    let summary = SimulateSummary {
+        profile: profile.name(),
+        trajectory: &args.trajectory,
+        duration_s: args.duration,
+        load_kg: req.load_kg(),
+        gains,
+        seed: args.seed,
+        effects: req.overrides,
+        finish_reason: &outcome.finish_reason,
+        mcu_reported_samples: outcome.mcu_reported_samples,
+        faults: &outcome.faults,
+        recruitment_summary: summarize_timeline(
+            &outcome.metrics.recruitment_timeline,
+            RECRUITMENT_SUMMARY_MIN_S,
+        ),
+        metrics: &outcome.metrics,
+    };
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    serde_json::to_writer_pretty(&mut lock, &summary)?;
+    writeln!(lock)?;
+    Ok(())
+}
+
+fn run_reproduce(args: &ReproduceArgs) -> Result<()> {
+    let mut options = ReproduceOptions::new(&args.profiles_dir);
+    options.load_kg = args.load_kg;
+    options.seed = args.seed;
+    let o = args.effects.overrides();
+    let e = &mut options.experiment_effects;
+    e.valve_dead_time_ms = o.valve_dead_time_ms.or(e.valve_dead_time_ms);
+    e.pma_hysteresis_n = o.pma_hysteresis_n.or(e.pma_hysteresis_n);
+    e.friction_nm = o.friction_nm.or(e.friction_nm);
+    let report = reproduce(&options)?;
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut lock, &report)?;
+        writeln!(lock)?;
+    } else {
+        write!(lock, "{}", render_text(&report))?;
+    }
+    Ok(())
+}
+
+fn run_pma_curve(args: &PmaCurveArgs) -> Result<()> {
+    let profile = BenchProfile::load(&args.profile)?;
+    if args.pressures.iter().any(|p| !p.is_finite() || *p < 0.0) {
+        bail!("pressures must be finite and >= 0 MPa");
+    }
+    if !(args.step_mm.is_finite()
+        && args.step_mm > 0.0
+        && args.max_mm.is_finite()
+        && args.max_mm >= 0.0)
+    {
+        bail!("--step-mm must be > 0 and --max-mm >= 0");
+    }
+    let force = plant_params(&profile).pma_force;
+    let stdout = std::io::stdout();
+    write_pma_curve(
+        stdout.lock(),
+        &force,
+        &args.pressures,
+        &contractions_mm(args.step_mm, args.max_mm),
+    )?;
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match &cli.command {
+        Command::Simulate(args) => run_simulate(args),
+        Command::Reproduce(args) => run_reproduce(args),
+        Command::PmaCurve(args) => run_pma_curve(args),
+    }
+}
