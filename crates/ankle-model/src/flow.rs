@@ -107,3 +107,17 @@ pub fn pressure_rate_pa_per_s(
         - k * pressure_pa * volume_rate_m3_per_s)
         / volume_m3
 }
+
+/// Eq 20 as [`pressure_rate_pa_per_s`], with 1/V (1/m³) given instead of V
+/// (the integrator shares one division among a side's PMAs).
+pub fn pressure_rate_from_inverse_volume(
+    pressure_pa: f64,
+    inverse_volume_per_m3: f64,
+    volume_rate_m3_per_s: f64,
+    inflow_kg_per_s: f64,
+) -> f64 {
+    let k = ADIABATIC_INDEX;
+    (k * GAS_CONSTANT_J_PER_KG_K * GAS_TEMPERATURE_K * inflow_kg_per_s
+        - k * pressure_pa * volume_rate_m3_per_s)
+        * inverse_volume_per_m3
+}

@@ -8,7 +8,7 @@ use crate::ankle::{
     Side, angular_acceleration_rad_s2, contraction_mm, contraction_rate_mm_per_s, pma_torque_nm,
 };
 use crate::consts::{ATMOSPHERIC_PRESSURE_PA, PA_PER_MPA};
-use crate::flow::{Orifice, pressure_rate_pa_per_s};
+use crate::flow::{Orifice, pressure_rate_from_inverse_volume};
 use crate::params::{MAX_PMAS_PER_SIDE, ParamsError, PlantParams, ValveFault};
 use crate::pma::ChamberVolume;
 
@@ -123,7 +123,8 @@ pub struct PlantSnapshot {
 #[derive(Debug, Clone)]
 struct Derived {
     chamber: ChamberVolume,
-    rest_volume_m3: f64,
+    rest_inverse_volume_per_m3: f64,
+    no_leak_mask: u8,
     valve: Orifice,
     leaks: [Orifice; PMA_SLOTS],
     supply_pa: f64,
@@ -160,8 +161,12 @@ impl Derived {
                 }
             }
         }
+        let no_leak_mask = (0..PMA_SLOTS)
+            .filter(|&s| leaks[s].is_closed())
+            .fold(0u8, |mask, s| mask | (1 << s));
         Self {
-            rest_volume_m3: chamber.volume_m3(0.0),
+            rest_inverse_volume_per_m3: 1.0 / chamber.volume_m3(0.0),
+            no_leak_mask,
             chamber,
             valve: Orifice::new(
                 params.valve.port_diameter_mm,
@@ -335,23 +340,40 @@ impl Plant {
 
     fn rk4_step(&mut self, h: f64) {
         let x = self.state;
-        let k1 = self.derivative(&x);
-        let k2 = self.derivative(&axpy(&x, 0.5 * h, &k1));
-        let k3 = self.derivative(&axpy(&x, 0.5 * h, &k2));
-        let k4 = self.derivative(&axpy(&x, h, &k3));
+        let active = self.active_pma_mask();
+        let k1 = self.derivative(&x, active);
+        let k2 = self.derivative(&axpy(&x, 0.5 * h, &k1), active);
+        let k3 = self.derivative(&axpy(&x, 0.5 * h, &k2), active);
+        let k4 = self.derivative(&axpy(&x, h, &k3), active);
         for i in 0..STATE_LEN {
             self.state[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
     }
 
+    /// PMAs whose pressure can change during the next step. A slack PMA
+    /// with its valve closed, no leak and exactly atmospheric pressure has
+    /// ṗ = 0 exactly (no flow, no volume change), and so in every RK4 stage:
+    /// leaving it out changes nothing but the cost.
+    fn active_pma_mask(&self) -> u8 {
+        let d = &self.derived;
+        let mut resting = 0u8;
+        let idle = d.mounted_mask & !self.recruited_mask & !self.valve_open_mask & d.no_leak_mask;
+        for s in 0..PMA_SLOTS {
+            if idle & (1 << s) != 0 && self.state[PRESSURE0 + s] == ATMOSPHERIC_PRESSURE_PA {
+                resting |= 1 << s;
+            }
+        }
+        d.mounted_mask & !resting
+    }
+
     /// A slack PMA with its valve closed and no leak vents to exactly the
     /// atmosphere once within [`VENTED_SNAP_TOLERANCE_PA`].
     fn settle_vented_slack_pmas(&mut self) {
-        let idle = self.derived.mounted_mask & !self.recruited_mask & !self.valve_open_mask;
+        let d = &self.derived;
+        let idle = d.mounted_mask & !self.recruited_mask & !self.valve_open_mask & d.no_leak_mask;
         for s in 0..PMA_SLOTS {
             let p = &mut self.state[PRESSURE0 + s];
             if idle & (1 << s) != 0
-                && self.derived.leaks[s].is_closed()
                 && (*p - ATMOSPHERIC_PRESSURE_PA).abs() < VENTED_SNAP_TOLERANCE_PA
             {
                 *p = ATMOSPHERIC_PRESSURE_PA;
@@ -361,7 +383,7 @@ impl Plant {
 
     /// Time derivative of the state: eq 9–12 for θ, eq 20–23 for each PMA,
     /// the filling flow for the supply mass.
-    fn derivative(&self, x: &StateVec) -> StateVec {
+    fn derivative(&self, x: &StateVec, active_mask: u8) -> StateVec {
         let ankle = &self.params.ankle;
         let d = &self.derived;
         let (angle, velocity) = (x[ANGLE], x[VELOCITY]);
@@ -371,18 +393,21 @@ impl Plant {
         for side in Side::BOTH {
             let eps_mm = contraction_mm(ankle, side, angle);
             let eps_rate = contraction_rate_mm_per_s(ankle, side, velocity);
-            let engaged_volume_m3 = d.chamber.volume_m3(eps_mm);
+            let engaged_inverse_volume = 1.0 / d.chamber.volume_m3(eps_mm);
             let engaged_rate_m3_s = d.chamber.volume_rate_m3_per_s(eps_mm, eps_rate);
             for pma in 0..self.params.pmas_per_side {
                 let s = slot(side, pma);
                 let bit = 1u8 << s;
+                if active_mask & bit == 0 {
+                    continue;
+                }
                 let p_pa = x[PRESSURE0 + s];
                 let recruited = self.recruited_mask & bit != 0;
                 let open = self.valve_open_mask & bit != 0;
-                let (volume, volume_rate) = if recruited {
-                    (engaged_volume_m3, engaged_rate_m3_s)
+                let (inverse_volume, volume_rate) = if recruited {
+                    (engaged_inverse_volume, engaged_rate_m3_s)
                 } else {
-                    (d.rest_volume_m3, 0.0)
+                    (d.rest_inverse_volume_per_m3, 0.0)
                 };
                 let reservoir_pa = if open {
                     d.supply_pa
@@ -395,8 +420,12 @@ impl Plant {
                 } else {
                     d.leaks[s].net_inflow_kg_per_s(ATMOSPHERIC_PRESSURE_PA, p_pa)
                 };
-                dx[PRESSURE0 + s] =
-                    pressure_rate_pa_per_s(p_pa, volume, volume_rate, valve_inflow + leak_inflow);
+                dx[PRESSURE0 + s] = pressure_rate_from_inverse_volume(
+                    p_pa,
+                    inverse_volume,
+                    volume_rate,
+                    valve_inflow + leak_inflow,
+                );
                 if open && valve_inflow > 0.0 {
                     dx[SUPPLY_MASS] += valve_inflow;
                 }
