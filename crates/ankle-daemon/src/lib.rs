@@ -1,1 +1,26 @@
-//! placeholder
+//! `ankle-daemon`: the host side of the ankle-hil bench.
+//!
+//! * [`link`]: the serial (or TCP) link to the bench MCU — handshake with the
+//!   schema-fingerprint check, heartbeat with flow-control acknowledgement,
+//!   reconnect with backoff, link-health counters.
+//! * [`emulate`]: `--emulate` — start `ankle-emulator serve` as a child
+//!   process on a pseudo-terminal and use it as the bench.
+//! * [`runs`]: the run manager (one bench, one run at a time, a queue), the
+//!   run model exposed over HTTP, measurements with limits and the verdict.
+//! * [`store`]: durable records — SQLite under `--data-dir`, one samples CSV
+//!   per run beside it.
+//! * [`api`]: the axum HTTP API under `/api/v1`, SSE `/events`, OpenAPI
+//!   generated from the handlers (utoipa), bearer-token guard.
+//! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
+//! * [`client`]: `ankle-daemon run …`, the operator's command-line client.
+
+pub mod api;
+pub mod cli;
+pub mod client;
+pub mod emulate;
+pub mod events;
+pub mod link;
+pub mod observer;
+pub mod runs;
+pub mod server;
+pub mod store;

@@ -1,1 +1,25 @@
-fn main() {}
+//! `ankle-daemon`: serve the bench (default) or `run` a trajectory on a daemon.
+
+use std::process::ExitCode;
+
+use ankle_daemon::cli::{Cli, Command};
+use clap::Parser;
+use tracing_subscriber::EnvFilter;
+
+#[tokio::main]
+async fn main() -> anyhow::Result<ExitCode> {
+    let cli = Cli::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    match cli.command {
+        Some(Command::Run(args)) => ankle_daemon::client::run(args).await,
+        None => {
+            ankle_daemon::server::serve(cli.serve, Vec::new()).await?;
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,54 @@
+//! Bearer-token guard: when the daemon has a token, every mutating request
+//! (any method but GET, HEAD, OPTIONS) must carry `Authorization: Bearer <token>`.
+
+use std::sync::Arc;
+
+use axum::extract::{Request, State};
+use axum::http::{Method, header};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+
+use super::error::ApiError;
+
+/// The token the daemon requires, if any.
+#[derive(Debug, Clone, Default)]
+pub struct Token(pub Option<Arc<str>>);
+
+/// Middleware: reject a mutating request without the right bearer token.
+pub async fn require_token(State(token): State<Token>, request: Request, next: Next) -> Response {
+    let Some(expected) = token.0.as_deref() else {
+        return next.run(request).await;
+    };
+    let safe = matches!(
+        *request.method(),
+        Method::GET | Method::HEAD | Method::OPTIONS
+    );
+    if safe || presented(&request).is_some_and(|t| same(t.as_bytes(), expected.as_bytes())) {
+        next.run(request).await
+    } else {
+        ApiError::Unauthorized.into_response()
+    }
+}
+
+fn presented(request: &Request) -> Option<&str> {
+    let value = request.headers().get(header::AUTHORIZATION)?.to_str().ok()?;
+    let (scheme, token) = value.split_once(' ')?;
+    scheme.eq_ignore_ascii_case("bearer").then(|| token.trim())
+}
+
+/// Comparison whose time does not depend on where the inputs differ.
+fn same(a: &[u8], b: &[u8]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::same;
+
+    #[test]
+    fn comparison_is_exact() {
+        assert!(same(b"secret", b"secret"));
+        assert!(!same(b"secret", b"secreT"));
+        assert!(!same(b"secret", b"secret2"));
+    }
+}

@@ -1,0 +1,126 @@
+//! Command line of `ankle-daemon` (clap).
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Host daemon of the ankle-hil bench: serial link, run manager, HTTP API, records.
+///
+/// Without a subcommand it serves; `ankle-daemon run …` is the operator's client.
+#[derive(Debug, Parser)]
+#[command(name = "ankle-daemon", version, args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    /// Client subcommands.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// Daemon options.
+    #[command(flatten)]
+    pub serve: ServeArgs,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Submit a run to a daemon, optionally wait for it with a progress bar;
+    /// exits non-zero when the run does not pass.
+    Run(RunArgs),
+}
+
+/// How fast the emulated bench runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EmulateSpeed {
+    /// Bench time follows the wall clock.
+    Realtime,
+    /// As fast as the link carries the telemetry (flow-controlled, lossless).
+    Max,
+}
+
+impl EmulateSpeed {
+    /// The emulator's `--speed` value.
+    pub fn as_arg(self) -> &'static str {
+        match self {
+            Self::Realtime => "realtime",
+            Self::Max => "max",
+        }
+    }
+}
+
+/// Options of the daemon.
+#[derive(Debug, Clone, Args)]
+pub struct ServeArgs {
+    /// Serial device of the bench MCU (e.g. /dev/ttyUSB0, or a PTY path / symlink).
+    #[arg(long, value_name = "PATH", conflicts_with_all = ["tcp", "emulate"])]
+    pub serial: Option<String>,
+    /// Baud rate of `--serial` (8N1).
+    #[arg(long, default_value_t = 921_600)]
+    pub baud: u32,
+    /// TCP address of a bench (`ankle-emulator serve --tcp ADDR`).
+    #[arg(long, value_name = "ADDR", conflicts_with = "emulate")]
+    pub tcp: Option<String>,
+    /// Start `ankle-emulator serve` as a child process on a pseudo-terminal
+    /// and use it as the bench.
+    #[arg(long)]
+    pub emulate: bool,
+    /// Speed of the emulated bench.
+    #[arg(long, value_enum, default_value_t = EmulateSpeed::Realtime)]
+    pub emulate_speed: EmulateSpeed,
+    /// The `ankle-emulator` binary (default: next to this executable, then $PATH).
+    #[arg(long, value_name = "PATH")]
+    pub emulator_bin: Option<PathBuf>,
+    /// Extra argument for `ankle-emulator serve` (repeatable), e.g. `--emulator-arg=--baud=921600`.
+    #[arg(long = "emulator-arg", value_name = "ARG", allow_hyphen_values = true)]
+    pub emulator_args: Vec<String>,
+    /// HTTP listen address.
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    pub listen: SocketAddr,
+    /// Bearer token required by every mutating endpoint (mandatory when
+    /// listening beyond loopback).
+    #[arg(long, env = "ANKLE_DAEMON_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
+    /// Directory of the run records (SQLite database, samples CSV per run).
+    #[arg(long, default_value = "ankle-data")]
+    pub data_dir: PathBuf,
+    /// Directory of the bench profiles (default: ./bench-configs, else the
+    /// source tree's bench-configs).
+    #[arg(long, value_name = "DIR")]
+    pub profiles: Option<PathBuf>,
+    /// MCU heartbeat watchdog the daemon configures, ms (the daemon sends a
+    /// heartbeat every 20 ms); 0 keeps the profile's value.
+    #[arg(long, default_value_t = 80)]
+    pub heartbeat_timeout_ms: u32,
+}
+
+/// Options of `ankle-daemon run`.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Daemon URL.
+    #[arg(long, env = "ANKLE_DAEMON_URL", default_value = "http://127.0.0.1:8080")]
+    pub url: String,
+    /// Bearer token.
+    #[arg(long, env = "ANKLE_DAEMON_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
+    /// Bench profile.
+    #[arg(long)]
+    pub profile: String,
+    /// Trajectory: `sine:AMPLITUDE_DEG:OMEGA_RAD_S[:OFFSET_DEG]`,
+    /// `step:FROM_DEG:TO_DEG:AT_S`, `ramp:FROM_DEG:TO_DEG:RATE_DEG_S`,
+    /// `chirp:AMPLITUDE_DEG:F0_HZ:F1_HZ`.
+    #[arg(long)]
+    pub trajectory: String,
+    /// Run length, seconds.
+    #[arg(long)]
+    pub duration: f64,
+    /// Load mass, kg (default: the profile's).
+    #[arg(long)]
+    pub load_kg: Option<f64>,
+    /// Plant noise seed (emulator).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Gain set: `experiment` or `simulation` (default: the profile's).
+    #[arg(long)]
+    pub gains: Option<String>,
+    /// Wait for the run to end, with a progress bar.
+    #[arg(long)]
+    pub wait: bool,
+}

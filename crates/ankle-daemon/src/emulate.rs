@@ -1,0 +1,147 @@
+//! `--emulate`: run `ankle-emulator serve` as a child process on a
+//! pseudo-terminal and use it as the bench.
+//!
+//! The emulator creates the PTY and symlinks its slave side to
+//! `<data-dir>/emulator.pty` (`--link`); the daemon's link opens that path
+//! like any serial device. If the child exits it is started again after a
+//! second (the link reconnects by itself); it is killed when the daemon stops.
+
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::Duration;
+
+use anyhow::{Context, bail};
+use tokio::io::{AsyncBufReadExt, BufReader};
+use tokio::process::{Child, Command};
+use tokio::sync::watch;
+
+use crate::cli::EmulateSpeed;
+
+/// How to start the emulator.
+#[derive(Debug, Clone)]
+pub struct EmulatorSpec {
+    /// The `ankle-emulator` binary.
+    pub bin: PathBuf,
+    /// Where the emulator puts the symlink to its PTY.
+    pub link_path: PathBuf,
+    /// `--speed`.
+    pub speed: EmulateSpeed,
+    /// Extra arguments for `serve`.
+    pub extra_args: Vec<String>,
+}
+
+/// Find `ankle-emulator`: `explicit`, else next to the running executable
+/// (and its parent, for test binaries in `target/debug/deps`), else `$PATH`.
+pub fn locate_emulator(explicit: Option<&Path>) -> anyhow::Result<PathBuf> {
+    if let Some(p) = explicit {
+        if p.is_file() {
+            return Ok(p.to_owned());
+        }
+        bail!("--emulator-bin {} does not exist", p.display());
+    }
+    let name = format!("ankle-emulator{}", std::env::consts::EXE_SUFFIX);
+    let exe = std::env::current_exe().context("cannot find this executable's path")?;
+    let beside = exe
+        .ancestors()
+        .skip(1)
+        .take(2)
+        .map(|dir| dir.join(&name))
+        .find(|p| p.is_file());
+    if let Some(p) = beside {
+        return Ok(p);
+    }
+    let on_path = std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|d| d.join(&name))
+            .find(|p| p.is_file())
+    });
+    on_path.ok_or_else(|| {
+        anyhow::anyhow!(
+            "cannot find {name} next to {} or on $PATH; build it with \
+             `cargo build -p ankle-emulator` or pass --emulator-bin",
+            exe.display()
+        )
+    })
+}
+
+/// Start the emulator and keep it running until `stop` turns true. Returns
+/// once the first instance has created its PTY link.
+pub async fn supervise_emulator(
+    spec: EmulatorSpec,
+    mut stop: watch::Receiver<bool>,
+) -> anyhow::Result<tokio::task::JoinHandle<()>> {
+    let first = start(&spec).await?;
+    Ok(tokio::spawn(async move {
+        let mut child = first;
+        loop {
+            tokio::select! {
+                status = child.wait() => {
+                    tracing::warn!(?status, "ankle-emulator exited; restarting in 1 s");
+                }
+                _ = stop.changed() => {
+                    let _ = child.kill().await;
+                    return;
+                }
+            }
+            tokio::time::sleep(Duration::from_secs(1)).await;
+            if *stop.borrow() {
+                return;
+            }
+            match start(&spec).await {
+                Ok(c) => child = c,
+                Err(e) => {
+                    tracing::error!("cannot restart ankle-emulator: {e:#}");
+                    return;
+                }
+            }
+        }
+    }))
+}
+
+async fn start(spec: &EmulatorSpec) -> anyhow::Result<Child> {
+    // A link left by a previous emulator would point at a dead PTY.
+    let _ = tokio::fs::remove_file(&spec.link_path).await;
+    let mut cmd = Command::new(&spec.bin);
+    cmd.arg("serve")
+        .arg("--link")
+        .arg(&spec.link_path)
+        .arg("--speed")
+        .arg(spec.speed.as_arg())
+        .args(&spec.extra_args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .kill_on_drop(true);
+    let mut child = cmd
+        .spawn()
+        .with_context(|| format!("cannot start {}", spec.bin.display()))?;
+    forward_lines(child.stdout.take(), "stdout");
+    forward_lines(child.stderr.take(), "stderr");
+    for _ in 0..200 {
+        if tokio::fs::symlink_metadata(&spec.link_path).await.is_ok() {
+            tracing::info!(link = %spec.link_path.display(), "emulated bench started");
+            return Ok(child);
+        }
+        if let Some(status) = child.try_wait()? {
+            bail!("ankle-emulator exited at start ({status})");
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    bail!(
+        "ankle-emulator did not create {} within 10 s",
+        spec.link_path.display()
+    )
+}
+
+fn forward_lines<R: tokio::io::AsyncRead + Unpin + Send + 'static>(
+    stream: Option<R>,
+    which: &'static str,
+) {
+    let Some(stream) = stream else { return };
+    tokio::spawn(async move {
+        let mut lines = BufReader::new(stream).lines();
+        while let Ok(Some(line)) = lines.next_line().await {
+            tracing::info!(target: "ankle_emulator", stream = which, "{line}");
+        }
+    });
+}

@@ -1,0 +1,8 @@
+//! Runs: the request and record model ([`model`]), turning a request into
+//! the bench's messages ([`plan`]), the run manager ([`manager`]) and the
+//! measurements and verdict ([`verdict`]).
+
+pub mod manager;
+pub mod model;
+pub mod plan;
+pub mod verdict;

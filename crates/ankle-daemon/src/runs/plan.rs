@@ -1,0 +1,573 @@
+//! From a validated [`RunRequest`] to the messages the bench gets.
+
+use std::collections::BTreeMap;
+
+use ankle_protocol::{Configure, EmulatorCommand, FaultInjection, Side, TrajPoint, Trajectory};
+
+use super::model::{FaultKind, MeasurementLimit, SideName};
+use ankle_profile::{BenchProfile, GainSet, MAX_DURATION_S, TrajectorySpec};
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use super::model::{
+    FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest,
+};
+use crate::api::error::ApiError;
+
+/// The trajectory as the MCU takes it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlannedTrajectory {
+    /// A parametric trajectory (`SetTrajectory`).
+    Parametric(Trajectory),
+    /// A point table (`BeginPoints` + `PointsChunk`s).
+    Points {
+        /// The vertices.
+        points: Vec<TrajPoint>,
+        /// Run length, seconds.
+        duration_s: f32,
+    },
+}
+
+/// Everything the run manager sends to run one request, in order:
+/// `Configure`, (virtual bench: `SetPlant`, `ResetPlant{seed}`), the
+/// trajectory, the plant faults, `Arm`, `Start`, then the link faults and,
+/// at their time, the timed faults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunPlan {
+    /// The bench configuration from the profile and gain set.
+    pub configure: Configure,
+    /// Plant parameters for a virtual bench (load, disturbance).
+    pub set_plant: EmulatorCommand,
+    /// Seed of the virtual plant's noise.
+    pub seed: u64,
+    /// The trajectory.
+    pub trajectory: PlannedTrajectory,
+    /// Run length, seconds.
+    pub duration_s: f64,
+    /// Faults to inject before `Arm` (plant faults at t = 0).
+    pub faults_before_arm: Vec<FaultInjection>,
+    /// Faults to inject right after `Start` (link faults at t = 0, so the
+    /// set-up replies are not corrupted).
+    pub faults_after_start: Vec<FaultInjection>,
+    /// Faults to inject when the bench time reaches `at_s`, in time order.
+    pub faults_timed: Vec<(f64, FaultInjection)>,
+    /// Measurement limits (daemon defaults < profile < request).
+    pub limits: BTreeMap<String, MeasurementLimit>,
+}
+
+/// The protocol's fault injection for a requested fault.
+pub fn fault_injection(kind: &FaultKind) -> FaultInjection {
+    let side = |s: SideName| match s {
+        SideName::A => Side::A,
+        SideName::B => Side::B,
+    };
+    match *kind {
+        FaultKind::CorruptFrames { per_million } => FaultInjection::CorruptFrames { per_million },
+        FaultKind::DropFrames { per_million } => FaultInjection::DropFrames { per_million },
+        FaultKind::McuReset => FaultInjection::McuReset,
+        FaultKind::StuckValve {
+            side: s,
+            index,
+            open,
+        } => FaultInjection::StuckValve {
+            side: side(s),
+            index,
+            open,
+        },
+        FaultKind::LeakingPma {
+            side: s,
+            index,
+            leak_orifice_mm,
+        } => FaultInjection::LeakingPma {
+            side: side(s),
+            index,
+            leak_orifice_mm: leak_orifice_mm as f32,
+        },
+        FaultKind::EncoderGlitch { counts } => FaultInjection::EncoderGlitch { counts },
+        FaultKind::FrozenForceSensor => FaultInjection::FrozenForceSensor,
+    }
+}
+
+/// Whether a fault acts on the link (so it is injected after `Start`).
+pub fn is_link_fault(f: &FaultInjection) -> bool {
+    matches!(
+        f,
+        FaultInjection::CorruptFrames { .. } | FaultInjection::DropFrames { .. }
+    )
+}
+
+// ---------------------------------------------------------------------------
+// Profiles and request validation
+// ---------------------------------------------------------------------------
+
+
+/// Most points a point-table trajectory may have.
+pub const MAX_POINTS: usize = 100_000;
+/// Largest load mass a request may ask for, kg.
+pub const MAX_LOAD_KG: f64 = 50.0;
+
+/// The bench profiles the daemon knows (`--profiles DIR`, loaded at start).
+#[derive(Debug, Clone, Default)]
+pub struct ProfileCatalog {
+    profiles: BTreeMap<String, BenchProfile>,
+}
+
+/// One line of `GET /api/v1/profiles`.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct ProfileSummary {
+    /// Name (file stem), e.g. `multi-pma-4`.
+    pub name: String,
+    /// One line for operators.
+    pub description: String,
+    /// `s-pma`, `d-pma` or `multi-pma`.
+    pub mode: String,
+    /// PMAs per side.
+    pub pmas_per_side: u8,
+    /// Gain set used when a run names none.
+    pub default_gains: String,
+    /// Default load mass, kg.
+    pub load_mass_kg: f64,
+    /// Lowest allowed angle, degrees.
+    pub angle_min_deg: f64,
+    /// Highest allowed angle, degrees.
+    pub angle_max_deg: f64,
+}
+
+impl ProfileCatalog {
+    /// Every profile in `dir`.
+    pub fn load_dir(dir: &std::path::Path) -> Result<Self, ankle_profile::ProfileError> {
+        let profiles = BenchProfile::list_dir(dir)?
+            .into_iter()
+            .map(|p| (p.name().to_owned(), p))
+            .collect();
+        Ok(Self { profiles })
+    }
+
+    /// A catalog of the given profiles.
+    pub fn from_profiles(profiles: impl IntoIterator<Item = BenchProfile>) -> Self {
+        Self {
+            profiles: profiles
+                .into_iter()
+                .map(|p| (p.name().to_owned(), p))
+                .collect(),
+        }
+    }
+
+    /// The profile called `name`.
+    pub fn get(&self, name: &str) -> Option<&BenchProfile> {
+        self.profiles.get(name)
+    }
+
+    /// Summaries of every profile, by name.
+    pub fn summaries(&self) -> Vec<ProfileSummary> {
+        self.profiles
+            .values()
+            .map(|p| ProfileSummary {
+                name: p.name().to_owned(),
+                description: p.bench.description.clone(),
+                mode: serde_json::to_value(p.bench.mode)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_owned))
+                    .unwrap_or_default(),
+                pmas_per_side: p.bench.pmas_per_side,
+                default_gains: p.default_gain_set().to_string(),
+                load_mass_kg: p.ankle.load_mass_kg,
+                angle_min_deg: p.limits.angle_min_deg,
+                angle_max_deg: p.limits.angle_max_deg,
+            })
+            .collect()
+    }
+
+    /// Every parameter of profile `name` as JSON (the TOML's structure), with its `name`.
+    pub fn detail(&self, name: &str) -> Option<serde_json::Value> {
+        let profile = self.profiles.get(name)?;
+        let mut value = serde_json::to_value(profile).ok()?;
+        if let Some(obj) = value.as_object_mut() {
+            obj.insert("name".into(), serde_json::Value::String(name.to_owned()));
+        }
+        Some(value)
+    }
+
+    /// Names of the profiles.
+    pub fn names(&self) -> Vec<&str> {
+        self.profiles.keys().map(String::as_str).collect()
+    }
+}
+
+/// Daemon-wide settings applied to every plan.
+#[derive(Debug, Clone, Default)]
+pub struct PlanOptions {
+    /// Override of the profile's heartbeat watchdog, ms: the host knows its
+    /// own heartbeat period, so it sets how soon the MCU gives up on it.
+    pub heartbeat_timeout_ms: Option<u32>,
+}
+
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> ApiError {
+    ApiError::validation(field, message)
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, ApiError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(field, "must be a finite number"))
+    }
+}
+
+/// Validate `request` against its profile and build the run's plan; the
+/// returned request has the defaults (load, seed, gains) filled in.
+pub fn build_plan(
+    catalog: &ProfileCatalog,
+    options: &PlanOptions,
+    mut request: RunRequest,
+) -> Result<(RunRequest, RunPlan), ApiError> {
+    let profile = catalog.get(&request.profile).ok_or_else(|| {
+        invalid(
+            "profile",
+            format!(
+                "unknown profile {:?} (known: {})",
+                request.profile,
+                catalog.names().join(", ")
+            ),
+        )
+    })?;
+    let gains = match &request.gains {
+        None => profile.default_gain_set(),
+        Some(name) => name
+            .parse::<GainSet>()
+            .map_err(|e| invalid("gains", e.to_string()))?,
+    };
+    let load_kg = finite("load_kg", request.load_kg.unwrap_or(profile.ankle.load_mass_kg))?;
+    if !(0.0..=MAX_LOAD_KG).contains(&load_kg) {
+        return Err(invalid("load_kg", format!("must be in [0, {MAX_LOAD_KG}] kg")));
+    }
+    let seed = request.seed.unwrap_or(1);
+    let trajectory = plan_trajectory(profile, &request.trajectory)?;
+    let duration_s = request.trajectory.duration_s();
+    let limits = plan_limits(&request)?;
+    let (faults_before_arm, faults_after_start, faults_timed) =
+        plan_faults(profile, &request.faults, duration_s)?;
+    let mut configure = profile.to_configure_with_load(gains, load_kg);
+    if let Some(ms) = options.heartbeat_timeout_ms {
+        configure.heartbeat_timeout_ms = ms;
+    }
+    request.load_kg = Some(load_kg);
+    request.seed = Some(seed);
+    request.gains = Some(gains.to_string());
+    let plan = RunPlan {
+        configure,
+        set_plant: EmulatorCommand::SetPlant {
+            load_kg: load_kg as f32,
+            disturbance_nm: profile.ankle.disturbance_nm as f32,
+        },
+        seed,
+        trajectory,
+        duration_s,
+        faults_before_arm,
+        faults_after_start,
+        faults_timed,
+        limits,
+    };
+    Ok((request, plan))
+}
+
+fn check_angle(
+    profile: &BenchProfile,
+    field: &str,
+    lo: f64,
+    hi: f64,
+) -> Result<(), ApiError> {
+    let (min, max) = (profile.limits.angle_min_deg, profile.limits.angle_max_deg);
+    if lo < min || hi > max {
+        return Err(invalid(
+            field,
+            format!(
+                "the trajectory reaches [{lo}, {hi}]° beyond the profile's limits [{min}, {max}]°"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn plan_trajectory(
+    profile: &BenchProfile,
+    t: &TrajectoryRequest,
+) -> Result<PlannedTrajectory, ApiError> {
+    let duration_s = finite("trajectory.duration_s", t.duration_s())?;
+    if !(duration_s > 0.0 && duration_s <= MAX_DURATION_S) {
+        return Err(invalid(
+            "trajectory.duration_s",
+            format!("must be in (0, {MAX_DURATION_S}] s"),
+        ));
+    }
+    let spec = match *t {
+        TrajectoryRequest::Sine {
+            amplitude_deg,
+            omega_rad_s,
+            offset_deg,
+            ..
+        } => {
+            let a = finite("trajectory.amplitude_deg", amplitude_deg)?;
+            let w = finite("trajectory.omega_rad_s", omega_rad_s)?;
+            let o = finite("trajectory.offset_deg", offset_deg)?;
+            if w < 0.0 {
+                return Err(invalid("trajectory.omega_rad_s", "must be >= 0"));
+            }
+            check_angle(profile, "trajectory.offset_deg", o, o)?;
+            check_angle(profile, "trajectory.amplitude_deg", o - a.abs(), o + a.abs())?;
+            TrajectorySpec::Sine {
+                amplitude_deg: a,
+                omega_rad_s: w,
+                offset_deg: o,
+            }
+        }
+        TrajectoryRequest::Step {
+            from_deg,
+            to_deg,
+            at_s,
+            ..
+        } => {
+            let f = finite("trajectory.from_deg", from_deg)?;
+            let to = finite("trajectory.to_deg", to_deg)?;
+            let at = finite("trajectory.at_s", at_s)?;
+            if at < 0.0 {
+                return Err(invalid("trajectory.at_s", "must be >= 0"));
+            }
+            check_angle(profile, "trajectory.from_deg", f, f)?;
+            check_angle(profile, "trajectory.to_deg", to, to)?;
+            TrajectorySpec::Step {
+                from_deg: f,
+                to_deg: to,
+                at_s: at,
+            }
+        }
+        TrajectoryRequest::Ramp {
+            from_deg,
+            to_deg,
+            rate_deg_s,
+            ..
+        } => {
+            let f = finite("trajectory.from_deg", from_deg)?;
+            let to = finite("trajectory.to_deg", to_deg)?;
+            let r = finite("trajectory.rate_deg_s", rate_deg_s)?;
+            if r <= 0.0 {
+                return Err(invalid("trajectory.rate_deg_s", "must be > 0"));
+            }
+            check_angle(profile, "trajectory.from_deg", f, f)?;
+            check_angle(profile, "trajectory.to_deg", to, to)?;
+            TrajectorySpec::Ramp {
+                from_deg: f,
+                to_deg: to,
+                rate_deg_s: r,
+            }
+        }
+        TrajectoryRequest::Chirp {
+            amplitude_deg,
+            f0_hz,
+            f1_hz,
+            ..
+        } => {
+            let a = finite("trajectory.amplitude_deg", amplitude_deg)?;
+            let f0 = finite("trajectory.f0_hz", f0_hz)?;
+            let f1 = finite("trajectory.f1_hz", f1_hz)?;
+            if f0 < 0.0 {
+                return Err(invalid("trajectory.f0_hz", "must be >= 0"));
+            }
+            if f1 < 0.0 {
+                return Err(invalid("trajectory.f1_hz", "must be >= 0"));
+            }
+            check_angle(profile, "trajectory.amplitude_deg", -a.abs(), a.abs())?;
+            TrajectorySpec::Chirp {
+                amplitude_deg: a,
+                f0_hz: f0,
+                f1_hz: f1,
+            }
+        }
+        TrajectoryRequest::Points { ref points, .. } => {
+            return plan_points(profile, points, duration_s);
+        }
+    };
+    spec.to_trajectory(duration_s)
+        .map(PlannedTrajectory::Parametric)
+        .map_err(|e| invalid("trajectory", e.reason))
+}
+
+fn plan_points(
+    profile: &BenchProfile,
+    points: &[PointRequest],
+    duration_s: f64,
+) -> Result<PlannedTrajectory, ApiError> {
+    if points.is_empty() || points.len() > MAX_POINTS {
+        return Err(invalid(
+            "trajectory.points",
+            format!("must have 1..={MAX_POINTS} points"),
+        ));
+    }
+    let mut out = Vec::with_capacity(points.len());
+    let mut last_ms: Option<u32> = None;
+    for (i, p) in points.iter().enumerate() {
+        let t_field = format!("trajectory.points[{i}].t_s");
+        let a_field = format!("trajectory.points[{i}].angle_deg");
+        let t_s = finite(&t_field, p.t_s)?;
+        let angle = finite(&a_field, p.angle_deg)?;
+        if !(0.0..=duration_s).contains(&t_s) {
+            return Err(invalid(t_field, "must be within [0, duration_s]"));
+        }
+        check_angle(profile, &a_field, angle, angle)?;
+        let t_ms = (t_s * 1000.0).round() as u32;
+        if last_ms.is_some_and(|l| t_ms <= l) {
+            return Err(invalid(t_field, "times must increase by at least 1 ms"));
+        }
+        last_ms = Some(t_ms);
+        out.push(TrajPoint {
+            t_ms,
+            angle_mdeg: ankle_protocol::deg_to_mdeg(angle),
+        });
+    }
+    Ok(PlannedTrajectory::Points {
+        points: out,
+        duration_s: duration_s as f32,
+    })
+}
+
+fn plan_limits(request: &RunRequest) -> Result<BTreeMap<String, MeasurementLimit>, ApiError> {
+    let mut limits = super::verdict::default_limits();
+    for (name, limit) in &request.limits {
+        let field = format!("limits.{name}");
+        if !MEASUREMENT_NAMES.contains(&name.as_str()) {
+            return Err(invalid(
+                field,
+                format!(
+                    "unknown measurement (known: {})",
+                    MEASUREMENT_NAMES.join(", ")
+                ),
+            ));
+        }
+        let lo = limit.min.map(|v| finite(&format!("{field}.min"), v)).transpose()?;
+        let hi = limit.max.map(|v| finite(&format!("{field}.max"), v)).transpose()?;
+        if let (Some(lo), Some(hi)) = (lo, hi)
+            && lo > hi
+        {
+            return Err(invalid(field, "min must not exceed max"));
+        }
+        limits.insert(name.clone(), *limit);
+    }
+    Ok(limits)
+}
+
+type PlannedFaults = (
+    Vec<FaultInjection>,
+    Vec<FaultInjection>,
+    Vec<(f64, FaultInjection)>,
+);
+
+fn plan_faults(
+    profile: &BenchProfile,
+    faults: &[FaultRequest],
+    duration_s: f64,
+) -> Result<PlannedFaults, ApiError> {
+    let (mut before, mut after, mut timed) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, f) in faults.iter().enumerate() {
+        let at_field = format!("faults[{i}].at_s");
+        let at_s = finite(&at_field, f.at_s)?;
+        if !(0.0..=duration_s).contains(&at_s) {
+            return Err(invalid(at_field, "must be within [0, duration_s]"));
+        }
+        match f.fault {
+            FaultKind::CorruptFrames { per_million } | FaultKind::DropFrames { per_million }
+                if per_million > 1_000_000 =>
+            {
+                return Err(invalid(
+                    format!("faults[{i}].fault.per_million"),
+                    "must be at most 1000000",
+                ));
+            }
+            FaultKind::StuckValve { index, .. } | FaultKind::LeakingPma { index, .. }
+                if index >= profile.bench.pmas_per_side =>
+            {
+                return Err(invalid(
+                    format!("faults[{i}].fault.index"),
+                    format!("the profile has {} PMAs per side", profile.bench.pmas_per_side),
+                ));
+            }
+            FaultKind::LeakingPma {
+                leak_orifice_mm, ..
+            } if !(leak_orifice_mm.is_finite() && leak_orifice_mm > 0.0) => {
+                return Err(invalid(
+                    format!("faults[{i}].fault.leak_orifice_mm"),
+                    "must be > 0",
+                ));
+            }
+            _ => {}
+        }
+        let injection = fault_injection(&f.fault);
+        match (at_s > 0.0, is_link_fault(&injection)) {
+            (true, _) => timed.push((at_s, injection)),
+            (false, true) => after.push(injection),
+            (false, false) => before.push(injection),
+        }
+    }
+    timed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok((before, after, timed))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn catalog() -> ProfileCatalog {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench-configs");
+        ProfileCatalog::load_dir(&dir).expect("bench-configs load")
+    }
+
+    fn request(json: serde_json::Value) -> RunRequest {
+        serde_json::from_value(json).expect("request parses")
+    }
+
+    fn field_of(json: serde_json::Value) -> Option<String> {
+        match build_plan(&catalog(), &PlanOptions::default(), request(json)) {
+            Ok(_) => None,
+            Err(e) => e.body().field,
+        }
+    }
+
+    #[test]
+    fn the_readme_request_gets_the_profile_defaults() {
+        let r = request(serde_json::json!({"profile": "multi-pma-4",
+            "trajectory": {"kind": "sine", "amplitude_deg": 20, "omega_rad_s": 1, "duration_s": 12}}));
+        let (resolved, plan) =
+            build_plan(&catalog(), &PlanOptions::default(), r).expect("valid request");
+        assert_eq!(resolved.load_kg, Some(3.0));
+        assert_eq!(resolved.seed, Some(1));
+        assert_eq!(resolved.gains.as_deref(), Some("experiment"));
+        assert_eq!(plan.duration_s, 12.0);
+        assert_eq!(plan.configure.pmas_per_side, 4);
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let sine = |a: f64, d: f64| serde_json::json!({"kind": "sine", "amplitude_deg": a, "omega_rad_s": 1, "duration_s": d});
+        assert_eq!(
+            field_of(serde_json::json!({"profile": "nope", "trajectory": sine(20.0, 12.0)})).as_deref(),
+            Some("profile")
+        );
+        assert_eq!(
+            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(45.0, 12.0)})).as_deref(),
+            Some("trajectory.amplitude_deg")
+        );
+        assert_eq!(
+            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 0.0)})).as_deref(),
+            Some("trajectory.duration_s")
+        );
+        assert_eq!(
+            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 5.0),
+                "limits": {"speed": {"max": 1}}})).as_deref(),
+            Some("limits.speed")
+        );
+        assert_eq!(
+            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 5.0),
+                "load_kg": -1})).as_deref(),
+            Some("load_kg")
+        );
+    }
+}
