@@ -10,6 +10,7 @@
 //!   and `pma-curve` (eq 13 as a table).
 
 pub mod offline;
+pub mod serve;
 pub mod virtual_bench;
 
 pub use virtual_bench::{BenchError, LinkFaults, VirtualBench};

@@ -36,6 +36,8 @@ enum Command {
     Reproduce(ReproduceArgs),
     /// Force of one PMA against contraction (eq 13, Table 1) as CSV.
     PmaCurve(PmaCurveArgs),
+    /// The virtual MCU on a pseudo-terminal, serial device or TCP (see `serve --help`).
+    Serve(ankle_emulator::serve::ServeArgs),
 }
 
 /// Plant effects not in the paper's equations, over the profile's values.
@@ -252,5 +254,6 @@ fn main() -> Result<()> {
         Command::Simulate(args) => run_simulate(args),
         Command::Reproduce(args) => run_reproduce(args),
         Command::PmaCurve(args) => run_pma_curve(args),
+        Command::Serve(args) => ankle_emulator::serve::run(args),
     }
 }
