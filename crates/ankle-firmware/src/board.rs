@@ -46,12 +46,22 @@ impl Side {
 ///
 /// Every method is called once per control period by
 /// [`crate::Controller::step`], in this order: `now_us`, `encoder_counts`,
-/// `force_n`, `pressure_mpa(A)`, `pressure_mpa(B)`, then `set_valves`.
+/// `force_n`, `pressure_mpa(A)`, `pressure_mpa(B)`, then `set_recruited` and
+/// `set_valves`.
 pub trait Board {
     /// Drive the valves. Bit i of `mask_a` (`mask_b`) = PMA i of side A (B)
     /// connected to the supply; a 0 bit closes the supply and vents that PMA
     /// to atmosphere. Bits 4..7 are always 0.
     fn set_valves(&mut self, mask_a: u8, mask_b: u8);
+
+    /// The PMAs recruited this period: the first `n_a` of side A and the
+    /// first `n_b` of side B (called just before [`Board::set_valves`]).
+    /// A recruited PMA whose valve is closed is vented but engaged, so it
+    /// still resists when stretched (BENCH-MODEL.md §2); a virtual plant needs
+    /// this, a board without a mechanical engagement keeps the default no-op.
+    fn set_recruited(&mut self, n_a: u8, n_b: u8) {
+        let _ = (n_a, n_b);
+    }
 
     /// Quadrature encoder position, counts ([`COUNTS_PER_REV`] per revolution,
     /// 0 = θ 0, positive = counterclockwise).

@@ -459,6 +459,7 @@ impl Controller {
             (LawOutput::default(), Reference::hold(readings.angle_deg()))
         };
         let (mask_a, mask_b) = self.valve_masks(&law_out);
+        board.set_recruited(law_out.recruited_a, law_out.recruited_b);
         board.set_valves(mask_a, mask_b);
 
         self.last_now_us = Some(now_us);

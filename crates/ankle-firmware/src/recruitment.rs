@@ -1,29 +1,38 @@
 //! Force-matching recruitment of the paper's Fig. 5, decided once per PWM
-//! period (50 ms).
+//! period (50 ms) from the means of the period just ended.
 //!
-//! Each period, from the averages of the period just ended:
+//! The recruited count n of the agonist is *state*: it persists from one
+//! period to the next, and Fig. 5's rules move it.
 //! 1. **Agonist** = the side that bears the load: with
 //!    [`LoadForceSource::Transducer`] the sign of the mean net force F_A − F_B
 //!    (> 0 → A), with [`LoadForceSource::Model`] the sign of the required
-//!    torque T_m(θ) + J θ̈d + c θ̇d (eq 9–12). A tie keeps the previous agonist.
-//! 2. **Load force** F_l the agonist must carry, counting the antagonists'
-//!    resistance F_ant = n_ant · F(ε_ant, p_ant) (eq 13, 17 at the antagonist's
-//!    measured pressure; a vented, stretched PMA still resists with b(ε)):
-//!    transducer: F_l = |F_A − F_B| + F_ant (the agonist's actual force);
-//!    model: F_l = |T| / r + F_ant.
-//! 3. **Raise until matched**: starting from n = 1, n += 1 while
-//!    n · F(ε_ag, p_supply) < (1 + margin) · F_l and n < N (eq 16: F_o = n F).
-//!    The flow chart starts each pass at n = 1, so n also falls when the load
-//!    falls. With the transducer the margin is what makes recruitment fire
-//!    before a stall: the agonist cannot deliver more than F_o, so a measured
-//!    F_l above F_o / (1 + margin) means "near saturation".
-//! 4. **Error band** δ on the agonist-signed error e_ag = e · dir(agonist),
-//!    dir(A) = +1, dir(B) = −1 (e = θd − θ). e_ag > δ means the ankle lags
-//!    behind θd in the direction the agonist pulls: not enough force → n + 1;
-//!    e_ag < −δ means it overshoots in that direction: too much → n − 1.
-//! 5. **Clamp** n to [1, N]; the antagonist recruits max(1, ⌈n / 2⌉).
+//!    torque T_m(θ) + J θ̈d + c θ̇d (eq 9–12); a tie keeps the previous
+//!    agonist. When the roles swap, the new agonist starts from the count it
+//!    had as antagonist.
+//! 2. **Error band** δ on the agonist-signed error e_ag = e · dir(agonist),
+//!    dir(A) = +1, dir(B) = −1, e = θd − θ: e_ag > δ means the ankle lags
+//!    behind θd in the direction the agonist pulls (its force is not enough)
+//!    → n + 1; e_ag < −δ means it overshoots in that direction (too much
+//!    force) → n − 1; within ±δ n is kept ("the output force is optimal").
+//! 3. **Force matching**: raise n until F_o(n) ≥ (1 + margin) · F_l(n), with
+//!    F_o(n) = n · F(ε_ag, p_supply) (eq 13, 16, 17) and F_l(n) the net load
+//!    plus the resistance of the max(1, ⌈n/2⌉) antagonists the agonist will
+//!    face, each F(ε_ant, p_ant) at the antagonist's contraction and measured
+//!    pressure (a vented, stretched PMA still pulls with b(ε)). Net load:
+//!    transducer |F_A − F_B|, model |T_m(θ) + J θ̈d + c θ̇d| / r. Applied
+//!    after the band, this makes force matching a floor: a band decrease never
+//!    leaves the agonist unable to carry the load (the "too much force"
+//!    premise of n − 1 is false then). With the transducer the margin is what
+//!    fires recruitment before a stall: the agonist cannot deliver more than
+//!    F_o, so a measured load above F_o / (1 + margin) means "near saturation".
+//! 4. **Clamp** n to [1, N]; the antagonist recruits max(1, ⌈n/2⌉).
 //!
 //! S-PMA recruits 1 + 1 and D-PMA 2 + 2 always (all-or-nothing).
+//!
+//! On the BENCH-MODEL plant (θd = 20 sin t, 3 kg, simulation gains, N = 4,
+//! transducer source) this recruits 1 until 1.0 s, 2 until 2.1 s, the
+//! antagonist staying at 1 — the paper's Fig. 10 (1.0–2.4 s); checked in
+//! the emulator's closed-loop tests.
 
 use crate::board::Side;
 use crate::config::{ControlConfig, LoadForceSource, Mode};
@@ -80,31 +89,64 @@ pub const fn antagonist_count(agonist_count: u8) -> u8 {
 /// The numbers one force-matching decision needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceMatch {
-    /// Load force the agonist must carry F_l, N (antagonists' resistance included).
-    pub load_force_n: f32,
+    /// Net load force on the agonist, antagonists excluded, N
+    /// (|F_A − F_B| from the transducer, or |T| / r from the model).
+    pub net_load_n: f32,
+    /// Resistance of one recruited antagonist PMA, F(ε_ant, p_ant), N.
+    pub antagonist_force_n: f32,
     /// Force one agonist PMA gives at supply pressure, F(ε_ag, p_supply), N.
     pub single_force_n: f32,
     /// Agonist-signed angle error e_ag = (θd − θ) · dir(agonist), degrees.
     pub agonist_error_deg: f32,
 }
 
-/// Steps 3–5 of Fig. 5: raise n from 1 until n · F ≥ (1 + margin) F_l, then
-/// the error band ±δ, then clamp to [1, `max_count`].
-pub fn force_matched_count(fm: &ForceMatch, max_count: u8, margin: f32, band_deg: f32) -> u8 {
+impl ForceMatch {
+    /// F_l(n): the net load plus the max(1, ⌈n/2⌉) antagonists' resistance, N.
+    pub fn load_force_n(&self, agonist_count: u8) -> f32 {
+        self.net_load_n + f32::from(antagonist_count(agonist_count)) * self.antagonist_force_n
+    }
+
+    /// F_o(n) = n · F(ε_ag, p_supply) (eq 16), N.
+    pub fn output_force_n(&self, agonist_count: u8) -> f32 {
+        f32::from(agonist_count) * self.single_force_n
+    }
+}
+
+/// Step 3 alone: the least n in [1, `max_count`] with
+/// F_o(n) ≥ (1 + margin) F_l(n) (`max_count` if none is enough).
+pub fn force_matched_count(fm: &ForceMatch, max_count: u8, margin: f32) -> u8 {
     let max_count = max_count.max(1);
-    let required_n = (1.0 + margin) * fm.load_force_n;
     let mut n: u8 = 1;
-    while n < max_count && f32::from(n) * fm.single_force_n < required_n {
+    while n < max_count && fm.output_force_n(n) < (1.0 + margin) * fm.load_force_n(n) {
         n += 1;
     }
-    let n = if fm.agonist_error_deg > band_deg {
-        n.saturating_add(1)
-    } else if fm.agonist_error_deg < -band_deg {
-        n.saturating_sub(1)
+    n
+}
+
+/// Step 2 alone: n + 1 if e_ag > δ, n − 1 if e_ag < −δ, else n (not clamped).
+pub fn band_step(count: u8, agonist_error_deg: f32, band_deg: f32) -> u8 {
+    if agonist_error_deg > band_deg {
+        count.saturating_add(1)
+    } else if agonist_error_deg < -band_deg {
+        count.saturating_sub(1)
     } else {
-        n
-    };
-    n.clamp(1, max_count)
+        count
+    }
+}
+
+/// Steps 2–4: the agonist's next count from its `previous_count`: error
+/// band, then raised to the force-matched count, then clamped to [1, `max_count`].
+pub fn next_agonist_count(
+    previous_count: u8,
+    fm: &ForceMatch,
+    max_count: u8,
+    margin: f32,
+    band_deg: f32,
+) -> u8 {
+    let banded = band_step(previous_count, fm.agonist_error_deg, band_deg);
+    banded
+        .max(force_matched_count(fm, max_count, margin))
+        .clamp(1, max_count.max(1))
 }
 
 /// Means of the readings over one PWM period.
@@ -204,7 +246,8 @@ impl Recruiter {
     }
 }
 
-/// One decision of Fig. 5 (see the module docs) from a period's means.
+/// One decision of Fig. 5 (see the module docs) from a period's means and
+/// the recruitment in force.
 pub fn decide(
     cfg: &ControlConfig,
     reference: &Reference,
@@ -219,8 +262,9 @@ pub fn decide(
             antagonist_count: n,
         };
     }
-    let fm = force_match(cfg, reference, means, agonist, previous);
-    let n = force_matched_count(
+    let fm = force_match(cfg, reference, means, agonist);
+    let n = next_agonist_count(
+        previous.count(agonist),
         &fm,
         cfg.pmas_per_side,
         cfg.recruitment_margin,
@@ -261,27 +305,26 @@ fn required_torque_nm(cfg: &ControlConfig, reference: &Reference, means: &Period
     )
 }
 
-/// Step 2: F_l, F(ε_ag, p_supply) and e_ag for `agonist`.
+/// Inputs of steps 2–3: the net load, one antagonist's resistance, F(ε_ag, p_supply) and
+/// e_ag for `agonist`.
 pub fn force_match(
     cfg: &ControlConfig,
     reference: &Reference,
     means: &PeriodMeans,
     agonist: Side,
-    previous: &Recruitment,
 ) -> ForceMatch {
     let act = &cfg.actuator;
     let antagonist = agonist.other();
     let eps_ant = act.contraction_mm(antagonist, means.angle_deg);
-    let resistance_n = f32::from(previous.count(antagonist))
-        * act.force_n(eps_ant, means.pressure_mpa(antagonist));
-    let carried_n = match cfg.load_force_source {
+    let net_load_n = match cfg.load_force_source {
         LoadForceSource::Transducer => means.force_n.abs(),
         LoadForceSource::Model => {
             required_torque_nm(cfg, reference, means).abs() / act.pulley_radius_m
         }
     };
     ForceMatch {
-        load_force_n: carried_n + resistance_n,
+        net_load_n,
+        antagonist_force_n: act.force_n(eps_ant, means.pressure_mpa(antagonist)),
         single_force_n: act.max_force_n(agonist, means.angle_deg),
         agonist_error_deg: means.error_deg * agonist.direction(),
     }

@@ -12,6 +12,7 @@ use crate::pid::{Pid, RateEstimator};
 use crate::pwm::{PwmGenerator, duty_permille_from_pct};
 use crate::recruitment::{
     ForceMatch, PeriodMeans, Recruiter, Recruitment, antagonist_count, decide, force_matched_count,
+    next_agonist_count,
 };
 use crate::safety::{
     BenchState, Command, CommandError, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, Reason,
@@ -339,37 +340,92 @@ fn controller_pwm_opens_the_recruited_valves_of_the_commanded_side() {
 
 // ------------------------------------------------------------ recruitment
 
-fn fm(load_force_n: f32, single_force_n: f32, agonist_error_deg: f32) -> ForceMatch {
+fn fm(net_load_n: f32, antagonist_force_n: f32, single_force_n: f32) -> ForceMatch {
     ForceMatch {
-        load_force_n,
+        net_load_n,
+        antagonist_force_n,
         single_force_n,
+        agonist_error_deg: 0.0,
+    }
+}
+
+fn with_error(f: ForceMatch, agonist_error_deg: f32) -> ForceMatch {
+    ForceMatch {
         agonist_error_deg,
+        ..f
     }
 }
 
 #[test]
 fn recruitment_raises_until_output_covers_load_with_margin() {
     // 1.2 · 90 N = 108 N: 2 · 50 = 100 < 108 ≤ 3 · 50.
-    assert_eq!(force_matched_count(&fm(90.0, 50.0, 0.0), 4, 0.2, 1.0), 3);
+    assert_eq!(force_matched_count(&fm(90.0, 0.0, 50.0), 4, 0.2), 3);
     // 1.2 · 80 = 96 ≤ 100: two suffice.
-    assert_eq!(force_matched_count(&fm(80.0, 50.0, 0.0), 4, 0.2, 1.0), 2);
+    assert_eq!(force_matched_count(&fm(80.0, 0.0, 50.0), 4, 0.2), 2);
     // Light load: one.
-    assert_eq!(force_matched_count(&fm(10.0, 50.0, 0.0), 4, 0.2, 1.0), 1);
-    // Beyond what N can give: clamped at N.
-    assert_eq!(force_matched_count(&fm(500.0, 50.0, 0.0), 4, 0.2, 1.0), 4);
-    assert_eq!(force_matched_count(&fm(500.0, 0.0, 0.0), 2, 0.2, 1.0), 2);
+    assert_eq!(force_matched_count(&fm(10.0, 0.0, 50.0), 4, 0.2), 1);
+    // Beyond what N can give, or a PMA past its stroke: N.
+    assert_eq!(force_matched_count(&fm(500.0, 0.0, 50.0), 4, 0.2), 4);
+    assert_eq!(force_matched_count(&fm(5.0, 0.0, 0.0), 2, 0.2), 2);
 }
 
 #[test]
-fn recruitment_error_band_adds_and_removes_one_and_clamps() {
-    // Matched at 2; lagging by more than δ → 3; overshooting → 1; within → 2.
-    assert_eq!(force_matched_count(&fm(80.0, 50.0, 1.5), 4, 0.2, 1.0), 3);
-    assert_eq!(force_matched_count(&fm(80.0, 50.0, -1.5), 4, 0.2, 1.0), 1);
-    assert_eq!(force_matched_count(&fm(80.0, 50.0, 0.9), 4, 0.2, 1.0), 2);
-    assert_eq!(force_matched_count(&fm(80.0, 50.0, -0.9), 4, 0.2, 1.0), 2);
+fn recruitment_counts_the_antagonists_it_will_face() {
+    // Net 100 N, 40 N per antagonist, 60 N per agonist PMA, margin 0.2.
+    // n = 3 would face ⌈3/2⌉ = 2 antagonists: 1.2 · (100 + 80) = 216 > 180,
+    // so 4 (216 ≤ 240). Counting one antagonist only would have stopped at 3.
+    let f = fm(100.0, 40.0, 60.0);
+    assert_eq!(f.load_force_n(3), 180.0);
+    assert_eq!(f.load_force_n(2), 140.0);
+    assert_eq!(force_matched_count(&f, 4, 0.2), 4);
+    // The same load with one antagonist's resistance folded in as if constant: 3.
+    assert_eq!(force_matched_count(&fm(140.0, 0.0, 60.0), 4, 0.2), 3);
+}
+
+#[test]
+fn recruitment_error_band_moves_the_persistent_count_and_clamps() {
+    let light = fm(10.0, 0.0, 50.0); // force-matched count 1
+    // From 2: lagging by more than δ → 3; overshooting → 1; within ±δ → kept.
+    assert_eq!(
+        next_agonist_count(2, &with_error(light, 1.5), 4, 0.2, 1.0),
+        3
+    );
+    assert_eq!(
+        next_agonist_count(2, &with_error(light, -1.5), 4, 0.2, 1.0),
+        1
+    );
+    assert_eq!(
+        next_agonist_count(2, &with_error(light, 0.9), 4, 0.2, 1.0),
+        2
+    );
+    assert_eq!(
+        next_agonist_count(3, &with_error(light, -0.9), 4, 0.2, 1.0),
+        3
+    );
+    // A decrease never undercuts the force match: at 80 N two are needed.
+    let heavy = fm(80.0, 0.0, 50.0);
+    assert_eq!(
+        next_agonist_count(2, &with_error(heavy, -1.5), 4, 0.2, 1.0),
+        2
+    );
+    // The force match raises from below whatever the band says.
+    assert_eq!(
+        next_agonist_count(1, &with_error(heavy, 0.0), 4, 0.2, 1.0),
+        2
+    );
     // Clamp: never above N, never below 1.
-    assert_eq!(force_matched_count(&fm(500.0, 50.0, 5.0), 4, 0.2, 1.0), 4);
-    assert_eq!(force_matched_count(&fm(10.0, 50.0, -5.0), 4, 0.2, 1.0), 1);
+    assert_eq!(
+        next_agonist_count(4, &with_error(light, 5.0), 4, 0.2, 1.0),
+        4
+    );
+    assert_eq!(
+        next_agonist_count(2, &with_error(light, 5.0), 2, 0.2, 1.0),
+        2
+    );
+    assert_eq!(
+        next_agonist_count(1, &with_error(light, -5.0), 4, 0.2, 1.0),
+        1
+    );
 }
 
 #[test]
@@ -481,6 +537,27 @@ fn recruiter_decides_only_at_pwm_period_starts_from_the_period_means() {
     // Period 2 starts: means of period 1 (49 heavy + 1 light) → recruit more.
     let n = rec.step(&cfg, &r0, &light, true).agonist_count;
     assert!(n >= 2, "{n}");
+    let run_period = |rec: &mut Recruiter, m: &PeriodMeans| {
+        for _ in 0..49 {
+            rec.step(&cfg, &r0, m, false);
+        }
+        rec.step(&cfg, &r0, m, true)
+    };
+    // The count persists while the error stays within ±δ, even at a light load…
+    let kept = run_period(&mut rec, &light);
+    assert_eq!(kept.agonist_count, n, "persistent within the band");
+    // …and falls by one per period while the agonist overshoots (e_ag < −δ).
+    let overshoot = means(0.0, -1.5, 5.0);
+    assert_eq!(run_period(&mut rec, &overshoot).agonist_count, n - 1);
+    // Roles swap when the load does: B starts from the count it had as antagonist.
+    let before = rec.current();
+    let swapped = run_period(&mut rec, &means(-2.0, 0.0, -5.0));
+    assert_eq!(swapped.agonist, Side::B);
+    assert_eq!(swapped.agonist_count, before.count(Side::B));
+    assert_eq!(
+        swapped.count(Side::A),
+        antagonist_count(swapped.agonist_count)
+    );
 }
 
 // --------------------------------------------------------------- safety
