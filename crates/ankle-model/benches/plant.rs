@@ -1,23 +1,49 @@
-//! Criterion bench: one control period (1 ms = 10 RK4 steps at 0.1 ms) of the plant.
+//! Criterion bench: one control period (1 ms = 10 RK4 steps at 0.1 ms) of
+//! the plant, with the valves driven like a 20 Hz PWM at 50 % duty (25 ms
+//! open, 25 ms closed), so that the chambers fill and vent as in a run.
 
-use ankle_model::{Plant, PlantParams, Side, ValveInputs};
+use ankle_model::{Plant, PlantParams, ValveInputs};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-fn one_control_period(c: &mut Criterion) {
-    let params = PlantParams::bench_model_reference(4);
+const CONTROL_PERIOD_S: f64 = 1.0e-3;
+const PWM_PERIODS: u32 = 50;
+
+/// Benchmarks `pmas_per_side` PMAs per side with `recruited_mask` engaged
+/// and the valves of `pwm_mask` switched by the PWM.
+fn bench_case(
+    c: &mut Criterion,
+    name: &str,
+    pmas_per_side: usize,
+    recruited_mask: u8,
+    pwm_mask: u8,
+) {
+    let params = PlantParams::bench_model_reference(pmas_per_side);
     let mut plant = Plant::new(params).expect("reference parameters are valid");
-    // Agonist A: 2 recruited, one open; antagonist B: 1 recruited, vented.
-    let inputs = ValveInputs::new(0, 0b0001_0011).with_valve(Side::A, 0, true);
-    c.bench_function("plant_control_period_1ms_multi_pma_4", |b| {
+    let open = ValveInputs::new(pwm_mask, recruited_mask);
+    let closed = ValveInputs::new(0, recruited_mask);
+    let mut period = 0u32;
+    c.bench_function(name, |b| {
         b.iter(|| {
-            plant.advance(black_box(1.0e-3), black_box(&inputs));
-            if plant.time_s() > 2.0 {
-                plant.reset(0.0);
-            }
+            let inputs = if period % PWM_PERIODS < PWM_PERIODS / 2 {
+                &open
+            } else {
+                &closed
+            };
+            plant.advance(black_box(CONTROL_PERIOD_S), black_box(inputs));
+            period = period.wrapping_add(1);
             black_box(plant.angle_rad())
         })
     });
+}
+
+fn one_control_period(c: &mut Criterion) {
+    // S-PMA: A0 and B0 engaged, A0 pulsed.
+    bench_case(c, "plant_1ms_s_pma", 1, 0b0001_0001, 0b0000_0001);
+    // Multi-PMA N = 4 near a peak: 2 agonists pulsed, 1 antagonist vented.
+    bench_case(c, "plant_1ms_multi_pma_4_n2", 4, 0b0001_0011, 0b0000_0011);
+    // Worst case: all 8 PMAs engaged, the 4 of side A pulsed.
+    bench_case(c, "plant_1ms_multi_pma_4_all", 4, 0b1111_1111, 0b0000_1111);
 }
 
 criterion_group!(benches, one_control_period);

@@ -335,3 +335,36 @@ fn invalid_parameters_are_rejected() {
     assert_eq!(err.field, "valve.discharge_coefficient");
     assert!(err.to_string().contains("valve.discharge_coefficient"));
 }
+
+/// Random valve and recruitment patterns (seeded) for 3 s on N = 4: the
+/// state stays finite, the foot within the end stops (+2°), every gauge
+/// pressure within [−0.1, 0.5] MPa (supply 0.4 plus compression), and the
+/// supply air never decreases.
+#[test]
+fn random_inputs_keep_the_state_physical() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
+    let mut plant = plant(4);
+    let mut inputs = ValveInputs::default();
+    let mut air_g = 0.0;
+    for period in 0..3000 {
+        if period % 7 == 0 {
+            inputs = ValveInputs::new(rng.random(), rng.random());
+        }
+        plant.advance(CONTROL_PERIOD_S, &inputs);
+        let snap = plant.snapshot();
+        assert!(snap.angle_rad.is_finite() && snap.angular_velocity_rad_s.is_finite());
+        assert!(
+            snap.angle_rad.abs().to_degrees() < 37.0,
+            "θ = {}°",
+            snap.angle_rad.to_degrees()
+        );
+        for side in snap.pressure_mpa {
+            for p in side {
+                assert!((-0.1..=0.5).contains(&p), "p = {p} MPa at period {period}");
+            }
+        }
+        assert!(snap.supply_air_used_g >= air_g);
+        air_g = snap.supply_air_used_g;
+    }
+}
