@@ -1,0 +1,80 @@
+//! The `simulate` command line: JSON summary and CSV.
+
+use std::process::Command;
+
+#[test]
+fn simulate_prints_the_summary_and_writes_one_csv_row_per_sample() {
+    let dir = std::env::temp_dir().join(format!("ankle-emulator-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let csv = dir.join("run.csv");
+    let profile = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../bench-configs/multi-pma-4.toml"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_ankle-emulator"))
+        .args([
+            "simulate",
+            "--profile",
+            profile,
+            "--trajectory",
+            "sine:20:1",
+        ])
+        .args([
+            "--duration",
+            "2",
+            "--load-kg",
+            "3",
+            "--gains",
+            "simulation",
+            "--seed",
+            "4",
+        ])
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .expect("binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(summary["samples"], 2000);
+    assert_eq!(summary["finish_reason"], "TrajectoryDone");
+    for key in ["rmse_deg", "err_min_deg", "err_max_deg"] {
+        assert!(summary[key].is_f64(), "{key}: {}", summary[key]);
+    }
+    assert!(summary["stall_intervals_s"].is_array());
+    assert!(
+        !summary["recruitment_summary"]
+            .as_array()
+            .expect("array")
+            .is_empty()
+    );
+    let text = std::fs::read_to_string(&csv).expect("CSV written");
+    let mut lines = text.lines();
+    let header = lines.next().expect("header");
+    assert!(header.starts_with("time_s,mcu_time_us,desired_deg,actual_deg,error_deg,force_n"));
+    assert_eq!(lines.count(), 2000);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_unknown_gain_set_is_refused() {
+    let profile = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../bench-configs/multi-pma-4.toml"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_ankle-emulator"))
+        .args([
+            "simulate",
+            "--profile",
+            profile,
+            "--trajectory",
+            "sine:20:1",
+        ])
+        .args(["--duration", "1", "--gains", "fast"])
+        .output()
+        .expect("binary runs");
+    assert!(!out.status.success());
+}
