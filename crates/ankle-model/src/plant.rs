@@ -28,8 +28,12 @@ const VENTED_SNAP_TOLERANCE_PA: f64 = 10.0;
 type StateVec = [f64; STATE_LEN];
 
 /// Bit of PMA `pma` (0..4) of `side` in a valve or recruitment mask: bit i =
-/// PMA i of side A, bit 4 + i = PMA i of side B (the protocol's convention).
+/// PMA i of side A, bit 4 + i = PMA i of side B (the protocol's convention);
+/// 0 for an index ≥ 4.
 pub fn pma_bit(side: Side, pma: usize) -> u8 {
+    if pma >= MAX_PMAS_PER_SIDE {
+        return 0;
+    }
     1u8 << slot(side, pma)
 }
 

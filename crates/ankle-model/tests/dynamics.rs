@@ -368,3 +368,16 @@ fn random_inputs_keep_the_state_physical() {
         air_g = snap.supply_air_used_g;
     }
 }
+
+/// Out-of-range PMA indices are ignored, never a panic.
+#[test]
+fn out_of_range_pma_indices_are_ignored() {
+    let inputs = ValveInputs::default()
+        .with_valve(Side::B, 4, true)
+        .with_valve(Side::A, 99, true);
+    assert_eq!(inputs.open_mask, 0);
+    assert!(!inputs.is_open(Side::A, 7));
+    let plant = plant(2);
+    assert_eq!(plant.pma_pressure_mpa(Side::A, 3), 0.0);
+    assert_eq!(ankle_model::pma_bit(Side::B, 3), 0b1000_0000);
+}
