@@ -73,8 +73,12 @@ pub fn running_telemetry() -> Telemetry {
     }
 }
 
-/// The largest plausible telemetry sample (a long run, every field far from 0):
-/// the frame size the link budget in SPEC.md is computed from.
+/// Envelope sequence number after one day of telemetry at 1 kHz (a 4-byte varint).
+pub const WORST_CASE_SEQ: u32 = 86_400_000;
+
+/// The largest plausible telemetry sample (a day of uptime, every field far
+/// from 0); sent with [`WORST_CASE_SEQ`] it gives the frame size the link
+/// budget in SPEC.md is computed from.
 pub fn worst_case_telemetry() -> Telemetry {
     Telemetry {
         mcu_time_us: 86_400_000_000, // one day

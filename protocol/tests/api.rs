@@ -260,3 +260,30 @@ fn link_counters_serialise_as_plain_json() {
     assert_eq!(json["crc_errors"], 3);
     assert_eq!(json["frames_ok"], 0);
 }
+
+fn frame_len(msg: McuToHost, seq: u32) -> usize {
+    let mut buf = [0u8; MAX_FRAME_LEN];
+    encode_frame(&Envelope { seq, msg }, &mut buf)
+        .expect("encodes")
+        .len()
+}
+
+/// SPEC.md §8 quotes the measured frame sizes and the rates they allow.
+#[test]
+fn spec_rate_table_matches_the_measured_frame_sizes() {
+    use ankle_protocol::samples::{WORST_CASE_SEQ, worst_case_telemetry};
+    let typical = frame_len(McuToHost::Telemetry(running_telemetry()), 4_099);
+    let worst = frame_len(McuToHost::Telemetry(worst_case_telemetry()), WORST_CASE_SEQ);
+    let spec = include_str!("../SPEC.md");
+    assert!(spec.contains(&format!("**{typical} bytes** for a typical")), "{typical}");
+    assert!(spec.contains(&format!("**{worst} bytes** for the worst")), "{worst}");
+    for baud in [115_200u32, 460_800, 921_600] {
+        let bytes_per_s = baud / 10; // 8N1: start + 8 data + stop
+        let row = format!(
+            "| {baud} | {bytes_per_s} | {} | {} |",
+            bytes_per_s / typical as u32,
+            bytes_per_s / worst as u32
+        );
+        assert!(spec.contains(&row), "SPEC.md lacks {row:?}");
+    }
+}
