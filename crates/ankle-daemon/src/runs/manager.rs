@@ -494,7 +494,9 @@ impl Manager {
         let Some(active) = &mut self.active else {
             return;
         };
-        if active.phase == Phase::Starting && !flags.contains(StateFlags::RUNNING) {
+        // The run's samples are exactly those flagged RUNNING (between
+        // `Start` and `RunFinished`), as in `ankle-emulator simulate`.
+        if !flags.contains(StateFlags::RUNNING) {
             return;
         }
         active.phase = Phase::Running;
@@ -674,8 +676,18 @@ impl Manager {
             .health()
             .firmware
             .is_some_and(|f| f.is_virtual);
-        self.expect_ack("Configure", HostToMcu::Configure(plan.configure))
-            .await?;
+        let configure = HostToMcu::Configure(plan.configure);
+        match self.link.request(configure.clone()).await {
+            // Armed after the previous run, or in the safe state after a
+            // fault: `Stop` brings it back to Disarmed.
+            Ok(Reply::Nack(ErrorCode::BadState)) => {
+                self.expect_ack("Stop", HostToMcu::Stop).await?;
+                self.expect_ack("Configure", configure).await?;
+            }
+            Ok(Reply::Ack) => {}
+            Ok(other) => return Err(format!("the bench refused Configure: {other:?}")),
+            Err(e) => return Err(format!("Configure: {e}")),
+        }
         if virtual_bench {
             self.expect_ack("SetPlant", HostToMcu::Emulator(plan.set_plant))
                 .await?;
