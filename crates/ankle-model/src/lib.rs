@@ -53,6 +53,28 @@
 //!   a stuck valve ([`FaultParams`]), a frozen force sensor, an encoder
 //!   glitch offset.
 
+//!
+//! ## Modelling choices where the paper is silent
+//!
+//! - **Valve port both ways.** Eq 23's φ_m(p_i, p_o) is zero when upstream ≤
+//!   downstream; the port's net inflow is φ_m(reservoir, chamber) −
+//!   φ_m(chamber, reservoir), so a chamber compressed above the supply
+//!   relieves into the supply line and one expanded below the atmosphere
+//!   draws air in. Supply air counts only the filling flow.
+//! - **Slack PMAs.** A non-recruited PMA gives no force and keeps its rest
+//!   volume V(0) (its tendon does not follow the pulley); its pressure
+//!   follows its valve. Once vented to within 10 Pa of the atmosphere it is
+//!   set to exactly atmospheric and skipped by the integrator (exactly
+//!   ṗ = 0 there).
+//! - **Chamber volume floor.** Eq 21 reaches zero when the braid is
+//!   stretched straight (ε ≈ −20 mm at α0 = 25°); the volume is held at
+//!   `min_chamber_volume_cm3` (fittings and hose) below that, with V̇ = 0.
+//! - **Smooth signs.** Coulomb friction and PMA hysteresis use
+//!   tanh(θ̇ / `coulomb_smoothing_rad_s`) so the fixed-step RK4 sees no
+//!   discontinuity.
+//! - **Disturbance sign.** τ_d enters as in eq 12: a positive τ_d resists
+//!   positive rotation.
+
 pub mod ankle;
 pub mod consts;
 pub mod flow;
