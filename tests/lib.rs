@@ -1,1 +1,469 @@
-//! End-to-end tests live in tests/*.rs.
+//! Harness of the end-to-end tests: the real `ankle-daemon` and
+//! `ankle-emulator` binaries as separate processes, a real pseudo-terminal
+//! between them, and a real HTTP client.
+//!
+//! The binaries are the workspace's `target/<profile>/ankle-daemon` and
+//! `ankle-emulator`; the test command (`scripts/test.sh`) builds them first
+//! (`cargo build --workspace --bins`), and [`bin`] builds them itself when
+//! they are missing.
+
+use std::io::{BufRead, BufReader};
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::{Arc, Mutex, Once};
+use std::thread;
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+/// The workspace root.
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_owned)
+        .unwrap_or_else(|| PathBuf::from(".."))
+}
+
+/// The bench profiles directory.
+pub fn profiles_dir() -> PathBuf {
+    workspace().join("bench-configs")
+}
+
+/// Path of a profile file.
+pub fn profile_path(name: &str) -> PathBuf {
+    profiles_dir().join(format!("{name}.toml"))
+}
+
+fn target_dir() -> PathBuf {
+    // The test executable is target/<profile>/deps/<name>-<hash>.
+    let exe = std::env::current_exe().expect("test executable path");
+    exe.parent()
+        .and_then(Path::parent)
+        .map(Path::to_owned)
+        .expect("target/<profile> directory")
+}
+
+static BUILD: Once = Once::new();
+
+/// Path of the workspace binary `name` (`ankle-daemon`, `ankle-emulator`),
+/// built with `cargo build` if it is not there yet.
+pub fn bin(name: &str) -> PathBuf {
+    let path = target_dir().join(name);
+    if !path.is_file() {
+        BUILD.call_once(|| {
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let status = Command::new(cargo)
+                .args(["build", "-p", "ankle-daemon", "-p", "ankle-emulator"])
+                .current_dir(workspace())
+                .status()
+                .expect("run cargo build");
+            assert!(status.success(), "cargo build of the binaries failed");
+        });
+    }
+    assert!(path.is_file(), "{} missing: run `cargo build --workspace --bins`", path.display());
+    path
+}
+
+/// A free TCP port on loopback.
+pub fn free_port() -> u16 {
+    let l = TcpListener::bind("127.0.0.1:0").expect("bind an ephemeral port");
+    l.local_addr().expect("local addr").port()
+}
+
+/// Lines a child wrote to a stream, collected by a thread.
+#[derive(Debug, Clone, Default)]
+pub struct Lines(Arc<Mutex<Vec<String>>>);
+
+impl Lines {
+    fn collect<R: std::io::Read + Send + 'static>(stream: R, echo: &'static str) -> Self {
+        let lines = Self::default();
+        let sink = lines.0.clone();
+        thread::spawn(move || {
+            for line in BufReader::new(stream).lines() {
+                let Ok(line) = line else { break };
+                if std::env::var_os("E2E_ECHO").is_some() {
+                    eprintln!("[{echo}] {line}");
+                }
+                sink.lock().unwrap_or_else(|e| e.into_inner()).push(line);
+            }
+        });
+        lines
+    }
+
+    /// Everything so far.
+    pub fn snapshot(&self) -> Vec<String> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// The lines that are JSON objects.
+    pub fn json(&self) -> Vec<Value> {
+        self.snapshot()
+            .iter()
+            .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+            .filter(Value::is_object)
+            .collect()
+    }
+}
+
+/// Send SIGTERM to a child.
+fn terminate(child: &Child) {
+    if let Ok(pid) = i32::try_from(child.id()) {
+        let _ = nix::sys::signal::kill(
+            nix::unistd::Pid::from_raw(pid),
+            nix::sys::signal::Signal::SIGTERM,
+        );
+    }
+}
+
+/// An `ankle-emulator serve` process.
+#[derive(Debug)]
+pub struct Emulator {
+    child: Child,
+    /// Its stderr (JSON event lines).
+    pub stderr: Lines,
+    /// Its stdout (the PTY slave path).
+    pub stdout: Lines,
+}
+
+impl Emulator {
+    /// `ankle-emulator serve --link LINK` plus `args`; returns once the link exists.
+    pub fn start(link: &Path, args: &[&str]) -> Self {
+        let _ = std::fs::remove_file(link);
+        let mut child = Command::new(bin("ankle-emulator"))
+            .arg("serve")
+            .arg("--link")
+            .arg(link)
+            .arg("--profile")
+            .arg(profile_path("multi-pma-4"))
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start ankle-emulator serve");
+        let stdout = Lines::collect(child.stdout.take().expect("stdout"), "emulator");
+        let stderr = Lines::collect(child.stderr.take().expect("stderr"), "emulator");
+        let emulator = Self {
+            child,
+            stderr,
+            stdout,
+        };
+        wait_for(Duration::from_secs(10), "the emulator's PTY link", || {
+            std::fs::symlink_metadata(link).is_ok()
+        });
+        emulator
+    }
+
+    /// Kill it (SIGKILL) and reap it.
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    /// Its JSON event lines with `"event": name`.
+    pub fn events(&self, name: &str) -> Vec<Value> {
+        self.stderr
+            .json()
+            .into_iter()
+            .filter(|e| e["event"] == name)
+            .collect()
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+/// An `ankle-daemon` process and an HTTP client for it.
+#[derive(Debug)]
+pub struct Daemon {
+    child: Option<Child>,
+    /// `http://127.0.0.1:PORT`.
+    pub url: String,
+    /// Its `--data-dir`.
+    pub data_dir: PathBuf,
+    /// Its stderr.
+    pub stderr: Lines,
+    /// Bearer token sent with every request, if any.
+    pub token: Option<String>,
+    http: reqwest::blocking::Client,
+}
+
+/// An HTTP answer.
+#[derive(Debug, Clone)]
+pub struct Answer {
+    /// Status code.
+    pub status: u16,
+    /// `Location` header.
+    pub location: Option<String>,
+    /// `Content-Type` header.
+    pub content_type: Option<String>,
+    /// Body text.
+    pub text: String,
+}
+
+impl Answer {
+    /// The body as JSON (`Value::Null` if it is not JSON).
+    pub fn json(&self) -> Value {
+        serde_json::from_str(&self.text).unwrap_or(Value::Null)
+    }
+}
+
+impl Daemon {
+    /// Start `ankle-daemon --data-dir DATA --listen 127.0.0.1:<free> ARGS`
+    /// and wait until it answers `/health`.
+    pub fn start(data_dir: &Path, args: &[&str]) -> Self {
+        Self::start_with_env(data_dir, args, &[])
+    }
+
+    /// [`Daemon::start`] with extra environment variables.
+    pub fn start_with_env(data_dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Self {
+        let port = free_port();
+        let mut child = Command::new(bin("ankle-daemon"))
+            .arg("--data-dir")
+            .arg(data_dir)
+            .arg("--listen")
+            .arg(format!("127.0.0.1:{port}"))
+            .arg("--profiles")
+            .arg(profiles_dir())
+            .arg("--emulator-bin")
+            .arg(bin("ankle-emulator"))
+            .args(args)
+            .envs(env.iter().copied())
+            .current_dir(workspace())
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start ankle-daemon");
+        let stderr = Lines::collect(child.stderr.take().expect("stderr"), "daemon");
+        let mut daemon = Self {
+            child: Some(child),
+            url: format!("http://127.0.0.1:{port}"),
+            data_dir: data_dir.to_owned(),
+            stderr,
+            token: None,
+            http: reqwest::blocking::Client::builder()
+                .timeout(Duration::from_secs(30))
+                .build()
+                .expect("HTTP client"),
+        };
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while Instant::now() < deadline {
+            if let Some(status) = daemon.try_wait() {
+                panic!(
+                    "ankle-daemon exited at start ({status}):\n{}",
+                    daemon.stderr.snapshot().join("\n")
+                );
+            }
+            if daemon.try_get("/api/v1/health").is_some_and(|a| a.status == 200) {
+                return daemon;
+            }
+            thread::sleep(Duration::from_millis(50));
+        }
+        panic!("ankle-daemon did not answer /health within 20 s");
+    }
+
+    fn try_wait(&mut self) -> Option<ExitStatus> {
+        self.child.as_mut().and_then(|c| c.try_wait().ok().flatten())
+    }
+
+    fn request(&self, rb: reqwest::blocking::RequestBuilder) -> reqwest::Result<Answer> {
+        let rb = match &self.token {
+            Some(t) => rb.bearer_auth(t),
+            None => rb,
+        };
+        let r = rb.send()?;
+        let header = |name: reqwest::header::HeaderName| {
+            r.headers()
+                .get(name)
+                .and_then(|v| v.to_str().ok())
+                .map(str::to_owned)
+        };
+        let location = header(reqwest::header::LOCATION);
+        let content_type = header(reqwest::header::CONTENT_TYPE);
+        let status = r.status().as_u16();
+        Ok(Answer {
+            status,
+            location,
+            content_type,
+            text: r.text()?,
+        })
+    }
+
+    fn try_get(&self, path: &str) -> Option<Answer> {
+        self.request(self.http.get(format!("{}{path}", self.url))).ok()
+    }
+
+    /// `GET path`.
+    pub fn get(&self, path: &str) -> Answer {
+        self.request(self.http.get(format!("{}{path}", self.url)))
+            .unwrap_or_else(|e| panic!("GET {path}: {e}"))
+    }
+
+    /// `POST path` with a raw body.
+    pub fn post(&self, path: &str, body: &str) -> Answer {
+        self.request(
+            self.http
+                .post(format!("{}{path}", self.url))
+                .header("content-type", "application/json")
+                .body(body.to_owned()),
+        )
+        .unwrap_or_else(|e| panic!("POST {path}: {e}"))
+    }
+
+    /// `POST /api/v1/runs` with `body`; asserts 201 and returns the run id.
+    pub fn submit(&self, body: &Value) -> i64 {
+        let a = self.post("/api/v1/runs", &body.to_string());
+        assert_eq!(a.status, 201, "POST /runs: {}", a.text);
+        let id = a.json()["id"].as_i64().expect("run id");
+        assert_eq!(a.location.as_deref(), Some(format!("/api/v1/runs/{id}").as_str()));
+        id
+    }
+
+    /// `GET /api/v1/runs/{id}` as JSON.
+    pub fn run(&self, id: i64) -> Value {
+        let a = self.get(&format!("/api/v1/runs/{id}"));
+        assert_eq!(a.status, 200, "GET run {id}: {}", a.text);
+        a.json()
+    }
+
+    /// Wait until run `id` has ended; returns it.
+    pub fn wait_finished(&self, id: i64, timeout: Duration) -> Value {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let run = self.run(id);
+            let state = run["state"].as_str().unwrap_or_default();
+            if !matches!(state, "queued" | "running") {
+                return run;
+            }
+            assert!(Instant::now() < deadline, "run {id} still {state} after {timeout:?}");
+            thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// Wait until run `id` has at least `elapsed_s` of bench time.
+    pub fn wait_progress(&self, id: i64, elapsed_s: f64, timeout: Duration) {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let run = self.run(id);
+            if run["progress"]["elapsed_s"].as_f64().unwrap_or(0.0) >= elapsed_s {
+                return;
+            }
+            assert_eq!(run["state"], "running", "run {id} ended early: {run}");
+            assert!(Instant::now() < deadline, "run {id} did not reach {elapsed_s} s: {run}");
+            thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Wait until the bench link is connected.
+    pub fn wait_connected(&self, timeout: Duration) -> Value {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let bench = self.get("/api/v1/bench").json();
+            if bench["link"]["state"] == "connected" {
+                return bench;
+            }
+            assert!(Instant::now() < deadline, "bench not connected after {timeout:?}: {bench}");
+            thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// The samples CSV of run `id` (header + rows).
+    pub fn samples_csv(&self, id: i64) -> String {
+        let a = self.get(&format!("/api/v1/runs/{id}/samples"));
+        assert_eq!(a.status, 200, "samples of run {id}: {}", a.text);
+        a.text
+    }
+
+    /// Kill the daemon (SIGKILL): no chance to clean up.
+    pub fn kill(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+
+    /// Stop the daemon (SIGTERM) and wait for it.
+    pub fn stop(&mut self) -> Option<ExitStatus> {
+        let mut c = self.child.take()?;
+        terminate(&c);
+        c.wait().ok()
+    }
+}
+
+impl Drop for Daemon {
+    fn drop(&mut self) {
+        if let Some(c) = self.child.as_ref() {
+            terminate(c);
+        }
+        if let Some(mut c) = self.child.take() {
+            let deadline = Instant::now() + Duration::from_secs(5);
+            while Instant::now() < deadline {
+                if c.try_wait().ok().flatten().is_some() {
+                    return;
+                }
+                thread::sleep(Duration::from_millis(20));
+            }
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// Poll `ok` until it holds or `timeout` passes (then panic naming `what`).
+pub fn wait_for(timeout: Duration, what: &str, mut ok: impl FnMut() -> bool) {
+    let deadline = Instant::now() + timeout;
+    while !ok() {
+        assert!(Instant::now() < deadline, "timed out waiting for {what}");
+        thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A sine trajectory request body.
+pub fn sine_run(profile: &str, amplitude_deg: f64, omega_rad_s: f64, duration_s: f64) -> Value {
+    serde_json::json!({
+        "profile": profile,
+        "trajectory": {"kind": "sine", "amplitude_deg": amplitude_deg,
+                       "omega_rad_s": omega_rad_s, "duration_s": duration_s},
+    })
+}
+
+/// `ankle-emulator simulate` of the same case; its JSON summary.
+pub fn simulate(
+    profile: &str,
+    trajectory: &str,
+    duration_s: f64,
+    load_kg: f64,
+    seed: u64,
+    gains: &str,
+) -> Value {
+    let out = Command::new(bin("ankle-emulator"))
+        .arg("simulate")
+        .arg("--profile")
+        .arg(profile_path(profile))
+        .args(["--trajectory", trajectory])
+        .arg("--duration")
+        .arg(duration_s.to_string())
+        .arg("--load-kg")
+        .arg(load_kg.to_string())
+        .arg("--seed")
+        .arg(seed.to_string())
+        .args(["--gains", gains])
+        .output()
+        .expect("run ankle-emulator simulate");
+    assert!(
+        out.status.success(),
+        "simulate failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("simulate prints JSON")
+}
+
+/// Number of data rows of a CSV text (without its header).
+pub fn csv_rows(csv: &str) -> usize {
+    csv.lines().count().saturating_sub(1)
+}

@@ -107,6 +107,7 @@ async fn start(spec: &EmulatorSpec) -> anyhow::Result<Child> {
         .arg(&spec.link_path)
         .arg("--speed")
         .arg(spec.speed.as_arg())
+        .arg("--exit-with-parent")
         .args(&spec.extra_args)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())

@@ -689,6 +689,17 @@ impl Manager {
             Err(e) => return Err(format!("Configure: {e}")),
         }
         if virtual_bench {
+            // Faults of an earlier run (link faults survive `ResetPlant`).
+            // A still-faulty link may lose the answer: try a few times.
+            let clear = HostToMcu::Emulator(EmulatorCommand::InjectFault(FaultInjection::ClearFaults));
+            let mut cleared = Err(String::new());
+            for _ in 0..3 {
+                cleared = self.expect_ack("ClearFaults", clear.clone()).await;
+                if cleared.is_ok() {
+                    break;
+                }
+            }
+            cleared?;
             self.expect_ack("SetPlant", HostToMcu::Emulator(plan.set_plant))
                 .await?;
             let reset = EmulatorCommand::ResetPlant { seed: plan.seed };
@@ -790,6 +801,17 @@ impl Manager {
             mcu_reported_samples: active.mcu_reported_samples,
             analysis,
         };
+        let injected = !active.plan.faults_before_arm.is_empty()
+            || !active.plan.faults_after_start.is_empty()
+            || !active.plan.faults_timed.is_empty();
+        if injected && self.connected {
+            // Stop corrupting the link now rather than at the next run's set-up.
+            let link = self.link.clone();
+            tokio::spawn(async move {
+                let clear = HostToMcu::Emulator(EmulatorCommand::InjectFault(FaultInjection::ClearFaults));
+                let _ = link.send(clear).await;
+            });
+        }
         let measurements = evaluate(&metrics, &active.plan.limits);
         let outcome = RunOutcome {
             verdict: verdict(state, &measurements),

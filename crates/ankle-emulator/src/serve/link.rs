@@ -164,7 +164,14 @@ fn spawn_reader<R: Read + Send + 'static>(mut port: R, tx: Sender<Inbound>) {
                     continue;
                 }
                 Ok(n) => n,
-                Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::Interrupted | ErrorKind::WouldBlock) => continue,
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        ErrorKind::TimedOut | ErrorKind::Interrupted | ErrorKind::WouldBlock
+                    ) =>
+                {
+                    continue;
+                }
                 Err(_) => {
                     thread::sleep(Duration::from_millis(20));
                     continue;
@@ -208,7 +215,9 @@ fn spawn_acceptor(
                 .peer_addr()
                 .map_or_else(|_| "?".to_owned(), |a| a.to_string());
             let _ = stream.set_nodelay(true);
-            let Ok(reader) = stream.try_clone() else { continue };
+            let Ok(reader) = stream.try_clone() else {
+                continue;
+            };
             *current.lock().unwrap_or_else(|e| e.into_inner()) = Some(stream);
             if tx.send(Inbound::Connected(peer.clone())).is_err() {
                 return;

@@ -28,9 +28,9 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 
-use anyhow::Context;
 use ankle_profile::BenchProfile;
 use ankle_protocol::{HostToMcu, McuToHost, SeqCounter, encode_frame};
+use anyhow::Context;
 use clap::{Args, ValueEnum};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -81,6 +81,23 @@ pub struct ServeArgs {
     /// Seed of the plant noise at start and of the link-fault decisions.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Exit when the parent process dies (for a child of `ankle-daemon
+    /// --emulate`, which may be killed without a chance to stop it).
+    #[arg(long)]
+    pub exit_with_parent: bool,
+}
+
+/// Exit the process as soon as the parent process is gone (we are re-parented).
+fn exit_with_parent() {
+    let parent = std::os::unix::process::parent_id();
+    std::thread::spawn(move || {
+        loop {
+            std::thread::sleep(Duration::from_millis(100));
+            if std::os::unix::process::parent_id() != parent {
+                std::process::exit(0);
+            }
+        }
+    });
 }
 
 fn default_profile() -> PathBuf {
@@ -93,6 +110,9 @@ fn default_profile() -> PathBuf {
 
 /// Run `serve` until the process is stopped.
 pub fn run(args: &ServeArgs) -> anyhow::Result<()> {
+    if args.exit_with_parent {
+        exit_with_parent();
+    }
     let profile_path = args.profile.clone().unwrap_or_else(default_profile);
     let profile = BenchProfile::load(&profile_path)
         .with_context(|| format!("loading {}", profile_path.display()))?;

@@ -160,10 +160,16 @@ mod tests {
         let t0 = Instant::now();
         let mut p = Pacer::new(Speed::Max, 0, t0);
         p.on_ack(10_000, t0);
-        assert_eq!(p.next(t0, 59_000, 59_000, P, true), Pace::Step { lossless: true });
+        assert_eq!(
+            p.next(t0, 59_000, 59_000, P, true),
+            Pace::Step { lossless: true }
+        );
         assert!(matches!(p.next(t0, 60_000, 60_000, P, true), Pace::Wait(_)));
         p.on_ack(20_000, t0);
-        assert_eq!(p.next(t0, 60_000, 60_000, P, true), Pace::Step { lossless: true });
+        assert_eq!(
+            p.next(t0, 60_000, 60_000, P, true),
+            Pace::Step { lossless: true }
+        );
     }
 
     #[test]
@@ -174,10 +180,16 @@ mod tests {
         assert!(matches!(p.next(t0, 60_000, 60_000, P, true), Pace::Wait(_)));
         let later = t0 + HOST_SILENT_AFTER + Duration::from_millis(1);
         // First call after the silence re-anchors at the present bench time.
-        assert!(matches!(p.next(later, 60_000, 60_000, P, true), Pace::Wait(_)));
+        assert!(matches!(
+            p.next(later, 60_000, 60_000, P, true),
+            Pace::Wait(_)
+        ));
         assert!(!p.host_pacing());
         let one_ms = later + Duration::from_micros(1_000);
-        assert_eq!(p.next(one_ms, 60_000, 60_000, P, true), Pace::Step { lossless: false });
+        assert_eq!(
+            p.next(one_ms, 60_000, 60_000, P, true),
+            Pace::Step { lossless: false }
+        );
     }
 
     #[test]
