@@ -141,7 +141,7 @@ impl ControlLaw for PaperLaw {
 }
 
 /// The law the controller runs, chosen by [`ControllerKind`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Law {
     /// [`ControllerKind::Paper`].
     Paper(PaperLaw),

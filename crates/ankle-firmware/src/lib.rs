@@ -35,24 +35,33 @@
 //! instead (needs the load mass). Margin: recruit until n F ≥ (1 + 0.2) F_l.
 //!
 //! # Cycle budget (Cortex-M3 at 72 MHz, no FPU)
-//! 1 kHz control → 72 000 cycles per period. Soft-float f32 (compiler-rt
-//! `__aeabi_f*`) costs roughly add/sub 30–60, mul 30–50, div 70–150, compare
-//! ~20 cycles; libm `sinf`/`cosf` ~1 000–2 000 cycles each.
-//! One [`Controller::step`] in Running with a sine reference:
-//! * reference: one `sinf` + one `cosf` + ~8 flops ≈ 3 000–4 500 cycles;
-//! * rate estimate, PID with anti-windup, duty, PWM compare: ~25 flops +
-//!   integer work ≈ 1 500 cycles;
-//! * supervisor (watchdog, plausibility, limits): ~12 compares/flops ≈ 500;
-//! * recruitment accumulation every period: 5 adds ≈ 250; the decision every
-//!   50th period: two eq 13 polynomials (~20 flops), up to 4 compares, one
-//!   `sinf` with the model source ≈ 1 500–3 500, i.e. < 100 per period averaged;
-//! * glue, sample assembly, board calls ≈ 1 000.
+//! 1 kHz control → 72 000 cycles per period. Soft-float (compiler-rt
+//! `__aeabi_f*`) costs roughly: f32 add/sub 30–60 cycles, mul 30–50, div
+//! 70–150, compare ~20, int↔float ~30–50; libm's `sinf`/`cosf` reduce the
+//! argument and evaluate their polynomial in f64 (soft f64 ≈ 2× f32), about
+//! 1 000–1 500 cycles each. Counted for one [`Controller::step`] in Running,
+//! sine reference, transducer source:
 //!
-//! Estimate: about 7 000–8 000 cycles per period (~10 % of the budget),
-//! worst case (recruitment period, model source, chirp) under 12 000 cycles
-//! (< 17 %). RAM: the [`Controller`] is about 2.3 KiB, 2 KiB of it the point
-//! table ([`TABLE_CAPACITY`] vertices). The host-side criterion bench
-//! (`benches/step.rs`) measures the same step on x86.
+//! | part | work | cycles |
+//! |---|---|---|
+//! | reference | `sinf` + `cosf` + 5 flops | 2 300–3 200 |
+//! | rate estimate, PID + anti-windup, duty, PWM compare | ~22 flops, 1 div, `roundf` | 1 000–1 400 |
+//! | sensor plausibility, limits, watchdog | ~10 compares, 2 conversions | 400–600 |
+//! | recruitment accumulation (every period) | 5 adds | 200–300 |
+//! | sample assembly, flags, board calls, glue | 3 conversions, copies | 500–800 |
+//! | **every period** | | **≈ 4 400–6 300** |
+//! | recruitment decision (every 50th period) | 5 means, 2 × eq 13 + eq 17, ≤ 4 × F_o/F_l | + 2 500–3 500 |
+//! | model source (`LoadForceSource::Model`) | + `sinf` and eq 9 terms | + 1 500–2 000 |
+//!
+//! So ≈ 6 000 cycles (≈ 8 % of the period) typically and under 12 000
+//! (< 17 %) in the worst period (recruitment decision, model source, chirp
+//! reference). RAM: the [`Controller`] is 2 440 bytes, 2 KiB of it the point
+//! table ([`TABLE_CAPACITY`] vertices); the stack of `step` is a few hundred
+//! bytes (no recursion, no heap).
+//!
+//! Host figure (criterion, `cargo bench -p ankle-firmware --bench step`,
+//! shared 2-core x86 machine, medians): one step ≈ 140 ns (Multi-PMA N = 4,
+//! sine, transducer), ≈ 140–155 ns for a recruitment period (either source).
 
 #![no_std]
 
