@@ -6,10 +6,15 @@ use crate::config::PidGains;
 /// Largest command, % duty (|u| is clipped to this and then becomes the duty).
 pub const COMMAND_LIMIT_PCT: f32 = 100.0;
 
-/// Encoder samples spanned by the rate estimate. At 1 kHz a 16 ms window
-/// bounds the quantisation error of one count (0.036°) to ±2.25 °/s while
-/// delaying the estimate by 8 ms, a sixth of the 50 ms PWM period.
-pub const RATE_WINDOW_SAMPLES: usize = 16;
+/// Encoder samples spanned by the rate estimate (an endpoint difference over
+/// the window). At 1 kHz a 10 ms window bounds the error of one encoder count
+/// (0.036°) to ±3.6 °/s (±18 % duty at the simulation-section Kd = 5 %/(°/s),
+/// ±3 % at the experiment Kd) and delays the estimate by 5 ms. The delay
+/// matters more than the noise: in closed loop on the BENCH-MODEL plant
+/// (20 sin t, simulation gains) a 16 ms window made D-PMA limit-cycle near
+/// θ = 0 (RMSE 2.10° against 1.38° at 10 ms; 32 ms: 4.2°), while 4–12 ms
+/// windows all track.
+pub const RATE_WINDOW_SAMPLES: usize = 10;
 
 /// One PID output.
 #[derive(Debug, Clone, Copy, PartialEq)]

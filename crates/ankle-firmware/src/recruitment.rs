@@ -30,9 +30,10 @@
 //! S-PMA recruits 1 + 1 and D-PMA 2 + 2 always (all-or-nothing).
 //!
 //! On the BENCH-MODEL plant (θd = 20 sin t, 3 kg, simulation gains, N = 4,
-//! transducer source) this recruits 1 until 1.0 s, 2 until 2.1 s, the
-//! antagonist staying at 1 — the paper's Fig. 10 (1.0–2.4 s); checked in
-//! the emulator's closed-loop tests.
+//! transducer source) this recruits 1 until 1.0 s, 2 until 2.35 s, the
+//! antagonist staying at 1 — the paper's Fig. 10 (1.0–2.4 s). Measured in
+//! closed loop against `ankle-model` at 1 kHz; this crate's own tests check
+//! the rules, the closed loop belongs to `ankle-emulator`'s tests.
 
 use crate::board::Side;
 use crate::config::{ControlConfig, LoadForceSource, Mode};
