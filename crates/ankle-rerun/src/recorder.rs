@@ -660,12 +660,16 @@ fn start_live(
 ) -> Result<LiveHandle, RecorderError> {
     let counters = Arc::new(LiveCounters::default());
     let grpc = Arc::new(GrpcSink::new(parse_proxy(target.url())?));
-    let rec = builder(setup).buffered()?;
-    rec.set_sink(Box::new(LiveSink {
+    let sink: Box<dyn LogSink> = Box::new(LiveSink {
         grpc: grpc.clone(),
         unconnected_budget: AtomicI64::new(UNCONNECTED_BUDGET),
         counters: counters.clone(),
-    }));
+    });
+    // Built with its sink (not swapped in later: a swap flushes the new sink,
+    // which waits for a connection that may never come).
+    let rec = builder(setup)
+        .batcher_config(ChunkBatcherConfig::LOW_LATENCY)
+        .set_sinks(vec![sink])?;
     let (tx, rx) = mpsc::sync_channel(config.live_queue_batches.max(1));
     let (done_tx, done) = mpsc::channel();
     let worker = LiveWorker {
@@ -679,7 +683,10 @@ fn start_live(
     std::thread::Builder::new()
         .name("ankle-rerun-live".into())
         .spawn(move || {
+            let mut worker = worker;
             worker.run(rx);
+            // Drained: everything was handed to the connection (and flushed if
+            // connected). Dropping the worker may still wait for the gRPC client.
             done_tx.send(()).ok();
         })
         .map_err(|e| RecorderError::Spawn("rerun live", e))?;
@@ -729,7 +736,7 @@ impl LiveWorker {
         }
     }
 
-    fn run(mut self, rx: Receiver<Work>) {
+    fn run(&mut self, rx: Receiver<Work>) {
         self.wait_for_viewer();
         for work in rx {
             let samples = match &work {
@@ -752,10 +759,11 @@ impl LiveWorker {
                 Err(e) => tracing::warn!("rerun live: {e}"),
             }
         }
-        if let Err(e) = self.rec.flush_blocking() {
+        if self.connected()
+            && let Err(e) = self.rec.flush_blocking()
+        {
             tracing::debug!("rerun live flush: {e}");
         }
-        self.connected();
     }
 }
 
