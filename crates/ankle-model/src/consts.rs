@@ -18,3 +18,5 @@ pub const CRITICAL_PRESSURE_RATIO: f64 = 0.528;
 pub const PA_PER_MPA: f64 = 1.0e6;
 /// Millimetres per metre.
 pub const MM_PER_M: f64 = 1.0e3;
+/// Metres per millimetre (a multiplication is cheaper than a division in the integrator).
+pub const M_PER_MM: f64 = 1.0e-3;

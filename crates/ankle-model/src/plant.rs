@@ -134,7 +134,7 @@ struct Derived {
     supply_pa: f64,
     inertia_kg_m2: f64,
     hysteresis_half_n: f64,
-    hysteresis_smoothing_mm_per_s: f64,
+    hysteresis_inverse_smoothing_s_per_mm: f64,
     dead_time_s: f64,
     stuck_open_mask: u8,
     stuck_closed_mask: u8,
@@ -180,9 +180,8 @@ impl Derived {
             supply_pa: ATMOSPHERIC_PRESSURE_PA + params.supply_mpa * PA_PER_MPA,
             inertia_kg_m2: params.ankle.total_inertia_kg_m2(),
             hysteresis_half_n: params.pma_hysteresis_n / 2.0,
-            hysteresis_smoothing_mm_per_s: params.ankle.coulomb_smoothing_rad_s
-                * params.ankle.pulley_radius_m
-                * 1.0e3,
+            hysteresis_inverse_smoothing_s_per_mm: 1.0
+                / (params.ankle.coulomb_smoothing_rad_s * params.ankle.pulley_radius_m * 1.0e3),
             dead_time_s: params.valve.dead_time_ms * 1.0e-3,
             stuck_open_mask: stuck_open_mask & mounted_mask,
             stuck_closed_mask: stuck_closed_mask & mounted_mask,
@@ -459,7 +458,7 @@ impl Plant {
             return static_n;
         }
         let direction =
-            (contraction_rate_mm_per_s / self.derived.hysteresis_smoothing_mm_per_s).tanh();
+            (contraction_rate_mm_per_s * self.derived.hysteresis_inverse_smoothing_s_per_mm).tanh();
         (static_n - half * direction).max(0.0)
     }
 

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::consts::MM_PER_M;
+use crate::consts::{M_PER_MM, MM_PER_M};
 
 /// Fitted coefficients of the PMA static force model, eq 13 with Table 1.
 ///
@@ -116,7 +116,7 @@ impl ChamberVolume {
     /// Eq 21 without the lower limit, m³:
     /// V = π D0² / (4 sin²α0) · (L0 − ε)(1 − (L0 − ε)² cos²α0 / L0²).
     pub fn geometric_volume_m3(&self, contraction_mm: f64) -> f64 {
-        let length_m = self.rest_length_m - contraction_mm / MM_PER_M;
+        let length_m = self.rest_length_m - contraction_mm * M_PER_MM;
         self.area_factor_m2 * length_m * (1.0 - length_m * length_m * self.cos2_over_l0_sq_per_m2)
     }
 
@@ -133,8 +133,8 @@ impl ChamberVolume {
         if self.geometric_volume_m3(contraction_mm) <= self.min_volume_m3 {
             return 0.0;
         }
-        let length_m = self.rest_length_m - contraction_mm / MM_PER_M;
-        let rate_m_per_s = contraction_rate_mm_per_s / MM_PER_M;
+        let length_m = self.rest_length_m - contraction_mm * M_PER_MM;
+        let rate_m_per_s = contraction_rate_mm_per_s * M_PER_MM;
         self.area_factor_m2
             * (3.0 * length_m * length_m * self.cos2_over_l0_sq_per_m2 - 1.0)
             * rate_m_per_s
