@@ -6,6 +6,17 @@
 //! simulate`) and the daemon use, so that both give the same figures for the
 //! same samples: feed every `Telemetry` to [`MetricsAccumulator::push`] in
 //! arrival order, then [`MetricsAccumulator::finish`].
+//!
+//! # The contract that makes offline and daemon figures equal
+//! * The samples of a run are the `Telemetry` messages whose `flags` have
+//!   `StateFlags::RUNNING` set, received between `Start` and `RunFinished`
+//!   (the virtual MCU counts exactly those in `RunFinished::samples`).
+//! * Push them in arrival order, with [`MetricsAccumulator::new`]`(`
+//!   [`StallCriteria::default`]`())` unless a run states other thresholds.
+//! * Air: [`MetricsAccumulator::set_air_g`]`(PlantReport::air_used_mg as f64 / 1e3)`.
+//! * Every sum is f64 in sample order; angles come from
+//!   `Telemetry::angle_deg` / `desired_deg` (encoder counts, millidegrees),
+//!   so equal samples give bit-identical [`RunMetrics`].
 
 mod metrics;
 pub mod recruitment;

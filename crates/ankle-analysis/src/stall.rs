@@ -59,14 +59,6 @@ impl Default for StallCriteria {
     }
 }
 
-/// One buffered sample: time relative to the first sample (s), θ, |e| (degrees).
-#[derive(Debug, Clone, Copy)]
-struct Point {
-    t_s: f64,
-    actual_deg: f64,
-    abs_error_deg: f64,
-}
-
 /// The halted run being grown.
 #[derive(Debug, Clone, Copy)]
 struct OpenRun {
@@ -79,11 +71,46 @@ struct OpenRun {
     max_abs_error_after_end_deg: f64,
 }
 
+/// Sliding-window maximum of one quantity: a deque of (sample index,
+/// value) with values decreasing from front to back, so the front is the
+/// maximum of the window; amortised O(1) per sample.
+#[derive(Debug, Clone, Default)]
+struct WindowMax {
+    q: VecDeque<(u64, f64)>,
+}
+
+impl WindowMax {
+    fn push(&mut self, index: u64, value: f64) {
+        while self.q.back().is_some_and(|&(_, v)| v <= value) {
+            self.q.pop_back();
+        }
+        self.q.push_back((index, value));
+    }
+
+    /// Forget the samples before `first_index`.
+    fn trim(&mut self, first_index: u64) {
+        while self.q.front().is_some_and(|&(i, _)| i < first_index) {
+            self.q.pop_front();
+        }
+    }
+
+    fn max(&self) -> Option<f64> {
+        self.q.front().map(|&(_, v)| v)
+    }
+}
+
 /// Streaming stall detector (see the module docs for the rule).
 #[derive(Debug, Clone)]
 pub struct StallDetector {
     criteria: StallCriteria,
-    window: VecDeque<Point>,
+    /// The window's samples: (index, time relative to the first sample, s),
+    /// front = oldest kept.
+    window: VecDeque<(u64, f64)>,
+    next_index: u64,
+    angle_max: WindowMax,
+    /// Maximum of −θ, i.e. minus the minimum angle.
+    angle_neg_max: WindowMax,
+    abs_error_max: WindowMax,
     open: Option<OpenRun>,
     stalls: Vec<[f64; 2]>,
 }
@@ -94,6 +121,10 @@ impl StallDetector {
         Self {
             criteria,
             window: VecDeque::new(),
+            next_index: 0,
+            angle_max: WindowMax::default(),
+            angle_neg_max: WindowMax::default(),
+            abs_error_max: WindowMax::default(),
             open: None,
             stalls: Vec::new(),
         }
@@ -107,14 +138,15 @@ impl StallDetector {
     /// Add the next sample: `t_s` relative to the first sample (non-decreasing),
     /// measured angle and angle error in degrees.
     pub fn push(&mut self, t_s: f64, actual_deg: f64, error_deg: f64) {
-        let point = Point {
-            t_s,
-            actual_deg,
-            abs_error_deg: error_deg.abs(),
-        };
-        self.window.push_back(point);
+        let abs_error_deg = error_deg.abs();
+        let index = self.next_index;
+        self.next_index += 1;
+        self.window.push_back((index, t_s));
+        self.angle_max.push(index, actual_deg);
+        self.angle_neg_max.push(index, -actual_deg);
+        self.abs_error_max.push(index, abs_error_deg);
         self.trim_window(t_s);
-        self.note_sample_in_open_run(point);
+        self.note_sample_in_open_run(abs_error_deg);
         match self.halted_window() {
             Some((start_s, end_s)) => self.extend_or_open(start_s, end_s),
             None => self.close_if_unreachable(),
@@ -129,55 +161,53 @@ impl StallDetector {
 
     /// Keep as front the newest sample at least one window before `now_s`.
     fn trim_window(&mut self, now_s: f64) {
-        while self.window.len() >= 2 && now_s - self.window[1].t_s >= self.criteria.window_s {
+        while self.window.len() >= 2 && now_s - self.window[1].1 >= self.criteria.window_s {
             self.window.pop_front();
+        }
+        if let Some(&(first, _)) = self.window.front() {
+            self.angle_max.trim(first);
+            self.angle_neg_max.trim(first);
+            self.abs_error_max.trim(first);
         }
     }
 
-    fn note_sample_in_open_run(&mut self, point: Point) {
+    fn note_sample_in_open_run(&mut self, abs_error_deg: f64) {
         if let Some(run) = self.open.as_mut() {
-            run.max_abs_error_after_end_deg =
-                run.max_abs_error_after_end_deg.max(point.abs_error_deg);
+            run.max_abs_error_after_end_deg = run.max_abs_error_after_end_deg.max(abs_error_deg);
         }
     }
 
     /// `Some((front_time, back_time))` if the current window spans a full
     /// window length and the ankle moved slower than the halt speed in it.
     fn halted_window(&self) -> Option<(f64, f64)> {
-        let front = self.window.front()?;
-        let back = self.window.back()?;
-        let span_s = back.t_s - front.t_s;
+        let &(_, front_s) = self.window.front()?;
+        let &(_, back_s) = self.window.back()?;
+        let span_s = back_s - front_s;
         if span_s < self.criteria.window_s {
             return None;
         }
-        let (lo, hi) = self
-            .window
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p.actual_deg), hi.max(p.actual_deg))
-            });
+        let hi = self.angle_max.max()?;
+        let lo = -self.angle_neg_max.max()?;
         let halted = hi - lo <= self.criteria.halt_speed_deg_per_s * span_s;
-        halted.then_some((front.t_s, back.t_s))
+        halted.then_some((front_s, back_s))
     }
 
     fn window_max_abs_error(&self) -> f64 {
-        self.window
-            .iter()
-            .fold(0.0_f64, |acc, p| acc.max(p.abs_error_deg))
+        self.abs_error_max.max().unwrap_or(0.0)
     }
 
     fn extend_or_open(&mut self, start_s: f64, end_s: f64) {
         let window_max = self.window_max_abs_error();
-        if let Some(run) = self.open.as_mut() {
-            if start_s <= run.end_s + self.criteria.merge_gap_s {
-                run.end_s = end_s;
-                run.max_abs_error_deg = run
-                    .max_abs_error_deg
-                    .max(run.max_abs_error_after_end_deg)
-                    .max(window_max);
-                run.max_abs_error_after_end_deg = 0.0;
-                return;
-            }
+        if let Some(run) = self.open.as_mut()
+            && start_s <= run.end_s + self.criteria.merge_gap_s
+        {
+            run.end_s = end_s;
+            run.max_abs_error_deg = run
+                .max_abs_error_deg
+                .max(run.max_abs_error_after_end_deg)
+                .max(window_max);
+            run.max_abs_error_after_end_deg = 0.0;
+            return;
         }
         self.close_open_run();
         self.open = Some(OpenRun {
@@ -191,10 +221,10 @@ impl StallDetector {
     /// Close the open run once no later window can reach back to it.
     fn close_if_unreachable(&mut self) {
         let Some(run) = self.open else { return };
-        let Some(front) = self.window.front() else {
+        let Some(&(_, front_s)) = self.window.front() else {
             return;
         };
-        if front.t_s > run.end_s + self.criteria.merge_gap_s {
+        if front_s > run.end_s + self.criteria.merge_gap_s {
             self.close_open_run();
         }
     }

@@ -1,7 +1,8 @@
 //! Speed of the offline closed loop: `simulate` of a long run (Multi-PMA
 //! N = 4, 20 sin t, 3 kg, experiment gains, 600 s of bench time), reported
 //! as simulated seconds per wall-clock second on one core (target ≥ 1000×).
-//! Prints the median of 5 runs and each run's figure.
+//! Prints the median of 5 runs and each run's figure, at the profile's
+//! physics step (0.1 ms) and, for comparison, at 0.5 ms and 1 ms RK4 steps.
 //!
 //! Run: `cargo bench -p ankle-emulator --bench simulate_speed`.
 
@@ -17,9 +18,17 @@ const RUNS: usize = 5;
 fn main() {
     // `cargo bench` passes `--bench`; nothing else to parse.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench-configs");
-    for profile_name in ["multi-pma-4", "s-pma"] {
-        let profile =
+    for (profile_name, step_s) in [
+        ("multi-pma-4", None),
+        ("s-pma", None),
+        ("multi-pma-4", Some(5e-4)),
+        ("multi-pma-4", Some(1e-3)),
+    ] {
+        let mut profile =
             BenchProfile::load(dir.join(format!("{profile_name}.toml"))).expect("profile");
+        if let Some(step_s) = step_s {
+            profile.physics.step_s = step_s;
+        }
         let trajectory = TrajectorySpec::parse("sine:20:1").expect("trajectory");
         let mut ratios = Vec::new();
         for _ in 0..RUNS {
@@ -36,8 +45,9 @@ fn main() {
         sorted.sort_by(f64::total_cmp);
         let median = sorted[RUNS / 2];
         println!(
-            "simulate {profile_name} sine:20:1 {SIMULATED_S} s: median {median:.0}× real time \
-             (runs: {})",
+            "simulate {profile_name} sine:20:1 {SIMULATED_S} s, RK4 step {} ms: median {median:.0}× \
+             real time (runs: {})",
+            profile.physics.step_s * 1e3,
             ratios
                 .iter()
                 .map(|r| format!("{r:.0}×"))

@@ -92,7 +92,7 @@ fn run_with_idle_periods(
         if collect(&mut out, &mut samples) {
             return samples;
         }
-        if bench.bench_time_us() % 50_000 == 0 {
+        if bench.bench_time_us().is_multiple_of(50_000) {
             let hb = HostToMcu::Heartbeat {
                 host_time_us: 0,
                 ack_mcu_time_us: bench.mcu_time_us(),

@@ -14,6 +14,8 @@ pub(crate) struct PlantBoard<'a> {
     pub(crate) now_us: u64,
     /// Valve masks the firmware set: (side A, side B), bit i = PMA i open.
     pub(crate) valves: (u8, u8),
+    /// PMAs the firmware recruited: (n_A, n_B), the first n of each side.
+    pub(crate) recruited: (u8, u8),
 }
 
 fn model_side(side: Side) -> ankle_model::Side {
@@ -26,6 +28,10 @@ fn model_side(side: Side) -> ankle_model::Side {
 impl Board for PlantBoard<'_> {
     fn set_valves(&mut self, mask_a: u8, mask_b: u8) {
         self.valves = (mask_a & 0x0f, mask_b & 0x0f);
+    }
+
+    fn set_recruited(&mut self, n_a: u8, n_b: u8) {
+        self.recruited = (n_a, n_b);
     }
 
     fn encoder_counts(&mut self) -> i32 {

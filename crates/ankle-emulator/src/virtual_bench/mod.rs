@@ -178,14 +178,13 @@ impl VirtualBench {
             sensors: &mut self.sensors,
             now_us: self.bench_time_us - self.mcu_epoch_us,
             valves: (0, 0),
+            recruited: (0, 0),
         };
         let output = self.controller.step(&mut board);
         let (mask_a, mask_b) = board.valves;
+        let (n_a, n_b) = board.recruited;
         let sample = output.sample;
-        let inputs = ValveInputs::new(
-            mask_a | (mask_b << 4),
-            first_n(sample.recruited_a) | (first_n(sample.recruited_b) << 4),
-        );
+        let inputs = ValveInputs::new(mask_a | (mask_b << 4), first_n(n_a) | (first_n(n_b) << 4));
         self.plant.advance(f64::from(period_us) * 1e-6, &inputs);
         self.bench_time_us += u64::from(period_us);
 
