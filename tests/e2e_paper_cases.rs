@@ -21,7 +21,10 @@ const LOAD_KG: f64 = 3.0;
 
 fn check_profile(profile: &'static str, cases: &[Case], seed: u64) {
     let dir = tempfile::tempdir().expect("temp dir");
-    let emulator_profile = format!("--emulator-arg=--profile={}", profile_path(profile).display());
+    let emulator_profile = format!(
+        "--emulator-arg=--profile={}",
+        profile_path(profile).display()
+    );
     let daemon = Daemon::start(
         dir.path(),
         &["--emulate", "--emulate-speed", "max", &emulator_profile],
@@ -51,7 +54,10 @@ fn check_profile(profile: &'static str, cases: &[Case], seed: u64) {
 }
 
 fn compare(case: &Case, run: &Value, offline: &Value) {
-    let label = format!("{} {} {}·sin({} t)", case.profile, case.gains, case.amplitude_deg, case.omega_rad_s);
+    let label = format!(
+        "{} {} {}·sin({} t)",
+        case.profile, case.gains, case.amplitude_deg, case.omega_rad_s
+    );
     assert_eq!(run["state"], "completed", "{label}: {run}");
     assert_eq!(run["verdict"], "pass", "{label}: {run}");
     let m = &run["metrics"];
@@ -63,26 +69,73 @@ fn compare(case: &Case, run: &Value, offline: &Value) {
     for key in ["rmse_deg", "err_min_deg", "err_max_deg", "stall_time_s"] {
         let (a, b) = (m[key].as_f64(), offline[key].as_f64());
         let (Some(a), Some(b)) = (a, b) else {
-            panic!("{label}: {key} missing: daemon {:?} offline {:?}", m[key], offline[key]);
+            panic!(
+                "{label}: {key} missing: daemon {:?} offline {:?}",
+                m[key], offline[key]
+            );
         };
-        assert!((a - b).abs() <= 1e-9, "{label}: {key} daemon {a} offline {b}");
+        assert!(
+            (a - b).abs() <= 1e-9,
+            "{label}: {key} daemon {a} offline {b}"
+        );
     }
-    assert_eq!(m["recruitment_histogram"], offline["recruitment_histogram"], "{label}");
+    assert_eq!(
+        m["recruitment_histogram"], offline["recruitment_histogram"],
+        "{label}"
+    );
     assert_eq!(m["sequence"]["missing_samples"], 0, "{label}: lost samples");
-    assert_eq!(m["sequence"]["out_of_order_samples"], 0, "{label}: reordered samples");
+    assert_eq!(
+        m["sequence"]["out_of_order_samples"], 0,
+        "{label}: reordered samples"
+    );
     assert_eq!(m["corrupted_frames"], 0, "{label}");
 }
 
 /// Simulation section (Kp = 50 %/deg, Kd = 5 %/(deg/s)) and experiment
 /// section (Kp = 1000 %/rad, Kd = 50 %/(rad/s)) of the paper.
 const CASES: &[Case] = &[
-    Case { profile: "s-pma", gains: "simulation", amplitude_deg: 20.0, omega_rad_s: 1.0 },
-    Case { profile: "d-pma", gains: "simulation", amplitude_deg: 20.0, omega_rad_s: 1.0 },
-    Case { profile: "multi-pma-4", gains: "simulation", amplitude_deg: 20.0, omega_rad_s: 1.0 },
-    Case { profile: "multi-pma-2", gains: "experiment", amplitude_deg: 20.0, omega_rad_s: 1.0 },
-    Case { profile: "multi-pma-2", gains: "experiment", amplitude_deg: 20.0, omega_rad_s: 2.0 },
-    Case { profile: "multi-pma-4", gains: "experiment", amplitude_deg: 20.0, omega_rad_s: 1.0 },
-    Case { profile: "multi-pma-4", gains: "experiment", amplitude_deg: 20.0, omega_rad_s: 2.0 },
+    Case {
+        profile: "s-pma",
+        gains: "simulation",
+        amplitude_deg: 20.0,
+        omega_rad_s: 1.0,
+    },
+    Case {
+        profile: "d-pma",
+        gains: "simulation",
+        amplitude_deg: 20.0,
+        omega_rad_s: 1.0,
+    },
+    Case {
+        profile: "multi-pma-4",
+        gains: "simulation",
+        amplitude_deg: 20.0,
+        omega_rad_s: 1.0,
+    },
+    Case {
+        profile: "multi-pma-2",
+        gains: "experiment",
+        amplitude_deg: 20.0,
+        omega_rad_s: 1.0,
+    },
+    Case {
+        profile: "multi-pma-2",
+        gains: "experiment",
+        amplitude_deg: 20.0,
+        omega_rad_s: 2.0,
+    },
+    Case {
+        profile: "multi-pma-4",
+        gains: "experiment",
+        amplitude_deg: 20.0,
+        omega_rad_s: 1.0,
+    },
+    Case {
+        profile: "multi-pma-4",
+        gains: "experiment",
+        amplitude_deg: 20.0,
+        omega_rad_s: 2.0,
+    },
 ];
 
 #[test]

@@ -61,7 +61,11 @@ pub fn bin(name: &str) -> PathBuf {
             assert!(status.success(), "cargo build of the binaries failed");
         });
     }
-    assert!(path.is_file(), "{} missing: run `cargo build --workspace --bins`", path.display());
+    assert!(
+        path.is_file(),
+        "{} missing: run `cargo build --workspace --bins`",
+        path.display()
+    );
     path
 }
 
@@ -259,7 +263,10 @@ impl Daemon {
                     daemon.stderr.snapshot().join("\n")
                 );
             }
-            if daemon.try_get("/api/v1/health").is_some_and(|a| a.status == 200) {
+            if daemon
+                .try_get("/api/v1/health")
+                .is_some_and(|a| a.status == 200)
+            {
                 return daemon;
             }
             thread::sleep(Duration::from_millis(50));
@@ -268,7 +275,9 @@ impl Daemon {
     }
 
     fn try_wait(&mut self) -> Option<ExitStatus> {
-        self.child.as_mut().and_then(|c| c.try_wait().ok().flatten())
+        self.child
+            .as_mut()
+            .and_then(|c| c.try_wait().ok().flatten())
     }
 
     fn request(&self, rb: reqwest::blocking::RequestBuilder) -> reqwest::Result<Answer> {
@@ -295,7 +304,8 @@ impl Daemon {
     }
 
     fn try_get(&self, path: &str) -> Option<Answer> {
-        self.request(self.http.get(format!("{}{path}", self.url))).ok()
+        self.request(self.http.get(format!("{}{path}", self.url)))
+            .ok()
     }
 
     /// `GET path`.
@@ -320,7 +330,10 @@ impl Daemon {
         let a = self.post("/api/v1/runs", &body.to_string());
         assert_eq!(a.status, 201, "POST /runs: {}", a.text);
         let id = a.json()["id"].as_i64().expect("run id");
-        assert_eq!(a.location.as_deref(), Some(format!("/api/v1/runs/{id}").as_str()));
+        assert_eq!(
+            a.location.as_deref(),
+            Some(format!("/api/v1/runs/{id}").as_str())
+        );
         id
     }
 
@@ -340,7 +353,10 @@ impl Daemon {
             if !matches!(state, "queued" | "running") {
                 return run;
             }
-            assert!(Instant::now() < deadline, "run {id} still {state} after {timeout:?}");
+            assert!(
+                Instant::now() < deadline,
+                "run {id} still {state} after {timeout:?}"
+            );
             thread::sleep(Duration::from_millis(50));
         }
     }
@@ -353,8 +369,14 @@ impl Daemon {
             if run["progress"]["elapsed_s"].as_f64().unwrap_or(0.0) >= elapsed_s {
                 return;
             }
-            assert_eq!(run["state"], "running", "run {id} ended early: {run}");
-            assert!(Instant::now() < deadline, "run {id} did not reach {elapsed_s} s: {run}");
+            assert!(
+                run["state"] == "running" || run["state"] == "queued",
+                "run {id} ended early: {run}"
+            );
+            assert!(
+                Instant::now() < deadline,
+                "run {id} did not reach {elapsed_s} s: {run}"
+            );
             thread::sleep(Duration::from_millis(20));
         }
     }
@@ -367,7 +389,10 @@ impl Daemon {
             if bench["link"]["state"] == "connected" {
                 return bench;
             }
-            assert!(Instant::now() < deadline, "bench not connected after {timeout:?}: {bench}");
+            assert!(
+                Instant::now() < deadline,
+                "bench not connected after {timeout:?}: {bench}"
+            );
             thread::sleep(Duration::from_millis(50));
         }
     }

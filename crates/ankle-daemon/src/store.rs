@@ -267,6 +267,7 @@ impl Store {
             rows.collect::<Result<Vec<_>, _>>()?
         };
         for id in ids {
+            truncate_partial_row(&self.samples_path(id))?;
             let metrics = self.metrics_from_samples(id)?;
             let measurements = Vec::new();
             let outcome = RunOutcome {
@@ -312,6 +313,20 @@ impl Store {
             mcu_reported_samples: None,
         })
     }
+}
+
+/// Cut a samples file after its last complete row (a crash may have left
+/// half a row), so the file and the metrics recomputed from it agree.
+fn truncate_partial_row(path: &Path) -> Result<(), StoreError> {
+    let Ok(bytes) = fs::read(path) else {
+        return Ok(());
+    };
+    let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if complete < bytes.len() {
+        let file = fs::OpenOptions::new().write(true).open(path)?;
+        file.set_len(complete as u64)?;
+    }
+    Ok(())
 }
 
 fn clamp_i64(v: u64) -> i64 {
@@ -548,13 +563,23 @@ mod tests {
                 w.write(&SampleRow::new(&telemetry(i), u64::from(i)))?;
             }
             w.flush()?;
+            // A crash in the middle of a row.
+            use std::io::Write as _;
+            let mut f = fs::OpenOptions::new()
+                .append(true)
+                .open(store.samples_path(id))?;
+            f.write_all(b"123,45")?;
             id
         };
         let store = Store::open(dir.path())?;
-        let run = store.get_run(id)?.ok_or_else(|| anyhow::anyhow!("run gone"))?;
+        let run = store
+            .get_run(id)?
+            .ok_or_else(|| anyhow::anyhow!("run gone"))?;
         assert_eq!(run.state, RunState::Interrupted);
         assert_eq!(run.request, request());
         assert_eq!(run.metrics.map(|m| m.analysis.samples), Some(10));
+        let text = fs::read_to_string(store.samples_path(id))?;
+        assert_eq!(text.lines().count(), 11, "header and the 10 complete rows");
         assert_eq!(run.verdict, Some(Verdict::Fail));
         Ok(())
     }
