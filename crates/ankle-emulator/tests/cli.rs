@@ -78,3 +78,49 @@ fn an_unknown_gain_set_is_refused() {
         .expect("binary runs");
     assert!(!out.status.success());
 }
+
+#[test]
+fn reproduce_json_lists_the_seven_cases_with_the_papers_figures_beside() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench-configs");
+    let out = Command::new(env!("CARGO_BIN_EXE_ankle-emulator"))
+        .args(["reproduce", "--json", "--profiles-dir", dir])
+        .output()
+        .expect("binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let cases = report["cases"].as_array().expect("cases");
+    assert_eq!(cases.len(), 7);
+    let sections: Vec<&str> = cases
+        .iter()
+        .map(|c| c["section"].as_str().unwrap_or(""))
+        .collect();
+    assert_eq!(sections.iter().filter(|s| **s == "simulation").count(), 3);
+    assert_eq!(sections.iter().filter(|s| **s == "experiment").count(), 4);
+    for c in cases {
+        for key in [
+            "profile",
+            "omega_rad_s",
+            "rmse_deg",
+            "err_min_deg",
+            "err_max_deg",
+        ] {
+            assert!(!c[key].is_null(), "{key} missing in {c}");
+        }
+        assert!(c["stall_intervals_s"].is_array());
+        if c["section"] == "experiment" {
+            assert!(c["paper_rmse_deg"].is_f64(), "{c}");
+        } else {
+            assert!(c["paper_stall_intervals_s"].is_array(), "{c}");
+        }
+    }
+    let n2 = cases
+        .iter()
+        .find(|c| c["profile"] == "multi-pma-2" && c["omega_rad_s"] == 1.0)
+        .expect("N = 2, 20 sin t");
+    assert_eq!(n2["paper_rmse_deg"], 2.0056);
+    assert!(!report["checks"].as_array().expect("checks").is_empty());
+}

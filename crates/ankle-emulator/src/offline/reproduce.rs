@@ -15,6 +15,33 @@
 //!
 //! Every comparison is listed in [`ReproduceReport::checks`] with the
 //! paper's figure, the emulator's, the tolerance and whether it holds.
+//!
+//! # Calibration notes (measured with `ankle-emulator reproduce`, seed 1)
+//! * Simulation section: every behaviour of BENCH-MODEL.md §4 holds with the
+//!   profiles as they are (S-PMA stalls 1.14–2.02 s and 4.29–5.17 s, D-PMA
+//!   1.28–1.79 s and 4.47–4.91 s, Multi-PMA N = 4 recruits 2 from 1.00 to
+//!   2.35 s with the antagonist at 1 and does not stall; RMSE 1.76° > 1.38°
+//!   > 0.93°). Two firmware details decide it: the rate estimate's window
+//!   (16 ms made D-PMA limit-cycle at 10 Hz, RMSE 2.10° > S-PMA's 1.79°;
+//!   4–10 ms does not) and the persistent recruited count of Fig. 5 (a count
+//!   rebuilt from 1 each period gave N = 4 no advantage over N = 2 in the
+//!   experiment section). The stall ends come ≈ 0.2 s before the paper's:
+//!   the PID lets the pressure fall as soon as |e| < 2°, before θd has come
+//!   back to the stalled angle.
+//! * Experiment section: N = 2 at 20 sin t is within 2 % of Table 3; 20 sin 2t
+//!   is worse than 20 sin t and N = 4 beats N = 2 at both frequencies, as on
+//!   the paper's bench. N = 4 at 20 sin t stays ≈ 46 % above Table 3 (1.84°
+//!   vs 1.26°) and N = 2 at 20 sin 2t ≈ 25 % below (2.23° vs 2.99°): with
+//!   Kp = 17.45 %/° the error is mostly a steady lag of ≈ 2° while |θd| grows
+//!   (the duty the valves need to keep up), nearly the same for both N.
+//! * Bench effects tried on the experiment cases (grid: valve dead time 0,
+//!   5, 10, 15 ms × PMA hysteresis 0, 3, 8 N × joint friction 0, 0.2,
+//!   0.5 N m; load 3–8 kg with and without 10 ms dead time): each one raises
+//!   every case's RMSE and none closes the N = 4 gap (10 ms dead time makes
+//!   N = 4 worse than N = 2; heavier loads do too). The best fit to Table 3
+//!   is all effects off and 3 kg, so [`calibrated_experiment_effects`] is
+//!   empty; the effects stay available (`--valve-dead-time-ms`,
+//!   `--pma-hysteresis-n`, `--friction-nm`, and the profile keys).
 
 use std::path::PathBuf;
 
@@ -168,10 +195,10 @@ impl ReproduceOptions {
     }
 }
 
-/// The bench effects the experiment-section cases run with (see the
-/// calibration notes in the crate README / report): none of them is in the
-/// paper's equations; the paper names valve response and PMA hysteresis as
-/// the cause of its prototype's extra error.
+/// The bench effects the experiment-section cases run with: none. The
+/// paper names valve response and PMA hysteresis as the cause of its
+/// prototype's extra error, but on this plant every one of them tried
+/// (module docs, "Calibration notes") moved the emulator away from Table 3.
 pub fn calibrated_experiment_effects() -> PlantOverrides {
     PlantOverrides::default()
 }
