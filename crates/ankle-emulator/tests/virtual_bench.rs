@@ -375,3 +375,65 @@ fn set_plant_changes_the_load_and_rejects_a_negative_one() {
     ));
     assert_eq!(rig.bench.plant().params().ankle.load_mass_kg, 5.0);
 }
+
+#[test]
+fn a_leaking_pma_holds_less_pressure_than_a_tight_one() {
+    let stuck_open = |rig: &mut Rig, index| {
+        rig.ack(HostToMcu::Emulator(EmulatorCommand::InjectFault(
+            FaultInjection::StuckValve {
+                side: Side::A,
+                index,
+                open: true,
+            },
+        )));
+    };
+    let mut rig = Rig::new();
+    stuck_open(&mut rig, 0);
+    stuck_open(&mut rig, 1);
+    rig.ack(HostToMcu::Emulator(EmulatorCommand::InjectFault(
+        FaultInjection::LeakingPma {
+            side: Side::A,
+            index: 1,
+            leak_orifice_mm: 0.8,
+        },
+    )));
+    rig.steps(500);
+    let plant = rig.bench.plant();
+    let (tight, leaky) = (
+        plant.pma_pressure_mpa(ankle_model::Side::A, 0),
+        plant.pma_pressure_mpa(ankle_model::Side::A, 1),
+    );
+    assert!(
+        tight > 0.35 && leaky < tight - 0.02,
+        "tight {tight} MPa, leaky {leaky} MPa"
+    );
+}
+
+#[test]
+fn a_frozen_force_sensor_repeats_its_reading_while_the_plant_moves() {
+    let mut rig = Rig::new();
+    rig.start(10.0);
+    rig.steps(300);
+    rig.heartbeat();
+    rig.ack(HostToMcu::Emulator(EmulatorCommand::InjectFault(
+        FaultInjection::FrozenForceSensor,
+    )));
+    let out = rig.steps(200);
+    let forces: Vec<i32> = out
+        .iter()
+        .filter_map(|m| match m {
+            McuToHost::Telemetry(t) => Some(t.force_cn),
+            _ => None,
+        })
+        .collect();
+    assert!(forces.len() >= 190);
+    assert!(
+        forces.iter().all(|f| *f == forces[0]),
+        "frozen reading changed"
+    );
+    let true_force = rig.bench.plant().net_tendon_force_n();
+    assert!(
+        (true_force - f64::from(forces[0]) / 100.0).abs() > 0.5,
+        "plant force {true_force} N"
+    );
+}

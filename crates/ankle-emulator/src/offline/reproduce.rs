@@ -20,8 +20,8 @@
 //! * Simulation section: every behaviour of BENCH-MODEL.md §4 holds with the
 //!   profiles as they are (S-PMA stalls 1.14–2.02 s and 4.29–5.17 s, D-PMA
 //!   1.28–1.79 s and 4.47–4.91 s, Multi-PMA N = 4 recruits 2 from 1.00 to
-//!   2.35 s with the antagonist at 1 and does not stall; RMSE 1.76° > 1.38°
-//!   > 0.93°). Two firmware details decide it: the rate estimate's window
+//!   2.35 s with the antagonist at 1 and does not stall; RMSE 1.76°, 1.38°,
+//!   0.93° in that order). Two firmware details decide it: the rate estimate's window
 //!   (16 ms made D-PMA limit-cycle at 10 Hz, RMSE 2.10° > S-PMA's 1.79°;
 //!   4–10 ms does not) and the persistent recruited count of Fig. 5 (a count
 //!   rebuilt from 1 each period gave N = 4 no advantage over N = 2 in the
