@@ -82,7 +82,9 @@ fn summary() {
         let wire = encode_frame(&env, &mut buf).map(|f| f.len()).unwrap_or(0);
         let json = serde_json::to_vec(&env).map(|v| v.len()).unwrap_or(0);
         let mut decoder = HostDecoder::new();
-        let pc = median_ns(20_000, || postcard_round_trip(black_box(&env), &mut decoder));
+        let pc = median_ns(20_000, || {
+            postcard_round_trip(black_box(&env), &mut decoder)
+        });
         let js = median_ns(2_000, || json_round_trip(black_box(&env)));
         println!(
             "{name:<12} {wire:>11} {json:>10} {:>13.2}x {pc:>12.0} {js:>11.0} {:>9.1}x",
@@ -106,7 +108,9 @@ fn benches(c: &mut Criterion) {
         b.iter(|| encode_frame(black_box(&env), &mut buf).map(|f| f.len()))
     });
     let mut buf = [0u8; MAX_FRAME_LEN];
-    let frame = encode_frame(&env, &mut buf).map(|f| f.to_vec()).unwrap_or_default();
+    let frame = encode_frame(&env, &mut buf)
+        .map(|f| f.to_vec())
+        .unwrap_or_default();
     c.bench_function("telemetry/postcard_decode", |b| {
         b.iter(|| {
             let mut copy = [0u8; MAX_FRAME_LEN];

@@ -24,13 +24,26 @@ pub const CRC_LEN: usize = 4;
 /// the CRC zlib computes. Table-driven, table built at compile time.
 pub static CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
 
+/// Upper bound on a `HostToMcu` frame (delimiter included), from postcard's
+/// maximum serialised size of the largest message plus CRC, COBS overhead and
+/// the 0x00.
+pub const HOST_TO_MCU_MAX_FRAME_LEN: usize = max_frame_len(
+    <Envelope<HostToMcu> as postcard::experimental::max_size::MaxSize>::POSTCARD_MAX_SIZE,
+);
+
+/// Upper bound on a `McuToHost` frame (delimiter included), as above.
+pub const MCU_TO_HOST_MAX_FRAME_LEN: usize = max_frame_len(
+    <Envelope<McuToHost> as postcard::experimental::max_size::MaxSize>::POSTCARD_MAX_SIZE,
+);
+
+const fn max_frame_len(payload_max: usize) -> usize {
+    cobs::max_encoding_length(payload_max + CRC_LEN) + 1
+}
+
 /// Compile-time proof that the largest message of either direction fits a frame.
 const _: () = {
-    use postcard::experimental::max_size::MaxSize;
-    let host = <Envelope<HostToMcu>>::POSTCARD_MAX_SIZE + CRC_LEN;
-    let mcu = <Envelope<McuToHost>>::POSTCARD_MAX_SIZE + CRC_LEN;
-    assert!(cobs::max_encoding_length(host) + 1 <= MAX_FRAME_LEN);
-    assert!(cobs::max_encoding_length(mcu) + 1 <= MAX_FRAME_LEN);
+    assert!(HOST_TO_MCU_MAX_FRAME_LEN <= MAX_FRAME_LEN);
+    assert!(MCU_TO_HOST_MAX_FRAME_LEN <= MAX_FRAME_LEN);
 };
 
 /// Why a frame could not be encoded or decoded.
@@ -98,13 +111,14 @@ fn map_encode_error(e: postcard::Error) -> FrameError {
     }
 }
 
-/// Encode into a fresh `Vec` (std only).
-#[cfg(feature = "std")]
+/// Encode into an owned buffer (no allocator needed: a `heapless::Vec` of
+/// [`MAX_FRAME_LEN`] bytes; it derefs to `&[u8]`, `.to_vec()` gives a std `Vec`).
 pub fn encode_frame_vec<M: Serialize>(
     envelope: &Envelope<M>,
-) -> Result<std::vec::Vec<u8>, FrameError> {
+) -> Result<heapless::Vec<u8, MAX_FRAME_LEN>, FrameError> {
     let mut buf = [0u8; MAX_FRAME_LEN];
-    Ok(encode_frame(envelope, &mut buf)?.to_vec())
+    let frame = encode_frame(envelope, &mut buf)?;
+    heapless::Vec::from_slice(frame).map_err(|_| FrameError::BufferFull)
 }
 
 /// Decode one frame in place. `frame` is the COBS body, with or without the
@@ -128,9 +142,10 @@ pub fn decode_payload_with_crc<M: DeserializeOwned>(
     }
     match postcard::take_from_bytes_crc32::<Envelope<M>>(body, CRC32.digest()) {
         Ok((envelope, [])) => Ok(envelope),
-        Ok((_, _trailing)) => Err(crc_error(body).unwrap_or(FrameError::Decode(
-            postcard::Error::DeserializeBadEncoding,
-        ))),
+        Ok((_, _trailing)) => {
+            Err(crc_error(body)
+                .unwrap_or(FrameError::Decode(postcard::Error::DeserializeBadEncoding)))
+        }
         Err(e) => Err(crc_error(body).unwrap_or(FrameError::Decode(e))),
     }
 }
@@ -390,8 +405,10 @@ impl<M: DeserializeOwned, const N: usize> FrameDecoder<M, N> {
             SeqEvent::InOrder => {}
             SeqEvent::Gap { missing } => {
                 self.counters.seq_gaps = self.counters.seq_gaps.saturating_add(1);
-                self.counters.frames_missing =
-                    self.counters.frames_missing.saturating_add(u64::from(missing));
+                self.counters.frames_missing = self
+                    .counters
+                    .frames_missing
+                    .saturating_add(u64::from(missing));
             }
             SeqEvent::Backwards => {
                 self.counters.seq_gaps = self.counters.seq_gaps.saturating_add(1);

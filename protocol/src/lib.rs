@@ -10,11 +10,10 @@
 //! * [`version`]: [`PROTOCOL_VERSION`], [`SCHEMA_FINGERPRINT`] and
 //!   [`check_handshake`].
 //!
-//! The crate is `no_std` without an allocator; the `std` feature adds
-//! `Vec`-returning helpers. Byte-level specification: `protocol/SPEC.md`.
-
-#[cfg(feature = "std")]
-extern crate std;
+//! The crate is `no_std` without an allocator (`cargo build -p ankle-protocol
+//! --no-default-features`); the `std` feature only switches on the `std`
+//! features of serde and postcard. Byte-level specification:
+//! `protocol/SPEC.md`.
 
 pub mod framing;
 pub mod messages;

@@ -329,8 +329,7 @@ impl Configure {
         if finite.iter().any(|v| !v.is_finite()) {
             return Err(ConfigError::NotFinite);
         }
-        if l.angle_min_deg >= l.angle_max_deg || l.pressure_max_mpa <= 0.0 || l.force_max_n <= 0.0
-        {
+        if l.angle_min_deg >= l.angle_max_deg || l.pressure_max_mpa <= 0.0 || l.force_max_n <= 0.0 {
             return Err(ConfigError::Limits);
         }
         if self.actuator.pulley_radius_m <= 0.0 || self.actuator.supply_mpa <= 0.0 {
@@ -352,7 +351,9 @@ pub enum ConfigError {
         pmas_per_side: u8,
     },
     /// Zero periods, or the PWM period is not a multiple of the control period.
-    #[error("control and PWM periods must be non-zero and pwm_period_us a multiple of control_period_us")]
+    #[error(
+        "control and PWM periods must be non-zero and pwm_period_us a multiple of control_period_us"
+    )]
     Periods,
     /// `telemetry_divider` is 0.
     #[error("telemetry_divider must be at least 1")]

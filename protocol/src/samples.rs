@@ -83,9 +83,9 @@ pub fn worst_case_telemetry() -> Telemetry {
     Telemetry {
         mcu_time_us: 86_400_000_000, // one day
         sample_seq: 86_400_000,
-        encoder_counts: -972,         // −35°
-        desired_angle_mdeg: -35_000,  // −35°
-        force_cn: -60_000,            // −600 N
+        encoder_counts: -972,        // −35°
+        desired_angle_mdeg: -35_000, // −35°
+        force_cn: -60_000,           // −600 N
         pressure_a_kpa: 450,
         pressure_b_kpa: 450,
         valve_mask: 0xFF,
@@ -268,7 +268,10 @@ pub fn mcu_to_host_samples() -> [(&'static str, McuToHost); 14] {
                 },
             }),
         ),
-        ("telemetry_running", McuToHost::Telemetry(running_telemetry())),
+        (
+            "telemetry_running",
+            McuToHost::Telemetry(running_telemetry()),
+        ),
         (
             "telemetry_worst_case",
             McuToHost::Telemetry(worst_case_telemetry()),

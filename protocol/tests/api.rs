@@ -12,7 +12,10 @@ use postcard_schema::key::hash::fnv1a64::hash_ty_path;
 fn schema_fingerprint_is_the_documented_value() {
     assert_eq!(SCHEMA_FINGERPRINT, 0x873a_892e_3844_5b56);
     let spec = include_str!("../SPEC.md");
-    assert!(spec.contains("0x873a892e38445b56"), "SPEC.md must quote the fingerprint");
+    assert!(
+        spec.contains("0x873a892e38445b56"),
+        "SPEC.md must quote the fingerprint"
+    );
 }
 
 #[allow(dead_code)]
@@ -65,7 +68,10 @@ fn the_fingerprint_method_sees_renames_retypes_and_reorders() {
 
 #[test]
 fn handshake_accepts_only_identical_version_and_fingerprint() {
-    assert_eq!(check_handshake(PROTOCOL_VERSION, SCHEMA_FINGERPRINT), Ok(()));
+    assert_eq!(
+        check_handshake(PROTOCOL_VERSION, SCHEMA_FINGERPRINT),
+        Ok(())
+    );
     let err = check_handshake(PROTOCOL_VERSION + 1, 0xdead_beef).expect_err("must refuse");
     assert!(err.version_differs());
     let text = err.to_string();
@@ -83,7 +89,10 @@ fn handshake_accepts_only_identical_version_and_fingerprint() {
         HostToMcu::Hello {
             protocol_version,
             schema_fingerprint,
-        } => assert_eq!(check_handshake(protocol_version, schema_fingerprint), Ok(())),
+        } => assert_eq!(
+            check_handshake(protocol_version, schema_fingerprint),
+            Ok(())
+        ),
         other => panic!("hello() gave {other:?}"),
     }
 }
@@ -203,7 +212,13 @@ fn configure_validation() {
     assert_eq!(paper_experiment_configure(4).validate(), Ok(()));
     assert_eq!(paper_experiment_configure(2).validate(), Ok(()));
     let bad_n = paper_experiment_configure(5).validate();
-    assert!(matches!(bad_n, Err(ConfigError::PmaCount { pmas_per_side: 5, .. })));
+    assert!(matches!(
+        bad_n,
+        Err(ConfigError::PmaCount {
+            pmas_per_side: 5,
+            ..
+        })
+    ));
     let s_pma_with_two = Configure {
         mode: Mode::SPma,
         ..paper_experiment_configure(2)
@@ -275,8 +290,14 @@ fn spec_rate_table_matches_the_measured_frame_sizes() {
     let typical = frame_len(McuToHost::Telemetry(running_telemetry()), 4_099);
     let worst = frame_len(McuToHost::Telemetry(worst_case_telemetry()), WORST_CASE_SEQ);
     let spec = include_str!("../SPEC.md");
-    assert!(spec.contains(&format!("**{typical} bytes** for a typical")), "{typical}");
-    assert!(spec.contains(&format!("**{worst} bytes** for the worst")), "{worst}");
+    assert!(
+        spec.contains(&format!("**{typical} bytes** for a typical")),
+        "{typical}"
+    );
+    assert!(
+        spec.contains(&format!("**{worst} bytes** for the worst")),
+        "{worst}"
+    );
     for baud in [115_200u32, 460_800, 921_600] {
         let bytes_per_s = baud / 10; // 8N1: start + 8 data + stop
         let row = format!(
@@ -285,5 +306,18 @@ fn spec_rate_table_matches_the_measured_frame_sizes() {
             bytes_per_s / worst as u32
         );
         assert!(spec.contains(&row), "SPEC.md lacks {row:?}");
+    }
+}
+
+#[test]
+fn worst_case_frame_bounds_are_quoted_in_the_spec() {
+    let spec = include_str!("../SPEC.md");
+    for (name, value) in [
+        ("HOST_TO_MCU_MAX_FRAME_LEN", HOST_TO_MCU_MAX_FRAME_LEN),
+        ("MCU_TO_HOST_MAX_FRAME_LEN", MCU_TO_HOST_MAX_FRAME_LEN),
+    ] {
+        let quoted = format!("`{name}` = {value}");
+        assert!(spec.contains(&quoted), "SPEC.md lacks {quoted:?}");
+        assert!(value <= MAX_FRAME_LEN);
     }
 }

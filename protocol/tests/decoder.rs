@@ -23,7 +23,9 @@ fn sample_frames(first_seq: u32) -> Vec<(Envelope<McuToHost>, Vec<u8>)> {
 
 fn encode_frame_bytes<M: serde::Serialize>(envelope: &Envelope<M>) -> Vec<u8> {
     let mut buf = [0u8; MAX_FRAME_LEN];
-    encode_frame(envelope, &mut buf).expect("sample encodes").to_vec()
+    encode_frame(envelope, &mut buf)
+        .expect("sample encodes")
+        .to_vec()
 }
 
 fn decode_all(stream: &[u8]) -> (Vec<Envelope<McuToHost>>, LinkCounters) {
@@ -130,7 +132,10 @@ fn crc_error_is_classified_as_such() {
     corrupted.push(0);
     let mut decoder = HostDecoder::new();
     let results: Vec<_> = corrupted.iter().filter_map(|&b| decoder.feed(b)).collect();
-    assert!(matches!(results.as_slice(), [Err(FrameError::Crc { .. })]), "{results:?}");
+    assert!(
+        matches!(results.as_slice(), [Err(FrameError::Crc { .. })]),
+        "{results:?}"
+    );
     assert_eq!(decoder.counters().crc_errors, 1);
 }
 

@@ -169,8 +169,11 @@ fn fault_injection() -> impl Strategy<Value = FaultInjection> {
         any::<u32>().prop_map(|per_million| CorruptFrames { per_million }),
         any::<u32>().prop_map(|per_million| DropFrames { per_million }),
         Just(McuReset),
-        (side(), any::<u8>(), any::<bool>())
-            .prop_map(|(side, index, open)| StuckValve { side, index, open }),
+        (side(), any::<u8>(), any::<bool>()).prop_map(|(side, index, open)| StuckValve {
+            side,
+            index,
+            open
+        }),
         (side(), any::<u8>(), f32_bits()).prop_map(|(side, index, leak_orifice_mm)| {
             LeakingPma {
                 side,
@@ -221,10 +224,8 @@ fn host_to_mcu() -> impl Strategy<Value = HostToMcu> {
                 duration_s,
             }
         }),
-        (any::<u32>(), points()).prop_map(|(offset, points)| HostToMcu::PointsChunk {
-            offset,
-            points
-        }),
+        (any::<u32>(), points())
+            .prop_map(|(offset, points)| HostToMcu::PointsChunk { offset, points }),
         Just(HostToMcu::Arm),
         Just(HostToMcu::Start),
         Just(HostToMcu::Stop),
@@ -243,12 +244,24 @@ fn host_to_mcu() -> impl Strategy<Value = HostToMcu> {
 
 fn telemetry() -> impl Strategy<Value = Telemetry> {
     (
-        (any::<u64>(), any::<u32>(), any::<i32>(), any::<i32>(), any::<i32>()),
-        (any::<u16>(), any::<u16>(), any::<u8>(), any::<u8>(), any::<u8>()),
+        (
+            any::<u64>(),
+            any::<u32>(),
+            any::<i32>(),
+            any::<i32>(),
+            any::<i32>(),
+        ),
+        (
+            any::<u16>(),
+            any::<u16>(),
+            any::<u8>(),
+            any::<u8>(),
+            any::<u8>(),
+        ),
         (any::<u16>(), any::<u16>(), any::<u8>()),
     )
-        .prop_map(|((t, s, enc, des, f), (pa, pb, vm, ra, rb), (da, db, flags))| {
-            Telemetry {
+        .prop_map(
+            |((t, s, enc, des, f), (pa, pb, vm, ra, rb), (da, db, flags))| Telemetry {
                 mcu_time_us: t,
                 sample_seq: s,
                 encoder_counts: enc,
@@ -262,8 +275,8 @@ fn telemetry() -> impl Strategy<Value = Telemetry> {
                 duty_a_permille: da,
                 duty_b_permille: db,
                 flags,
-            }
-        })
+            },
+        )
 }
 
 fn hello_reply() -> impl Strategy<Value = HelloReply> {
@@ -272,23 +285,31 @@ fn hello_reply() -> impl Strategy<Value = HelloReply> {
         any::<u64>(),
         any::<String>(),
         any::<String>(),
-        (any::<u8>(), any::<u32>(), any::<u32>(), any::<u32>(), any::<u32>()),
+        (
+            any::<u8>(),
+            any::<u32>(),
+            any::<u32>(),
+            any::<u32>(),
+            any::<u32>(),
+        ),
         any::<bool>(),
     )
-        .prop_map(|(v, fp, name, version, (n, cpr, ctl, hz, pts), is_virtual)| HelloReply {
-            protocol_version: v,
-            schema_fingerprint: fp,
-            firmware_name: truncated_string(&name),
-            firmware_version: truncated_string(&version),
-            capabilities: Capabilities {
-                pmas_per_side_max: n,
-                encoder_counts_per_rev: cpr,
-                control_period_us: ctl,
-                max_telemetry_hz: hz,
-                max_trajectory_points: pts,
-                is_virtual,
+        .prop_map(
+            |(v, fp, name, version, (n, cpr, ctl, hz, pts), is_virtual)| HelloReply {
+                protocol_version: v,
+                schema_fingerprint: fp,
+                firmware_name: truncated_string(&name),
+                firmware_version: truncated_string(&version),
+                capabilities: Capabilities {
+                    pmas_per_side_max: n,
+                    encoder_counts_per_rev: cpr,
+                    control_period_us: ctl,
+                    max_telemetry_hz: hz,
+                    max_trajectory_points: pts,
+                    is_virtual,
+                },
             },
-        })
+        )
 }
 
 fn mcu_to_host() -> impl Strategy<Value = McuToHost> {
@@ -301,11 +322,10 @@ fn mcu_to_host() -> impl Strategy<Value = McuToHost> {
             .prop_map(|(reason, detail)| McuToHost::Fault(Fault { reason, detail })),
         any::<u32>().prop_map(|seq| McuToHost::Ack { seq }),
         (any::<u32>(), error_code()).prop_map(|(seq, code)| McuToHost::Nack { seq, code }),
-        (any::<u32>(), any::<u16>())
-            .prop_map(|(next_offset, window)| McuToHost::ChunkAck {
-                next_offset,
-                window
-            }),
+        (any::<u32>(), any::<u16>()).prop_map(|(next_offset, window)| McuToHost::ChunkAck {
+            next_offset,
+            window
+        }),
         (any::<u32>(), reason())
             .prop_map(|(samples, reason)| McuToHost::RunFinished { samples, reason }),
         (log_level(), any::<String>()).prop_map(|(level, text)| McuToHost::Log {
@@ -329,11 +349,13 @@ where
 {
     let envelope = Envelope { seq, msg };
     let mut buf = [0u8; MAX_FRAME_LEN];
-    let frame = encode_frame(&envelope, &mut buf).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let frame =
+        encode_frame(&envelope, &mut buf).map_err(|e| TestCaseError::fail(e.to_string()))?;
     prop_assert!(frame.len() <= MAX_FRAME_LEN);
     prop_assert_eq!(frame.last(), Some(&0u8));
     prop_assert!(!frame[..frame.len() - 1].contains(&0));
-    let original = postcard::to_stdvec(&envelope).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let original =
+        postcard::to_stdvec(&envelope).map_err(|e| TestCaseError::fail(e.to_string()))?;
 
     let mut copy = frame.to_vec();
     let decoded: Envelope<M> =

@@ -167,7 +167,10 @@ fn vectors_are_up_to_date_with_the_samples() {
     let hint = "regenerate: cargo run -p ankle-protocol --example gen_vectors --features std";
     assert_eq!(names(&load(HOST_VECTORS)), host, "{hint}");
     assert_eq!(names(&load(MCU_VECTORS)), mcu, "{hint}");
-    for (v, (_, msg)) in load(HOST_VECTORS).iter().zip(samples::host_to_mcu_samples()) {
+    for (v, (_, msg)) in load(HOST_VECTORS)
+        .iter()
+        .zip(samples::host_to_mcu_samples())
+    {
         let from_file: HostToMcu = serde_json::from_value(v.message.clone()).expect("JSON");
         assert_eq!(from_file, msg, "{}: {hint}", v.name);
     }
