@@ -89,6 +89,11 @@ pub struct ServeArgs {
     /// heartbeat every 20 ms); 0 keeps the profile's value.
     #[arg(long, default_value_t = 80)]
     pub heartbeat_timeout_ms: u32,
+    /// Also stream every run live to a rerun viewer at this gRPC address,
+    /// e.g. `rerun+http://127.0.0.1:9876/proxy` (start one with `rerun`).
+    /// Every run's `.rrd` is written under `--data-dir` regardless.
+    #[arg(long, value_name = "URL")]
+    pub rerun: Option<String>,
 }
 
 /// Options of `ankle-daemon run`.

@@ -12,6 +12,7 @@
 //! * [`api`]: the axum HTTP API under `/api/v1`, SSE `/events`, OpenAPI
 //!   generated from the handlers (utoipa), bearer-token guard.
 //! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
+//! * [`rerun`]: the rerun recording of every run (`.rrd`, `--rerun` live viewer).
 //! * [`client`]: `ankle-daemon run …`, the operator's command-line client.
 
 pub mod api;
@@ -21,6 +22,7 @@ pub mod emulate;
 pub mod events;
 pub mod link;
 pub mod observer;
+pub mod rerun;
 pub mod runs;
 pub mod server;
 pub mod store;

@@ -18,7 +18,8 @@ async fn main() -> anyhow::Result<ExitCode> {
     match cli.command {
         Some(Command::Run(args)) => ankle_daemon::client::run(args).await,
         None => {
-            ankle_daemon::server::serve(cli.serve, Vec::new()).await?;
+            let recorder = ankle_daemon::rerun::observer_factory(cli.serve.rerun.as_deref())?;
+            ankle_daemon::server::serve(cli.serve, vec![recorder]).await?;
             Ok(ExitCode::SUCCESS)
         }
     }

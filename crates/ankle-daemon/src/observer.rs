@@ -24,6 +24,8 @@ pub struct RunStart {
     pub run_id: i64,
     /// The request with defaults filled in.
     pub request: RunRequest,
+    /// The bench configuration sent for the run (PMAs per side, actuator model).
+    pub configure: ankle_protocol::Configure,
     /// Where the run's files go (`<data-dir>/runs`); a recorder writes
     /// `<run_id>.rrd` here, which `GET /api/v1/runs/{id}/recording.rrd` serves.
     pub runs_dir: PathBuf,

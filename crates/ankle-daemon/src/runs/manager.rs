@@ -627,6 +627,7 @@ impl Manager {
         let start = RunStart {
             run_id: q.id,
             request: q.request.clone(),
+            configure: q.plan.configure,
             runs_dir: self.store.data_dir().join("runs"),
         };
         let mut observers: Vec<Box<dyn RunObserver>> =
