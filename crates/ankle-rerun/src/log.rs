@@ -105,15 +105,42 @@ impl RunEvent {
     }
 }
 
-/// Link-health counters at one moment, logged under `link/*`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Link-health counters at one moment (totals since the link came up),
+/// logged under `link/*`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LinkHealth {
     /// Host time of the report, nanoseconds since the Unix epoch (UTC).
     pub host_time_ns: i64,
-    /// Counters of the MCU → host direction's decoder.
-    pub rx: LinkCounters,
-    /// Heartbeat round-trip time, milliseconds, if measured.
+    /// Bytes received from the MCU.
+    pub rx_bytes: u64,
+    /// Good frames received.
+    pub rx_frames: u64,
+    /// Frames rejected for any reason (CRC, COBS, runt, oversize, payload).
+    pub bad_frames: u64,
+    /// Frames whose CRC did not match.
+    pub crc_errors: u64,
+    /// Places where the MCU's envelope sequence skipped.
+    pub seq_gaps: u64,
+    /// Frames missing according to the envelope sequence.
+    pub frames_missing: u64,
+    /// Command round-trip time, milliseconds, if measured.
     pub rtt_ms: Option<f64>,
+}
+
+impl LinkHealth {
+    /// From one decoder's [`LinkCounters`], at host time `host_time_ns`.
+    pub fn from_counters(host_time_ns: i64, rx: &LinkCounters, rtt_ms: Option<f64>) -> Self {
+        Self {
+            host_time_ns,
+            rx_bytes: rx.bytes,
+            rx_frames: u64::from(rx.frames_ok),
+            bad_frames: rx.frames_bad(),
+            crc_errors: u64::from(rx.crc_errors),
+            seq_gaps: u64::from(rx.seq_gaps),
+            frames_missing: rx.frames_missing,
+            rtt_ms,
+        }
+    }
 }
 
 /// A batch of samples on its way to a sink; `frames` are indices of the
@@ -539,14 +566,13 @@ pub(crate) fn log_event(
 
 /// The `link/*` counters of one health report, as (entity, value).
 pub(crate) fn link_values(health: &LinkHealth, live_dropped_samples: u64) -> Vec<(String, f64)> {
-    let rx = &health.rx;
     let mut values = vec![
-        (ent::link("bytes"), rx.bytes as f64),
-        (ent::link("frames_ok"), f64::from(rx.frames_ok)),
-        (ent::link("frames_bad"), rx.frames_bad() as f64),
-        (ent::link("crc_errors"), f64::from(rx.crc_errors)),
-        (ent::link("seq_gaps"), f64::from(rx.seq_gaps)),
-        (ent::link("frames_missing"), rx.frames_missing as f64),
+        (ent::link("bytes"), health.rx_bytes as f64),
+        (ent::link("frames_ok"), health.rx_frames as f64),
+        (ent::link("frames_bad"), health.bad_frames as f64),
+        (ent::link("crc_errors"), health.crc_errors as f64),
+        (ent::link("seq_gaps"), health.seq_gaps as f64),
+        (ent::link("frames_missing"), health.frames_missing as f64),
         (
             ent::LIVE_DROPPED_SAMPLES.to_owned(),
             live_dropped_samples as f64,

@@ -62,8 +62,8 @@ fn absent_live_viewer_neither_blocks_nor_costs_the_file_anything() {
     rec.push_samples(samples.iter().copied());
     rec.push_link_health(LinkHealth {
         host_time_ns: host_now_ns(),
-        rx: Default::default(),
         rtt_ms: Some(1.0),
+        ..LinkHealth::default()
     });
     let pushing = started.elapsed();
     let t_finish = Instant::now();
