@@ -36,12 +36,15 @@ pub fn profile_path(name: &str) -> PathBuf {
 }
 
 fn target_dir() -> PathBuf {
-    // The test executable is target/<profile>/deps/<name>-<hash>.
+    // A test executable is target/<profile>/deps/<name>-<hash>, a binary
+    // target/<profile>/<name>.
     let exe = std::env::current_exe().expect("test executable path");
-    exe.parent()
-        .and_then(Path::parent)
-        .map(Path::to_owned)
-        .expect("target/<profile> directory")
+    let dir = exe.parent().expect("executable directory");
+    if dir.ends_with("deps") {
+        dir.parent().unwrap_or(dir).to_owned()
+    } else {
+        dir.to_owned()
+    }
 }
 
 static BUILD: Once = Once::new();

@@ -32,6 +32,11 @@ pub struct EmulatorSpec {
 
 /// Find `ankle-emulator`: `explicit`, else next to the running executable
 /// (and its parent, for test binaries in `target/debug/deps`), else `$PATH`.
+///
+/// Under `cargo run` (which sets `CARGO` and `CARGO_MANIFEST_DIR`), the
+/// emulator is built first with the same cargo and profile, so
+/// `cargo run -p ankle-daemon -- --emulate` works on a clean clone and never
+/// starts a stale emulator.
 pub fn locate_emulator(explicit: Option<&Path>) -> anyhow::Result<PathBuf> {
     if let Some(p) = explicit {
         if p.is_file() {
@@ -41,6 +46,7 @@ pub fn locate_emulator(explicit: Option<&Path>) -> anyhow::Result<PathBuf> {
     }
     let name = format!("ankle-emulator{}", std::env::consts::EXE_SUFFIX);
     let exe = std::env::current_exe().context("cannot find this executable's path")?;
+    build_under_cargo(&exe)?;
     let beside = exe
         .ancestors()
         .skip(1)
@@ -62,6 +68,32 @@ pub fn locate_emulator(explicit: Option<&Path>) -> anyhow::Result<PathBuf> {
             exe.display()
         )
     })
+}
+
+/// When started by `cargo run`, `cargo build -p ankle-emulator` in the same
+/// profile (the daemon does not depend on the emulator, so cargo did not).
+fn build_under_cargo(exe: &Path) -> anyhow::Result<()> {
+    let (Some(cargo), Some(manifest_dir)) = (
+        std::env::var_os("CARGO"),
+        std::env::var_os("CARGO_MANIFEST_DIR"),
+    ) else {
+        return Ok(());
+    };
+    let release = exe
+        .parent()
+        .and_then(Path::file_name)
+        .is_some_and(|d| d == "release");
+    let mut cmd = std::process::Command::new(cargo);
+    cmd.args(["build", "-p", "ankle-emulator"]).current_dir(manifest_dir);
+    if release {
+        cmd.arg("--release");
+    }
+    tracing::info!("building ankle-emulator (started by cargo)");
+    let status = cmd.status().context("cannot run cargo build -p ankle-emulator")?;
+    if !status.success() {
+        bail!("cargo build -p ankle-emulator failed ({status})");
+    }
+    Ok(())
 }
 
 /// Start the emulator and keep it running until `stop` turns true. Returns

@@ -139,11 +139,32 @@ impl From<ManagerError> for ApiError {
 pub fn parse_json<T: serde::de::DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
     let value: serde_json::Value =
         serde_json::from_slice(body).map_err(|e| ApiError::MalformedJson(e.to_string()))?;
-    serde_path_to_error::deserialize(value).map_err(|e| {
+    serde_path_to_error::deserialize(value.clone()).map_err(|e| {
         let path = e.path().to_string();
         let message = e.inner().to_string();
-        ApiError::validation(field_of(&path, &message), message)
+        let field = field_of(&path, &message);
+        let field = inside_tagged(&value, &field, &message).unwrap_or(field);
+        ApiError::validation(field, message)
     })
+}
+
+/// Serde does not track the path inside an internally tagged enum (the
+/// trajectory, tagged by `kind`): for a wrong type there, name the first
+/// member that is neither a number nor an array (all of a trajectory's
+/// fields are numbers, its `points` an array).
+fn inside_tagged(value: &serde_json::Value, field: &str, message: &str) -> Option<String> {
+    if !message.starts_with("invalid type") {
+        return None;
+    }
+    let object = field
+        .split('.')
+        .try_fold(value, |v, key| v.get(key))?
+        .as_object()?;
+    object.get("kind")?;
+    object
+        .iter()
+        .find(|(k, v)| *k != "kind" && !(v.is_number() || v.is_array()))
+        .map(|(k, _)| format!("{field}.{k}"))
 }
 
 /// The dotted field a serde error is about: its path, completed with the
@@ -157,8 +178,14 @@ fn field_of(path: &str, message: &str) -> String {
             let rest = message.strip_prefix(prefix)?;
             rest.split('`').next().map(str::to_owned)
         })
-        .or_else(|| message.starts_with("unknown variant").then(|| "kind".to_owned()));
+        .or_else(|| {
+            message
+                .starts_with("unknown variant")
+                .then(|| "kind".to_owned())
+        });
     match (base.is_empty(), named) {
+        // An unknown field's path already ends with its name.
+        (false, Some(n)) if base.rsplit('.').next() == Some(n.as_str()) => base.to_owned(),
         (true, Some(n)) => n,
         (false, Some(n)) => format!("{base}.{n}"),
         (_, None) if base.is_empty() => "body".to_owned(),
@@ -189,7 +216,8 @@ mod tests {
 
     #[test]
     fn serde_errors_name_the_field() {
-        let sine = r#""trajectory":{"kind":"sine","amplitude_deg":20,"omega_rad_s":1,"duration_s":12}"#;
+        let sine =
+            r#""trajectory":{"kind":"sine","amplitude_deg":20,"omega_rad_s":1,"duration_s":12}"#;
         assert_eq!(
             field(&format!(r#"{{"profile":"x",{sine},"colour":1}}"#)).as_deref(),
             Some("colour")
