@@ -12,16 +12,13 @@ use crate::messages::{
 /// [`SCHEMA_FINGERPRINT`].
 pub const PROTOCOL_VERSION: u16 = 1;
 
-/// The salt hashed before the schema: the protocol name, and the capacities of
-/// the bounded collections, which postcard-schema does not record (a different
-/// capacity must give a different fingerprint because the receiver would reject
-/// longer sequences).
-const FINGERPRINT_SALT: &str = const_format_salt();
-
-const fn const_format_salt() -> &'static str {
-    // Capacities are checked below; keep the literal in step with them.
-    "ankle-hil/protocol;points_per_chunk=16;firmware_name=24;firmware_version=16;log_text=64"
-}
+/// The salt hashed before the schema: the protocol name and the capacities
+/// of the bounded collections, which postcard-schema does not record (a
+/// different capacity must give a different fingerprint, since the receiver
+/// would reject longer sequences). The assertions below force an update of
+/// this string when a capacity changes.
+pub const FINGERPRINT_SALT: &str =
+    "ankle-hil/protocol;points_per_chunk=16;firmware_name=24;firmware_version=16;log_text=64";
 
 const _: () = {
     assert!(POINTS_PER_CHUNK == 16);
