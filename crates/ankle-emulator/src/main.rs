@@ -13,7 +13,8 @@ use ankle_analysis::{RecruitmentSegment, RunMetrics, summarize_timeline};
 use ankle_emulator::offline::pma_curve::{contractions_mm, write_pma_curve};
 use ankle_emulator::offline::reproduce::{RECRUITMENT_SUMMARY_MIN_S, render_text};
 use ankle_emulator::offline::{
-    PlantOverrides, ReproduceOptions, SampleCsv, SimulateRequest, plant_params, reproduce, simulate,
+    PlantOverrides, ReproduceOptions, SampleCsv, SimulateRequest, plant_params, reproduce,
+    simulate_with_truth,
 };
 use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
 
@@ -166,10 +167,10 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         None => None,
     };
     let mut csv_error = None;
-    let outcome = simulate(&req, |t| {
+    let outcome = simulate_with_truth(&req, |t, truth| {
         if let Some(w) = csv.as_mut()
             && csv_error.is_none()
-            && let Err(e) = w.write(t)
+            && let Err(e) = w.write_with_truth(t, Some(truth))
         {
             csv_error = Some(e);
         }

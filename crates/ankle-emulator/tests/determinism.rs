@@ -6,7 +6,7 @@ mod common;
 
 use ankle_analysis::MetricsAccumulator;
 use ankle_emulator::VirtualBench;
-use ankle_emulator::offline::{SampleCsv, SimulateRequest, plant_params, simulate};
+use ankle_emulator::offline::{SampleCsv, SimulateRequest, plant_params, simulate_with_truth};
 use ankle_firmware::StateFlags;
 use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
 use ankle_protocol::{EmulatorCommand, HostToMcu, McuToHost, Telemetry};
@@ -24,7 +24,10 @@ fn csv_bytes(profile: &BenchProfile, seed: u64) -> Vec<u8> {
     let trajectory = TrajectorySpec::parse("sine:20:1").expect("spec");
     let req = SimulateRequest::new(profile, trajectory, 3.0, GainSet::Experiment, seed);
     let mut csv = SampleCsv::new(Vec::new()).expect("csv");
-    simulate(&req, |t| csv.write(t).expect("row")).expect("runs");
+    simulate_with_truth(&req, |t, truth| {
+        csv.write_with_truth(t, Some(truth)).expect("row")
+    })
+    .expect("runs");
     csv.finish().expect("flush")
 }
 

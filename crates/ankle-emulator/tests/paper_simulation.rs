@@ -120,3 +120,37 @@ fn angle_error_ranks_s_pma_over_d_pma_over_multi_pma_as_in_fig_7b() {
         "RMSE S-PMA {s:.3}°, D-PMA {d:.3}°, Multi-PMA {m:.3}°"
     );
 }
+
+#[test]
+fn during_the_s_pma_stall_the_agonist_gives_its_maximum_force_as_in_fig_8a() {
+    use ankle_emulator::offline::{SimulateRequest, simulate_with_truth};
+    use ankle_profile::TrajectorySpec;
+    let p = common::profile("s-pma");
+    let trajectory = TrajectorySpec::parse("sine:20:1").expect("spec");
+    let req = SimulateRequest::new(&p, trajectory, DURATION_S, GainSet::Simulation, 1);
+    let mut first_time_us = None;
+    let mut ratios = Vec::new();
+    let stalls = simulate_with_truth(&req, |t, truth| {
+        let t0 = *first_time_us.get_or_insert(t.mcu_time_us);
+        let t_s = (t.mcu_time_us - t0) as f64 * 1e-6;
+        ratios.push((
+            t_s,
+            truth.tendon_force_n[0] / truth.max_force_n[0].max(1e-9),
+        ));
+    })
+    .expect("runs")
+    .metrics
+    .stall_intervals_s;
+    let [start, end] = stalls[0];
+    let inside: Vec<f64> = ratios
+        .iter()
+        .filter(|(t, _)| (start + 0.1..end - 0.2).contains(t))
+        .map(|(_, r)| *r)
+        .collect();
+    let mean = inside.iter().sum::<f64>() / inside.len() as f64;
+    assert!(
+        mean > 0.97,
+        "S-PMA-A gives {:.0} % of its maximum force in the stall",
+        mean * 100.0
+    );
+}

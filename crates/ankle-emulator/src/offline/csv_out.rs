@@ -4,8 +4,11 @@ use std::io::Write;
 
 use ankle_protocol::Telemetry;
 
-/// Column names, in order.
-pub const CSV_HEADER: [&str; 14] = [
+use crate::offline::simulate::PlantTruth;
+
+/// Column names, in order: the telemetry sample, then the plant's true
+/// per-side forces (empty when not known).
+pub const CSV_HEADER: [&str; 18] = [
     "time_s",
     "mcu_time_us",
     "desired_deg",
@@ -20,6 +23,10 @@ pub const CSV_HEADER: [&str; 14] = [
     "duty_b_permille",
     "valve_mask",
     "flags",
+    "tendon_force_a_n",
+    "tendon_force_b_n",
+    "max_force_a_n",
+    "max_force_b_n",
 ];
 
 /// Writes telemetry samples as CSV rows; `time_s` is relative to the first
@@ -42,8 +49,18 @@ impl<W: Write> SampleCsv<W> {
         })
     }
 
-    /// One row for `t`.
+    /// One row for `t` (plant columns empty).
     pub fn write(&mut self, t: &Telemetry) -> csv::Result<()> {
+        self.write_with_truth(t, None)
+    }
+
+    /// One row for `t` with the plant's true forces at that sample.
+    pub fn write_with_truth(
+        &mut self,
+        t: &Telemetry,
+        truth: Option<&PlantTruth>,
+    ) -> csv::Result<()> {
+        let plant = |v: Option<f64>| v.map_or_else(String::new, |v| v.to_string());
         let first = *self.first_time_us.get_or_insert(t.mcu_time_us);
         let time_s = t.mcu_time_us.saturating_sub(first) as f64 * 1e-6;
         self.writer.write_record([
@@ -61,6 +78,10 @@ impl<W: Write> SampleCsv<W> {
             t.duty_b_permille.to_string(),
             t.valve_mask.to_string(),
             t.flags.to_string(),
+            plant(truth.map(|p| p.tendon_force_n[0])),
+            plant(truth.map(|p| p.tendon_force_n[1])),
+            plant(truth.map(|p| p.max_force_n[0])),
+            plant(truth.map(|p| p.max_force_n[1])),
         ])
     }
 

@@ -10,4 +10,6 @@ pub mod simulate;
 pub use csv_out::SampleCsv;
 pub use plant_params::plant_params;
 pub use reproduce::{ReproduceOptions, ReproduceReport, reproduce};
-pub use simulate::{PlantOverrides, SimulateRequest, SimulationOutcome, simulate};
+pub use simulate::{
+    PlantOverrides, PlantTruth, SimulateRequest, SimulationOutcome, simulate, simulate_with_truth,
+};

@@ -189,11 +189,66 @@ impl Host {
     }
 }
 
+/// What the plant really did at the instant of a telemetry sample (the
+/// emulator knows more than the bench's sensors: the forces of the paper's
+/// Fig. 8–10 per side).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantTruth {
+    /// Tendon force of side A and B, sum over the recruited PMAs (eq 13, 16), N.
+    pub tendon_force_n: [f64; 2],
+    /// Most force the recruited PMAs of side A and B could give at supply
+    /// pressure, n · F(ε, p_supply) (eq 13, 16, 17): the "theoretical
+    /// maximum output force" of Fig. 8–10, N.
+    pub max_force_n: [f64; 2],
+}
+
+const SIDES: [ankle_model::Side; 2] = [ankle_model::Side::A, ankle_model::Side::B];
+
+/// The plant's forces and contractions at the start of a period (what the
+/// sensors read in that period).
+#[derive(Debug, Clone, Copy)]
+struct PlantAtSample {
+    tendon_force_n: [f64; 2],
+    contraction_mm: [f64; 2],
+}
+
+impl PlantAtSample {
+    fn of(plant: &ankle_model::Plant) -> Self {
+        Self {
+            tendon_force_n: SIDES.map(|s| plant.tendon_force_n(s)),
+            contraction_mm: SIDES.map(|s| plant.contraction_mm(s)),
+        }
+    }
+
+    /// With the counts the core recruited in that period.
+    fn truth(&self, plant: &ankle_model::Plant, recruited: [u8; 2]) -> PlantTruth {
+        let params = plant.params();
+        let max = |i: usize| {
+            f64::from(recruited[i])
+                * params
+                    .pma_force
+                    .force_n(self.contraction_mm[i], params.supply_mpa)
+        };
+        PlantTruth {
+            tendon_force_n: self.tendon_force_n,
+            max_force_n: [max(0), max(1)],
+        }
+    }
+}
+
 /// Run `req` to the end of its trajectory. Every telemetry sample of the run
 /// (flag `RUNNING`) goes to the metrics and to `on_sample`, in order.
 pub fn simulate(
     req: &SimulateRequest<'_>,
     mut on_sample: impl FnMut(&Telemetry),
+) -> Result<SimulationOutcome, SimulateError> {
+    simulate_with_truth(req, |t, _| on_sample(t))
+}
+
+/// [`simulate`], with the plant's true forces at each sample beside it.
+pub fn simulate_with_truth(
+    req: &SimulateRequest<'_>,
+    mut on_sample: impl FnMut(&Telemetry, &PlantTruth),
 ) -> Result<SimulationOutcome, SimulateError> {
     let mut params = plant_params(req.profile);
     req.overrides.apply(&mut params);
@@ -234,7 +289,7 @@ pub fn simulate(
 fn run_to_end(
     host: &mut Host,
     req: &SimulateRequest<'_>,
-    on_sample: &mut impl FnMut(&Telemetry),
+    on_sample: &mut impl FnMut(&Telemetry, &PlantTruth),
 ) -> Result<SimulationOutcome, SimulateError> {
     let mut metrics = MetricsAccumulator::new(req.stall_criteria);
     let mut faults = Vec::new();
@@ -243,14 +298,17 @@ fn run_to_end(
     let mut out = Vec::new();
     loop {
         out.clear();
-        host.bench.step(&mut out);
+        // The plant as the sensors see it at the start of this period.
+        let before = PlantAtSample::of(host.bench.plant());
+        let sample = host.bench.step(&mut out);
+        let truth = before.truth(host.bench.plant(), [sample.recruited_a, sample.recruited_b]);
         for m in &out {
             match m {
                 McuToHost::Telemetry(t) => {
                     host.newest_mcu_time_us = t.mcu_time_us;
                     if t.flags & StateFlags::RUNNING != 0 {
                         metrics.push(t);
-                        on_sample(t);
+                        on_sample(t, &truth);
                     }
                 }
                 McuToHost::Fault(f) => faults.push(format!("{:?} (detail {})", f.reason, f.detail)),
