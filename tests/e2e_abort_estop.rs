@@ -39,18 +39,26 @@ fn abort_mid_run_reaches_the_safe_state_and_keeps_the_samples() {
     assert_eq!(run["state"], "aborted", "{run}");
     assert_eq!(run["verdict"], "fail");
     assert!(
-        run["reason"].as_str().unwrap_or_default().contains("aborted by the operator"),
+        run["reason"]
+            .as_str()
+            .unwrap_or_default()
+            .contains("aborted by the operator"),
         "{run}"
     );
     let events = event_texts(&run);
     assert!(
-        events.iter().any(|e| e == "MCU state SafeState (HostAbort)"),
+        events
+            .iter()
+            .any(|e| e == "MCU state SafeState (HostAbort)"),
         "the MCU reports the safe state: {events:?}"
     );
     let samples = kept_samples(&daemon, id, &run);
     assert!(samples < 8000, "the run stopped early: {samples}");
     // Aborting it again conflicts with its state.
-    assert_eq!(daemon.post(&format!("/api/v1/runs/{id}/abort"), "").status, 409);
+    assert_eq!(
+        daemon.post(&format!("/api/v1/runs/{id}/abort"), "").status,
+        409
+    );
     // The bench takes the next run (from the safe state).
     let next = daemon.submit(&sine_run("multi-pma-4", 10.0, 2.0, 0.5));
     let next = daemon.wait_finished(next, Duration::from_secs(20));
@@ -69,7 +77,13 @@ fn estop_mid_run_fails_the_run_and_latches_until_reset() {
     assert_eq!(a.json()["runs"]["estop_latched"], true);
     let run = daemon.wait_finished(id, Duration::from_secs(10));
     assert_eq!(run["state"], "failed", "{run}");
-    assert!(run["reason"].as_str().unwrap_or_default().contains("e-stop"), "{run}");
+    assert!(
+        run["reason"]
+            .as_str()
+            .unwrap_or_default()
+            .contains("e-stop"),
+        "{run}"
+    );
     let events = event_texts(&run);
     assert!(
         events.iter().any(|e| e == "MCU state EStopLatched (EStop)"),
@@ -77,7 +91,10 @@ fn estop_mid_run_fails_the_run_and_latches_until_reset() {
     );
     kept_samples(&daemon, id, &run);
     // While latched, a new run conflicts with the bench state.
-    let refused = daemon.post("/api/v1/runs", &sine_run("multi-pma-4", 10.0, 1.0, 1.0).to_string());
+    let refused = daemon.post(
+        "/api/v1/runs",
+        &sine_run("multi-pma-4", 10.0, 1.0, 1.0).to_string(),
+    );
     assert_eq!(refused.status, 409, "{}", refused.text);
     assert_eq!(refused.json()["error"], "conflict");
     let reset = daemon.post("/api/v1/estop/reset", "");

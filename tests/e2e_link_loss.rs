@@ -26,7 +26,10 @@ fn emulator_killed_mid_run_fails_the_run_and_the_daemon_reconnects() {
     let run = daemon.wait_finished(id, Duration::from_secs(10));
     assert_eq!(run["state"], "failed", "{run}");
     assert!(
-        run["reason"].as_str().unwrap_or_default().starts_with("link lost"),
+        run["reason"]
+            .as_str()
+            .unwrap_or_default()
+            .starts_with("link lost"),
         "{run}"
     );
     let samples = run["metrics"]["samples"].as_u64().unwrap_or(0);
@@ -40,7 +43,10 @@ fn emulator_killed_mid_run_fails_the_run_and_the_daemon_reconnects() {
     // A new emulator on the same path: the daemon reconnects and runs again.
     let _emulator = Emulator::start(&link, &["--speed", "max"]);
     let bench = daemon.wait_connected(Duration::from_secs(15));
-    assert!(bench["link"]["connects"].as_u64().unwrap_or(0) >= 2, "{bench}");
+    assert!(
+        bench["link"]["connects"].as_u64().unwrap_or(0) >= 2,
+        "{bench}"
+    );
     let next = daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 2.0));
     let next = daemon.wait_finished(next, Duration::from_secs(30));
     assert_eq!(next["state"], "completed", "{next}");
@@ -87,22 +93,36 @@ fn daemon_killed_mid_run_leaves_a_safe_bench_and_an_interrupted_record() {
     assert_eq!(safe["reason"], "HeartbeatLost");
     assert!(safe["bench_time_us"].as_u64().unwrap_or(u64::MAX) - last_heartbeat <= 100_000);
     // The bench is no longer paced by the dead host.
-    assert!(emulator.events("pacing").iter().any(|e| e["mode"] == "wall"));
+    assert!(
+        emulator
+            .events("pacing")
+            .iter()
+            .any(|e| e["mode"] == "wall")
+    );
 
     let daemon = Daemon::start(&data, &["--serial", &link_arg]);
     let run = daemon.run(id);
     assert_eq!(run["state"], "interrupted", "{run}");
     assert_eq!(run["verdict"], "fail");
     let samples = run["metrics"]["samples"].as_u64().unwrap_or(0);
-    assert!(samples >= 2_000, "the samples recorded before the crash: {run}");
+    assert!(
+        samples >= 2_000,
+        "the samples recorded before the crash: {run}"
+    );
     assert_eq!(csv_rows(&daemon.samples_csv(id)) as u64, samples);
     let done_after = daemon.run(done);
     assert_eq!(done_after["state"], "completed");
-    assert_eq!(done_after["metrics"], done_before["metrics"], "history intact");
+    assert_eq!(
+        done_after["metrics"], done_before["metrics"],
+        "history intact"
+    );
     let page = daemon.get("/api/v1/runs").json();
     assert_eq!(page["total"], 2, "{page}");
     // And the restarted daemon drives the bench again.
     daemon.wait_connected(Duration::from_secs(15));
     let next = daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 1.0));
-    assert_eq!(daemon.wait_finished(next, Duration::from_secs(30))["state"], "completed");
+    assert_eq!(
+        daemon.wait_finished(next, Duration::from_secs(30))["state"],
+        "completed"
+    );
 }

@@ -100,7 +100,11 @@ pub struct ServeArgs {
 #[derive(Debug, Clone, Args)]
 pub struct RunArgs {
     /// Daemon URL.
-    #[arg(long, env = "ANKLE_DAEMON_URL", default_value = "http://127.0.0.1:8080")]
+    #[arg(
+        long,
+        env = "ANKLE_DAEMON_URL",
+        default_value = "http://127.0.0.1:8080"
+    )]
     pub url: String,
     /// Bearer token.
     #[arg(long, env = "ANKLE_DAEMON_TOKEN", hide_env_values = true)]

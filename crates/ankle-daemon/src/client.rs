@@ -4,8 +4,8 @@
 use std::process::ExitCode;
 use std::time::Duration;
 
-use anyhow::{Context, bail};
 use ankle_profile::TrajectorySpec;
+use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::api::error::ErrorBody;
@@ -110,7 +110,12 @@ pub async fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
-async fn follow(http: &reqwest::Client, base: &str, id: i64, duration_s: f64) -> anyhow::Result<Run> {
+async fn follow(
+    http: &reqwest::Client,
+    base: &str,
+    id: i64,
+    duration_s: f64,
+) -> anyhow::Result<Run> {
     let bar = ProgressBar::new((duration_s * 1000.0).round().max(1.0) as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{bar:40}] {pos}/{len} ms bench time  {msg}")
@@ -172,7 +177,11 @@ pub fn print_summary(run: &Run) {
             a.sequence.missing_samples, m.corrupted_frames, m.dropped_frames
         );
     }
-    for meas in run.measurements.iter().filter(|m| m.min.is_some() || m.max.is_some()) {
+    for meas in run
+        .measurements
+        .iter()
+        .filter(|m| m.min.is_some() || m.max.is_some())
+    {
         println!(
             "  {:<18} {:>12}  [{} .. {}]  {}",
             meas.name,

@@ -84,12 +84,15 @@ fn build_under_cargo(exe: &Path) -> anyhow::Result<()> {
         .and_then(Path::file_name)
         .is_some_and(|d| d == "release");
     let mut cmd = std::process::Command::new(cargo);
-    cmd.args(["build", "-p", "ankle-emulator"]).current_dir(manifest_dir);
+    cmd.args(["build", "-p", "ankle-emulator"])
+        .current_dir(manifest_dir);
     if release {
         cmd.arg("--release");
     }
     tracing::info!("building ankle-emulator (started by cargo)");
-    let status = cmd.status().context("cannot run cargo build -p ankle-emulator")?;
+    let status = cmd
+        .status()
+        .context("cannot run cargo build -p ankle-emulator")?;
     if !status.success() {
         bail!("cargo build -p ankle-emulator failed ({status})");
     }

@@ -142,11 +142,7 @@ pub fn query_u64(
         Ok(v) if range.contains(&v) => Ok(v),
         _ => Err(ApiError::BadQuery {
             field: name.to_owned(),
-            message: format!(
-                "must be an integer in {}..={}",
-                range.start(),
-                range.end()
-            ),
+            message: format!("must be an integer in {}..={}", range.start(), range.end()),
         }),
     }
 }
@@ -197,7 +193,12 @@ pub async fn get_samples(
     let csv = match tokio::fs::read(s.store.samples_path(run.id)).await {
         Ok(bytes) => bytes,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(e) => return Err(ApiError::Internal(format!("samples of run {}: {e}", run.id))),
+        Err(e) => {
+            return Err(ApiError::Internal(format!(
+                "samples of run {}: {e}",
+                run.id
+            )));
+        }
     };
     Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], csv).into_response())
 }
@@ -214,12 +215,17 @@ pub async fn get_recording(
 ) -> Result<Response, ApiError> {
     let run = load_run(&s, &id)?;
     match tokio::fs::read(s.store.recording_path(run.id)).await {
-        Ok(bytes) => Ok(([(header::CONTENT_TYPE, "application/octet-stream")], bytes).into_response()),
+        Ok(bytes) => {
+            Ok(([(header::CONTENT_TYPE, "application/octet-stream")], bytes).into_response())
+        }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(ApiError::NotFound(format!(
             "run {} has no recording",
             run.id
         ))),
-        Err(e) => Err(ApiError::Internal(format!("recording of run {}: {e}", run.id))),
+        Err(e) => Err(ApiError::Internal(format!(
+            "recording of run {}: {e}",
+            run.id
+        ))),
     }
 }
 

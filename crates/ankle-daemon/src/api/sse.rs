@@ -46,7 +46,8 @@ pub async fn events(
     let stream = BroadcastStream::new(s.bus.subscribe()).filter_map(move |item| match item {
         Ok(DaemonEvent::Sample(sample)) => {
             seen += 1;
-            (samples && (seen - 1) % decimate == 0).then(|| to_sse(&DaemonEvent::Sample(sample)))
+            (samples && (seen - 1).is_multiple_of(decimate))
+                .then(|| to_sse(&DaemonEvent::Sample(sample)))
         }
         Ok(event) => Some(to_sse(&event)),
         Err(BroadcastStreamRecvError::Lagged(n)) => {

@@ -139,7 +139,10 @@ impl LinkHandle {
 
     /// Snapshot of the link's state and counters.
     pub fn health(&self) -> LinkHealth {
-        self.health.lock().unwrap_or_else(|e| e.into_inner()).clone()
+        self.health
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
     }
 }
 
@@ -443,7 +446,9 @@ impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
             let hello_seq = self.write(HostToMcu::hello()).await?;
             let resend = sent + Duration::from_millis(300);
             while Instant::now() < resend.min(deadline) {
-                let wait = resend.min(deadline).saturating_duration_since(Instant::now());
+                let wait = resend
+                    .min(deadline)
+                    .saturating_duration_since(Instant::now());
                 let n = match tokio::time::timeout(wait, self.reader.read(&mut buf)).await {
                     Err(_) => break,
                     Ok(Ok(0)) => return Err("link closed during the handshake".into()),

@@ -246,8 +246,9 @@ struct ActiveRun {
 
 impl ActiveRun {
     fn elapsed_s(&self) -> f64 {
-        self.first_mcu_us
-            .map_or(0.0, |first| self.last_mcu_us.saturating_sub(first) as f64 * 1e-6)
+        self.first_mcu_us.map_or(0.0, |first| {
+            self.last_mcu_us.saturating_sub(first) as f64 * 1e-6
+        })
     }
 
     fn progress(&self) -> Progress {
@@ -331,11 +332,7 @@ impl Manager {
             return Err(ManagerError::EStopLatched);
         }
         let id = self.store.insert_run(&request, &now_rfc3339())?;
-        self.queue.push_back(Queued {
-            id,
-            request,
-            plan,
-        });
+        self.queue.push_back(Queued { id, request, plan });
         self.broadcast_state(id, RunState::Queued, None);
         self.store.get_run(id)?.ok_or(ManagerError::NotFound(id))
     }
@@ -343,7 +340,8 @@ impl Manager {
     async fn abort(&mut self, id: i64) -> Result<(), ManagerError> {
         if let Some(pos) = self.queue.iter().position(|q| q.id == id) {
             self.queue.remove(pos);
-            let outcome = self.outcome_without_samples(RunState::Aborted, "aborted before it started");
+            let outcome =
+                self.outcome_without_samples(RunState::Aborted, "aborted before it started");
             self.store.finish_run(id, &outcome)?;
             self.broadcast_state(id, RunState::Aborted, outcome.reason);
             return Ok(());
@@ -459,7 +457,9 @@ impl Manager {
     }
 
     fn bench_time(&self) -> Option<u64> {
-        self.active.as_ref().and_then(|a| a.first_mcu_us.map(|_| a.last_mcu_us))
+        self.active
+            .as_ref()
+            .and_then(|a| a.first_mcu_us.map(|_| a.last_mcu_us))
     }
 
     fn on_state(&mut self, state: BenchState, reason: Reason) {
@@ -504,7 +504,9 @@ impl Manager {
         active.first_mcu_us.get_or_insert(t.mcu_time_us);
         active.last_mcu_us = t.mcu_time_us;
         active.acc.push(t);
-        let host_rx_us = received.saturating_duration_since(active.started).as_micros() as u64;
+        let host_rx_us = received
+            .saturating_duration_since(active.started)
+            .as_micros() as u64;
         if let Err(e) = active.writer.write(&SampleRow::new(t, host_rx_us)) {
             tracing::error!(run = active.id, "cannot write samples: {e}");
         }
@@ -515,7 +517,9 @@ impl Manager {
         if active.batch.len() >= OBSERVER_BATCH {
             active.flush_observers();
         }
-        let _ = self.bus.send(DaemonEvent::Sample(LiveSample::new(active.id, t)));
+        let _ = self
+            .bus
+            .send(DaemonEvent::Sample(LiveSample::new(active.id, t)));
         let elapsed_s = active.elapsed_s();
         if elapsed_s + 1e-6 >= active.plan.duration_s {
             active.ending_since.get_or_insert_with(Instant::now);
@@ -543,10 +547,9 @@ impl Manager {
 
     /// The run's final state and reason for the MCU's end-of-run `reason`.
     fn end_of_run(&self, reason: Reason) -> (RunState, Option<String>) {
-        let (abort, estop, fault) = self
-            .active
-            .as_ref()
-            .map_or((false, false, None), |a| (a.abort_requested, a.estop_requested, a.fault));
+        let (abort, estop, fault) = self.active.as_ref().map_or((false, false, None), |a| {
+            (a.abort_requested, a.estop_requested, a.fault)
+        });
         match reason {
             Reason::TrajectoryDone => (RunState::Completed, None),
             Reason::HostAbort | Reason::HostStop if abort => {
@@ -598,10 +601,11 @@ impl Manager {
             }
             return;
         }
-        if self.connected && !self.estop_latched {
-            if let Some(next) = self.queue.pop_front() {
-                self.start(next).await;
-            }
+        if self.connected
+            && !self.estop_latched
+            && let Some(next) = self.queue.pop_front()
+        {
+            self.start(next).await;
         }
     }
 
@@ -672,11 +676,7 @@ impl Manager {
 
     /// Send the run's set-up, `Arm` and `Start` (see [`RunPlan`]).
     async fn send_plan(&mut self, plan: &RunPlan) -> Result<(), String> {
-        let virtual_bench = self
-            .link
-            .health()
-            .firmware
-            .is_some_and(|f| f.is_virtual);
+        let virtual_bench = self.link.health().firmware.is_some_and(|f| f.is_virtual);
         let configure = HostToMcu::Configure(plan.configure);
         match self.link.request(configure.clone()).await {
             // Armed after the previous run, or in the safe state after a
@@ -692,7 +692,8 @@ impl Manager {
         if virtual_bench {
             // Faults of an earlier run (link faults survive `ResetPlant`).
             // A still-faulty link may lose the answer: try a few times.
-            let clear = HostToMcu::Emulator(EmulatorCommand::InjectFault(FaultInjection::ClearFaults));
+            let clear =
+                HostToMcu::Emulator(EmulatorCommand::InjectFault(FaultInjection::ClearFaults));
             let mut cleared = Err(String::new());
             for _ in 0..3 {
                 cleared = self.expect_ack("ClearFaults", clear.clone()).await;
@@ -809,7 +810,8 @@ impl Manager {
             // Stop corrupting the link now rather than at the next run's set-up.
             let link = self.link.clone();
             tokio::spawn(async move {
-                let clear = HostToMcu::Emulator(EmulatorCommand::InjectFault(FaultInjection::ClearFaults));
+                let clear =
+                    HostToMcu::Emulator(EmulatorCommand::InjectFault(FaultInjection::ClearFaults));
                 let _ = link.send(clear).await;
             });
         }

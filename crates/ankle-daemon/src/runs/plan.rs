@@ -9,9 +9,7 @@ use ankle_profile::{BenchProfile, GainSet, MAX_DURATION_S, TrajectorySpec};
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use super::model::{
-    FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest,
-};
+use super::model::{FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest};
 use crate::api::error::ApiError;
 
 /// The trajectory as the MCU takes it.
@@ -99,7 +97,6 @@ pub fn is_link_fault(f: &FaultInjection) -> bool {
 // ---------------------------------------------------------------------------
 // Profiles and request validation
 // ---------------------------------------------------------------------------
-
 
 /// Most points a point-table trajectory may have.
 pub const MAX_POINTS: usize = 100_000;
@@ -237,9 +234,15 @@ pub fn build_plan(
             .parse::<GainSet>()
             .map_err(|e| invalid("gains", e.to_string()))?,
     };
-    let load_kg = finite("load_kg", request.load_kg.unwrap_or(profile.ankle.load_mass_kg))?;
+    let load_kg = finite(
+        "load_kg",
+        request.load_kg.unwrap_or(profile.ankle.load_mass_kg),
+    )?;
     if !(0.0..=MAX_LOAD_KG).contains(&load_kg) {
-        return Err(invalid("load_kg", format!("must be in [0, {MAX_LOAD_KG}] kg")));
+        return Err(invalid(
+            "load_kg",
+            format!("must be in [0, {MAX_LOAD_KG}] kg"),
+        ));
     }
     let seed = request.seed.unwrap_or(1);
     let trajectory = plan_trajectory(profile, &request.trajectory)?;
@@ -271,12 +274,7 @@ pub fn build_plan(
     Ok((request, plan))
 }
 
-fn check_angle(
-    profile: &BenchProfile,
-    field: &str,
-    lo: f64,
-    hi: f64,
-) -> Result<(), ApiError> {
+fn check_angle(profile: &BenchProfile, field: &str, lo: f64, hi: f64) -> Result<(), ApiError> {
     let (min, max) = (profile.limits.angle_min_deg, profile.limits.angle_max_deg);
     if lo < min || hi > max {
         return Err(invalid(
@@ -314,7 +312,12 @@ fn plan_trajectory(
                 return Err(invalid("trajectory.omega_rad_s", "must be >= 0"));
             }
             check_angle(profile, "trajectory.offset_deg", o, o)?;
-            check_angle(profile, "trajectory.amplitude_deg", o - a.abs(), o + a.abs())?;
+            check_angle(
+                profile,
+                "trajectory.amplitude_deg",
+                o - a.abs(),
+                o + a.abs(),
+            )?;
             TrajectorySpec::Sine {
                 amplitude_deg: a,
                 omega_rad_s: w,
@@ -443,8 +446,14 @@ fn plan_limits(request: &RunRequest) -> Result<BTreeMap<String, MeasurementLimit
                 ),
             ));
         }
-        let lo = limit.min.map(|v| finite(&format!("{field}.min"), v)).transpose()?;
-        let hi = limit.max.map(|v| finite(&format!("{field}.max"), v)).transpose()?;
+        let lo = limit
+            .min
+            .map(|v| finite(&format!("{field}.min"), v))
+            .transpose()?;
+        let hi = limit
+            .max
+            .map(|v| finite(&format!("{field}.max"), v))
+            .transpose()?;
         if let (Some(lo), Some(hi)) = (lo, hi)
             && lo > hi
         {
@@ -487,7 +496,10 @@ fn plan_faults(
             {
                 return Err(invalid(
                     format!("faults[{i}].fault.index"),
-                    format!("the profile has {} PMAs per side", profile.bench.pmas_per_side),
+                    format!(
+                        "the profile has {} PMAs per side",
+                        profile.bench.pmas_per_side
+                    ),
                 ));
             }
             FaultKind::LeakingPma {
@@ -548,25 +560,34 @@ mod tests {
     fn validation_names_the_field() {
         let sine = |a: f64, d: f64| serde_json::json!({"kind": "sine", "amplitude_deg": a, "omega_rad_s": 1, "duration_s": d});
         assert_eq!(
-            field_of(serde_json::json!({"profile": "nope", "trajectory": sine(20.0, 12.0)})).as_deref(),
+            field_of(serde_json::json!({"profile": "nope", "trajectory": sine(20.0, 12.0)}))
+                .as_deref(),
             Some("profile")
         );
         assert_eq!(
-            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(45.0, 12.0)})).as_deref(),
+            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(45.0, 12.0)}))
+                .as_deref(),
             Some("trajectory.amplitude_deg")
         );
         assert_eq!(
-            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 0.0)})).as_deref(),
+            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 0.0)}))
+                .as_deref(),
             Some("trajectory.duration_s")
         );
         assert_eq!(
-            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 5.0),
-                "limits": {"speed": {"max": 1}}})).as_deref(),
+            field_of(
+                serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 5.0),
+                "limits": {"speed": {"max": 1}}})
+            )
+            .as_deref(),
             Some("limits.speed")
         );
         assert_eq!(
-            field_of(serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 5.0),
-                "load_kg": -1})).as_deref(),
+            field_of(
+                serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 5.0),
+                "load_kg": -1})
+            )
+            .as_deref(),
             Some("load_kg")
         );
     }
