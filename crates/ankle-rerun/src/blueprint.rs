@@ -8,6 +8,7 @@
 //! └────────────────── link health (tab) ───────────────────┘
 //! ```
 
+use rerun::blueprint::components::PlayState;
 use rerun::blueprint::{
     Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, TextLogView, TimePanel,
     TimeSeriesView, Vertical,
@@ -72,5 +73,11 @@ pub fn default_blueprint(pmas_per_side: u8) -> Blueprint {
     ])
     .with_row_shares([1.4, 1.0]);
     Blueprint::new(Horizontal::new([plots.into(), side.into()]).with_column_shares([1.6, 1.0]))
-        .with_time_panel(TimePanel::new().with_timeline(ent::BENCH_TIME))
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(ent::BENCH_TIME)
+                // Live: the cursor follows the newest sample; a past run
+                // opens at its end.
+                .with_play_state(PlayState::Following),
+        )
 }

@@ -28,6 +28,9 @@ pub const EVENTS: &str = "events";
 pub const SCHEMATIC: &str = "schematic";
 /// The shank (static).
 pub const SCHEMATIC_SHANK: &str = "schematic/shank";
+/// A faint frame around the drawing (static), so the view's extent does not
+/// jump with the foot.
+pub const SCHEMATIC_FRAME: &str = "schematic/frame";
 /// The pulley outline (static).
 pub const SCHEMATIC_PULLEY: &str = "schematic/pulley";
 /// The foot at the measured angle.

@@ -312,6 +312,12 @@ fn log_schematic_static(rec: &RecordingStream, layout: &Layout) -> Result<(), Re
             .with_labels(["shank"]),
     )?;
     rec.log_static(
+        ent::SCHEMATIC_FRAME,
+        &LineStrips2D::new([view(schematic::frame_outline(geo))])
+            .with_colors([Color::from_unmultiplied_rgba(120, 120, 120, 60)])
+            .with_radii([Radius::new_ui_points(0.5)]),
+    )?;
+    rec.log_static(
         ent::SCHEMATIC_PULLEY,
         &LineStrips2D::new([view(schematic::pulley(geo, 48))])
             .with_colors([GREY])

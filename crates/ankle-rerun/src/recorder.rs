@@ -351,6 +351,10 @@ pub struct RunRecorder {
     pending_since: Option<Instant>,
     decimator: FrameDecimator,
     last_mcu_time_us: u64,
+    /// Whether a sample has arrived (until then events without an MCU time wait).
+    seen_sample: bool,
+    /// Events without an MCU time that came before the first sample.
+    early_events: Vec<RunEvent>,
     counts: Counts,
     file_tx: Option<Sender<Work>>,
     file_thread: Option<JoinHandle<Result<(), RecorderError>>>,
@@ -415,6 +419,8 @@ impl RunRecorder {
             pending_since: None,
             decimator: FrameDecimator::new(config.schematic_rate_hz),
             last_mcu_time_us: 0,
+            seen_sample: false,
+            early_events: Vec::new(),
             counts: Counts::default(),
             file_tx: Some(file_tx),
             file_thread: Some(file_thread),
@@ -444,6 +450,11 @@ impl RunRecorder {
 
     /// Appends one sample; hands the batch to the sinks when it is full or old.
     pub fn push_sample(&mut self, sample: ReceivedSample) {
+        if !self.seen_sample {
+            self.seen_sample = true;
+            self.last_mcu_time_us = sample.telemetry.mcu_time_us;
+            self.send_early_events();
+        }
         if self.pending.samples.is_empty() {
             self.pending_since = Some(Instant::now());
         }
@@ -469,8 +480,14 @@ impl RunRecorder {
         }
     }
 
-    /// Logs a state change, fault or run event (after the samples before it).
+    /// Logs a state change, fault or run event (after the samples before it)
+    /// at its MCU time, else at the newest sample's; events without an MCU
+    /// time before the first sample are placed at the first sample's time.
     pub fn push_event(&mut self, event: RunEvent) {
+        if event.mcu_time_us.is_none() && !self.seen_sample {
+            self.early_events.push(event);
+            return;
+        }
         self.flush();
         let bench_time_us = event.mcu_time_us.unwrap_or(self.last_mcu_time_us);
         self.counts.events += 1;
@@ -478,6 +495,16 @@ impl RunRecorder {
             event: Arc::new(event),
             bench_time_us,
         });
+    }
+
+    fn send_early_events(&mut self) {
+        for event in std::mem::take(&mut self.early_events) {
+            self.counts.events += 1;
+            self.send(Work::Event {
+                event: Arc::new(event),
+                bench_time_us: self.last_mcu_time_us,
+            });
+        }
     }
 
     /// Logs a link-health report under `link/*` (call it periodically, e.g. 2 Hz).
@@ -536,6 +563,7 @@ impl RunRecorder {
     /// complete on disk) and gives the live sink up to `live_finish_timeout`
     /// to drain (it goes on in the background after that).
     pub fn finish(mut self) -> Result<RecordingSummary, RecorderError> {
+        self.send_early_events();
         self.flush();
         let file_gone = self.file_tx.is_none();
         self.file_tx = None;
@@ -570,6 +598,7 @@ impl Drop for RunRecorder {
     /// A recorder dropped without [`finish`](RunRecorder::finish) still hands
     /// over its pending samples; the threads then close the file on their own.
     fn drop(&mut self) {
+        self.send_early_events();
         self.flush();
     }
 }

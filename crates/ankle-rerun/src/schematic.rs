@@ -115,6 +115,21 @@ pub fn shank(geo: &SchematicGeometry) -> Vec<Point> {
     vec![[0.0, 0.0], [0.0, geo.shank_length_m]]
 }
 
+/// A rectangle around everything the schematic can draw (the foot swept
+/// through ±90°, the PMAs, the shank).
+pub fn frame_outline(geo: &SchematicGeometry) -> Vec<Point> {
+    let reach = geo.sole_distance_m.hypot(0.7 * geo.sole_length_m) + 0.02;
+    let half_width = reach.max(geo.pulley_radius_m + 4.0 * geo.pma_spacing_m + 0.02);
+    let top = geo.shank_length_m.max(geo.anchor_height_m) + 0.02;
+    vec![
+        [-half_width, -reach],
+        [half_width, -reach],
+        [half_width, top],
+        [-half_width, top],
+        [-half_width, -reach],
+    ]
+}
+
 /// The pulley outline, a closed polygon of `segments` sides.
 pub fn pulley(geo: &SchematicGeometry, segments: usize) -> Vec<Point> {
     let n = segments.max(3);
