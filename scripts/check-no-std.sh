@@ -13,8 +13,12 @@ for crate in protocol:ankle-protocol crates/ankle-firmware:ankle-firmware; do
   if ! grep -q '^#!\[no_std\]' "$dir/src/lib.rs"; then
     echo "FAIL: $name: src/lib.rs is not #![no_std]"; status=1
   fi
-  if grep -rnE 'extern crate (alloc|std)' "$dir/src"; then
-    echo "FAIL: $name names alloc/std"; status=1
+  # `extern crate std` is allowed only in unit tests: right under
+  # `#[cfg(test)]`, or in src/tests.rs when lib.rs includes it as `#[cfg(test)] mod tests;`.
+  exempt=()
+  if grep -qzP '#\[cfg\(test\)\]\s*mod tests;' "$dir/src/lib.rs"; then exempt=(--exclude=tests.rs); fi
+  if grep -rnE -B1 "${exempt[@]}" 'extern crate (alloc|std)' "$dir/src" | grep -vE 'cfg\(test\)|^--$' | grep -E 'extern crate'; then
+    echo "FAIL: $name names alloc/std outside #[cfg(test)]"; status=1
   fi
   enabled=$(cargo tree -q -p "$name" --no-default-features -e features,normal --prefix none \
     | grep -E 'feature "(std|alloc|use-std|alloc-[a-z]+)"' | sort -u || true)
