@@ -327,23 +327,13 @@ fn log_schematic_static(rec: &RecordingStream, layout: &Layout) -> Result<(), Re
         ent::SCHEMATIC_FOOT,
         &LineStrips2D::update_fields()
             .with_colors([BLUE])
-            .with_radii([Radius::new_scene_units(0.008)])
-            .with_labels(["foot θ"]),
+            .with_radii([Radius::new_scene_units(0.008)]),
     )?;
     rec.log_static(
         ent::SCHEMATIC_FOOT_DESIRED,
         &LineStrips2D::update_fields()
             .with_colors([Color::from_unmultiplied_rgba(80, 200, 120, 110)])
-            .with_radii([Radius::new_scene_units(0.004)])
-            .with_labels(["θd"]),
-    )?;
-    let labels: Vec<String> = SIDES
-        .into_iter()
-        .flat_map(|s| (0..layout.pmas_per_side).map(move |i| format!("{}{i}", side_name(s))))
-        .collect();
-    rec.log_static(
-        ent::SCHEMATIC_PMAS,
-        &LineStrips2D::update_fields().with_labels(labels),
+            .with_radii([Radius::new_scene_units(0.004)]),
     )?;
     Ok(())
 }
