@@ -229,6 +229,23 @@ impl LiveReceiver {
         }
     }
 
+    /// Freezes it (SIGSTOP): it stops reading, as a viewer too slow to keep up.
+    pub fn freeze(&self) {
+        self.signal(nix::sys::signal::Signal::SIGSTOP);
+    }
+
+    /// Lets a frozen receiver go on (SIGCONT).
+    pub fn thaw(&self) {
+        self.signal(nix::sys::signal::Signal::SIGCONT);
+    }
+
+    fn signal(&self, signal: nix::sys::signal::Signal) {
+        if let Some(child) = &self.child {
+            let group = nix::unistd::Pid::from_raw(child.id() as i32);
+            nix::sys::signal::killpg(group, signal).expect("signal the receiver");
+        }
+    }
+
     /// Asks it to stop (SIGINT, as Ctrl-C), waits for it, and returns the file.
     pub fn stop(mut self) -> PathBuf {
         if let Some(mut child) = self.child.take() {

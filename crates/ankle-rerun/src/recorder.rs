@@ -144,11 +144,16 @@ pub struct RecorderConfig {
     pub live_connect_grace: Duration,
     /// How long [`RunRecorder::finish`] waits for the live sink to drain.
     pub live_finish_timeout: Duration,
+    /// Bytes the live stream's rerun pipeline may hold before it stops taking
+    /// batches (then the live queue fills and new batches are dropped): this
+    /// bounds both the memory and the lag behind a slow viewer.
+    pub live_max_bytes_in_flight: u64,
 }
 
 impl RecorderConfig {
     /// Defaults: batches of ≤ 1000 samples or 50 ms, schematic at 30 Hz,
-    /// 256 queued live batches, 2 s connect grace, 3 s live drain at the end.
+    /// 256 queued live batches, 8 MiB in the live pipeline, 2 s connect
+    /// grace, 3 s live drain at the end.
     pub fn new(data_dir: impl Into<PathBuf>) -> Self {
         Self {
             data_dir: data_dir.into(),
@@ -159,6 +164,7 @@ impl RecorderConfig {
             live_queue_batches: 256,
             live_connect_grace: Duration::from_secs(2),
             live_finish_timeout: Duration::from_secs(3),
+            live_max_bytes_in_flight: 8 * 1024 * 1024,
         }
     }
 
@@ -256,6 +262,9 @@ pub struct LiveStats {
     pub samples_dropped: u64,
     /// Rerun messages the live sink dropped because the viewer was not connected.
     pub messages_dropped: u64,
+    /// Samples recorded but neither sent nor dropped yet (still queued for,
+    /// or being handed to, a slow viewer).
+    pub samples_pending: u64,
 }
 
 #[derive(Debug, Default)]
@@ -267,13 +276,17 @@ struct LiveCounters {
 }
 
 impl LiveCounters {
-    fn snapshot(&self, url: &str) -> LiveStats {
+    /// The counts now, with `samples` recorded in total.
+    fn snapshot(&self, url: &str, samples: u64) -> LiveStats {
+        let samples_sent = self.samples_sent.load(Ordering::Relaxed);
+        let samples_dropped = self.samples_dropped.load(Ordering::Relaxed);
         LiveStats {
             url: url.to_owned(),
             connected: self.connected.load(Ordering::Relaxed),
-            samples_sent: self.samples_sent.load(Ordering::Relaxed),
-            samples_dropped: self.samples_dropped.load(Ordering::Relaxed),
+            samples_sent,
+            samples_dropped,
             messages_dropped: self.messages_dropped.load(Ordering::Relaxed),
+            samples_pending: samples.saturating_sub(samples_sent + samples_dropped),
         }
     }
 }
@@ -445,7 +458,10 @@ impl RunRecorder {
 
     /// The live sink's counts so far (`None` without `--rerun`).
     pub fn live_stats(&self) -> Option<LiveStats> {
-        self.live.as_ref().map(|l| l.counters.snapshot(&l.url))
+        let samples = self.counts.samples;
+        self.live
+            .as_ref()
+            .map(|l| l.counters.snapshot(&l.url, samples))
     }
 
     /// Appends one sample; hands the batch to the sinks when it is full or old.
@@ -572,7 +588,10 @@ impl RunRecorder {
             Some(mut l) => {
                 l.tx = None;
                 let drained = l.done.recv_timeout(self.live_finish_timeout).is_ok();
-                (Some(l.counters.snapshot(&l.url)), drained)
+                (
+                    Some(l.counters.snapshot(&l.url, self.counts.samples)),
+                    drained,
+                )
             }
             None => (None, true),
         };
@@ -697,7 +716,10 @@ fn start_live(
     // Built with its sink (not swapped in later: a swap flushes the new sink,
     // which waits for a connection that may never come).
     let rec = builder(setup)
-        .batcher_config(ChunkBatcherConfig::LOW_LATENCY)
+        .batcher_config(ChunkBatcherConfig {
+            max_bytes_in_flight: config.live_max_bytes_in_flight,
+            ..ChunkBatcherConfig::LOW_LATENCY
+        })
         .set_sinks(vec![sink])?;
     let (tx, rx) = mpsc::sync_channel(config.live_queue_batches.max(1));
     let (done_tx, done) = mpsc::channel();
