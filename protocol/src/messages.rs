@@ -183,6 +183,9 @@ pub enum Mode {
 pub enum ControllerKind {
     /// The paper's PID + PWM + force-matching recruitment (section 3.1).
     Paper,
+    /// Model-based feed-forward (eq 9–13, 20–23) with pressure feedback,
+    /// look-ahead recruitment and an online load estimate.
+    ModelBased,
 }
 
 /// PID gains on the angle error e = θd − θ, output in percent duty.

@@ -10,10 +10,10 @@ use postcard_schema::key::hash::fnv1a64::hash_ty_path;
 /// changed, update this literal and SPEC.md, and regenerate the vectors.
 #[test]
 fn schema_fingerprint_is_the_documented_value() {
-    assert_eq!(SCHEMA_FINGERPRINT, 0x873a_892e_3844_5b56);
+    assert_eq!(SCHEMA_FINGERPRINT, 0xf54d_49cc_f95b_2885);
     let spec = include_str!("../SPEC.md");
     assert!(
-        spec.contains("0x873a892e38445b56"),
+        spec.contains("0xf54d49ccf95b2885"),
         "SPEC.md must quote the fingerprint"
     );
 }
@@ -103,6 +103,8 @@ fn one_byte<T: serde::Serialize>(value: &T) -> Vec<u8> {
 
 #[test]
 fn unit_enums_travel_as_their_discriminant_byte() {
+    assert_eq!(one_byte(&ControllerKind::Paper), vec![0]);
+    assert_eq!(one_byte(&ControllerKind::ModelBased), vec![1]);
     use Reason::*;
     for r in [
         None,

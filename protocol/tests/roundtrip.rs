@@ -117,7 +117,11 @@ fn configure() -> impl Strategy<Value = Configure> {
                 Configure {
                     mode,
                     pmas_per_side: n,
-                    controller: ControllerKind::Paper,
+                    controller: if n % 2 == 0 {
+                        ControllerKind::Paper
+                    } else {
+                        ControllerKind::ModelBased
+                    },
                     gains,
                     control_period_us: ctl,
                     pwm_period_us: pwm,

@@ -23,6 +23,9 @@ pub enum ControllerKind {
     /// The paper's PID + PWM + force-matching recruitment (section 3.1, Fig. 5–6).
     #[default]
     Paper,
+    /// Model-based feed-forward (eq 9–13, 20–23) with pressure feedback,
+    /// look-ahead recruitment and an online load estimate ([`crate::model_law`]).
+    ModelBased,
 }
 
 /// Where the force-matching recruitment takes the load force F_l from.

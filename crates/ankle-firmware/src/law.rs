@@ -8,6 +8,7 @@
 
 use crate::board::Side;
 use crate::config::{ControlConfig, ControllerKind};
+use crate::model_law::ModelLaw;
 use crate::pid::{Pid, PidOutput};
 use crate::pwm::duty_permille_from_pct;
 use crate::recruitment::{PeriodMeans, Recruiter};
@@ -141,10 +142,17 @@ impl ControlLaw for PaperLaw {
 }
 
 /// The law the controller runs, chosen by [`ControllerKind`].
+///
+/// The variants differ in size (the model-based law carries its holding-duty
+/// table and estimator, ≈ 250 bytes): there is no heap to box it on, and the
+/// controller holds exactly one law.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Law {
     /// [`ControllerKind::Paper`].
     Paper(PaperLaw),
+    /// [`ControllerKind::ModelBased`].
+    ModelBased(ModelLaw),
 }
 
 impl Law {
@@ -152,6 +160,7 @@ impl Law {
     pub fn new(config: &ControlConfig) -> Self {
         match config.controller {
             ControllerKind::Paper => Law::Paper(PaperLaw::new(config)),
+            ControllerKind::ModelBased => Law::ModelBased(ModelLaw::new(config)),
         }
     }
 
@@ -159,6 +168,7 @@ impl Law {
     pub fn kind(&self) -> ControllerKind {
         match self {
             Law::Paper(_) => ControllerKind::Paper,
+            Law::ModelBased(_) => ControllerKind::ModelBased,
         }
     }
 }
@@ -168,6 +178,7 @@ impl ControlLaw for Law {
         if self.kind() == config.controller {
             match self {
                 Law::Paper(law) => law.reset(config),
+                Law::ModelBased(law) => law.reset(config),
             }
         } else {
             *self = Law::new(config);
@@ -177,6 +188,7 @@ impl ControlLaw for Law {
     fn update(&mut self, input: &LawInput<'_>) -> LawOutput {
         match self {
             Law::Paper(law) => law.update(input),
+            Law::ModelBased(law) => law.update(input),
         }
     }
 }

@@ -69,8 +69,11 @@ pub mod board;
 pub mod config;
 pub mod controller;
 pub mod law;
+pub mod load_estimator;
+pub mod model_law;
 pub mod pid;
 pub mod pma;
+pub mod pneumatics;
 pub mod pwm;
 pub mod recruitment;
 pub mod safety;
@@ -85,7 +88,10 @@ pub use controller::{
     ControlSample, Controller, STOP_RAMP_RATE_DEG_S, StateFlags, StepOutput, TableStatus,
 };
 pub use law::{ControlLaw, Law, LawInput, LawOutput, PaperLaw};
+pub use load_estimator::LoadEstimator;
+pub use model_law::{ModelLaw, ModelTuning};
 pub use pid::{Pid, RateEstimator};
+pub use pneumatics::HoldingDutyTable;
 pub use pwm::PwmGenerator;
 pub use recruitment::{Recruiter, Recruitment};
 pub use safety::{BenchState, Command, CommandError, Fault, Readings, Reason, StateChange};

@@ -39,6 +39,9 @@ pub enum ProfileError {
     /// A gain set name other than `experiment` or `simulation`.
     #[error("unknown gain set `{0}` (expected `experiment` or `simulation`)")]
     UnknownGainSet(String),
+    /// A controller name other than `paper` or `model`.
+    #[error("unknown controller `{0}` (expected `paper` or `model`)")]
+    UnknownController(String),
 }
 
 impl ProfileError {

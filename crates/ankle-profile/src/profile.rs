@@ -164,12 +164,53 @@ pub struct SensorsSection {
     pub force_noise_std_n: f64,
 }
 
-/// Control law in the firmware; TOML: `"paper"`.
+/// Control law in the firmware; TOML: `"paper"` or `"model"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Controller {
     /// PID + 20 Hz PWM + force-matching recruitment (section 3.1).
     Paper,
+    /// Model-based feed-forward with pressure feedback, look-ahead
+    /// recruitment and an online load estimate (`ankle_firmware::model_law`).
+    #[serde(rename = "model")]
+    ModelBased,
+}
+
+impl Controller {
+    /// `"paper"` or `"model"` (the TOML and command-line names).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Controller::Paper => "paper",
+            Controller::ModelBased => "model",
+        }
+    }
+}
+
+impl From<Controller> for ControllerKind {
+    fn from(c: Controller) -> Self {
+        match c {
+            Controller::Paper => ControllerKind::Paper,
+            Controller::ModelBased => ControllerKind::ModelBased,
+        }
+    }
+}
+
+impl std::fmt::Display for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Controller {
+    type Err = ProfileError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "paper" => Ok(Controller::Paper),
+            "model" => Ok(Controller::ModelBased),
+            other => Err(ProfileError::UnknownController(other.to_owned())),
+        }
+    }
 }
 
 /// The paper's two gain sets.
@@ -382,9 +423,7 @@ impl BenchProfile {
         Configure {
             mode: self.bench.mode.into(),
             pmas_per_side: self.bench.pmas_per_side,
-            controller: match self.control.controller {
-                Controller::Paper => ControllerKind::Paper,
-            },
+            controller: self.control.controller.into(),
             gains: PidGains {
                 kp_pct_per_deg: gains.kp_pct_per_deg as f32,
                 ki_pct_per_deg_s: gains.ki_pct_per_deg_s as f32,

@@ -14,6 +14,7 @@ pub fn control_config(c: &proto::Configure) -> fw::ControlConfig {
         pmas_per_side: c.pmas_per_side,
         controller: match c.controller {
             proto::ControllerKind::Paper => fw::ControllerKind::Paper,
+            proto::ControllerKind::ModelBased => fw::ControllerKind::ModelBased,
         },
         gains: fw::PidGains {
             kp_pct_per_deg: c.gains.kp_pct_per_deg,

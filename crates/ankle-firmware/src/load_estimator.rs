@@ -1,0 +1,140 @@
+//! Online estimate of the load (eq 9–12) from the force transducer, for the
+//! model-based law ([`crate::model_law`]).
+//!
+//! # Model
+//! Eq 9 with the drive torque T = r (F_A − F_B) (eq 18) read by the force
+//! transducer, solved for the gravity term:
+//!
+//! G sin θ = r F_meas − J θ̈ − c θ̇,  G = ((m1 + 2 m2) / 2) g d1 (eq 11).
+//!
+//! G is the one unknown that matters: the load m2 enters T_m through G and J
+//! through 4 m2 d1² / 4 = m2 d1² (eq 10), and at the bench's speeds the
+//! inertia term is < 10 % of the gravity term (J θ̈ ≤ 0.13 N·m at
+//! 20 sin 2t against G sin 20° ≈ 1.9 N·m at 3 kg). θ̈ is taken as θ̈d (a
+//! numerical second derivative of the encoder would be noise); the error
+//! J (θ̈ − θ̈d) has no mean over a tracked cycle.
+//!
+//! # Estimator
+//! Scalar least squares with exponential forgetting, regressor φ = sin θ,
+//! measurement y = r F_meas − Ĵ θ̈d − c θ̇, regularised by the configured
+//! (told) load as a prior worth `prior_weight` samples of φ² = 1:
+//!
+//! Ĝ = (Σ λ^(k−i) y_i φ_i + w0 G0) / (Σ λ^(k−i) φ_i² + w0).
+//!
+//! At the start Ĝ = G0; once the ankle has swung, the data outweigh the
+//! prior. Force-sensor noise of standard deviation σ enters Ĝ with a
+//! standard deviation of about r σ / √(n_eff · mean φ²) — with a 2 s memory
+//! (n_eff ≈ 2000 samples) and ±20° swings, σ = 2 N gives ≈ 0.01 N·m on
+//! G ≈ 5.5 N·m. Four multiplications, four additions and one division per
+//! period.
+
+use crate::config::LoadModel;
+use crate::pma::GRAVITY_M_S2;
+
+/// Largest load mass the estimate may report, kg (keeps Ĵ sane on a fault).
+pub const MAX_ESTIMATED_LOAD_KG: f32 = 20.0;
+
+/// The load estimator (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadEstimator {
+    prior: LoadModel,
+    prior_gravity_nm: f32,
+    prior_weight: f32,
+    forgetting: f32,
+    sum_y_phi: f32,
+    sum_phi_sq: f32,
+    gravity_nm: f32,
+}
+
+impl LoadEstimator {
+    /// An estimator starting from the configured load `prior`, with a
+    /// memory of `memory_s` (forgetting factor λ = 1 − dt / memory) at the
+    /// control period `dt_s`, and the prior worth `prior_weight` samples.
+    pub fn new(prior: LoadModel, memory_s: f32, dt_s: f32, prior_weight: f32) -> Self {
+        let prior_gravity_nm = gravity_coefficient_nm(&prior);
+        let forgetting = if memory_s > dt_s {
+            1.0 - dt_s / memory_s
+        } else {
+            0.0
+        };
+        Self {
+            prior,
+            prior_gravity_nm,
+            prior_weight: prior_weight.max(1e-3),
+            forgetting,
+            sum_y_phi: 0.0,
+            sum_phi_sq: 0.0,
+            gravity_nm: prior_gravity_nm,
+        }
+    }
+
+    /// Add one period: measured angle θ (deg), rate θ̇ (deg/s), transducer
+    /// F_A − F_B (N), desired acceleration θ̈d (deg/s²), pulley radius r (m).
+    pub fn update(
+        &mut self,
+        angle_deg: f32,
+        velocity_deg_s: f32,
+        force_n: f32,
+        desired_accel_deg_s2: f32,
+        pulley_radius_m: f32,
+    ) {
+        if !(force_n.is_finite() && angle_deg.is_finite() && velocity_deg_s.is_finite()) {
+            return;
+        }
+        let phi = libm::sinf(angle_deg.to_radians());
+        let y = pulley_radius_m * force_n
+            - self.inertia_kgm2() * desired_accel_deg_s2.to_radians()
+            - self.prior.damping_nms_per_rad * velocity_deg_s.to_radians();
+        let lambda = self.forgetting;
+        self.sum_y_phi = lambda * self.sum_y_phi + y * phi;
+        self.sum_phi_sq = lambda * self.sum_phi_sq + phi * phi;
+        let g = (self.sum_y_phi + self.prior_weight * self.prior_gravity_nm)
+            / (self.sum_phi_sq + self.prior_weight);
+        self.gravity_nm = g.clamp(
+            gravity_coefficient_nm(&self.with_load(0.0)),
+            gravity_coefficient_nm(&self.with_load(MAX_ESTIMATED_LOAD_KG)),
+        );
+    }
+
+    /// Ĝ, the gravity torque amplitude ((m1 + 2 m2)/2) g d1 (eq 11), N·m.
+    pub fn gravity_coefficient_nm(&self) -> f32 {
+        self.gravity_nm
+    }
+
+    /// The load mass m̂2 = (2 Ĝ / (g d1) − m1) / 2, kg.
+    pub fn load_mass_kg(&self) -> f32 {
+        let d1 = self.prior.sole_distance_m;
+        if d1 <= 0.0 {
+            return self.prior.load_mass_kg;
+        }
+        (2.0 * self.gravity_nm / (GRAVITY_M_S2 * d1) - self.prior.foot_mass_kg) / 2.0
+    }
+
+    /// Ĵ = J_prior + (m̂2 − m2_prior) d1² (eq 10: the load adds 4 m2 d1² / 4), kg·m².
+    pub fn inertia_kgm2(&self) -> f32 {
+        let d1 = self.prior.sole_distance_m;
+        (self.prior.inertia_kgm2 + (self.load_mass_kg() - self.prior.load_mass_kg) * d1 * d1)
+            .max(self.prior.inertia_kgm2 * 0.1)
+    }
+
+    /// The load model with the estimated mass: T_m, J and c for eq 9.
+    pub fn load_model(&self) -> LoadModel {
+        LoadModel {
+            load_mass_kg: self.load_mass_kg(),
+            inertia_kgm2: self.inertia_kgm2(),
+            ..self.prior
+        }
+    }
+
+    fn with_load(&self, load_mass_kg: f32) -> LoadModel {
+        LoadModel {
+            load_mass_kg,
+            ..self.prior
+        }
+    }
+}
+
+/// G = ((m1 + 2 m2) / 2) g d1 of eq 11, N·m.
+pub fn gravity_coefficient_nm(load: &LoadModel) -> f32 {
+    (load.foot_mass_kg + 2.0 * load.load_mass_kg) / 2.0 * GRAVITY_M_S2 * load.sole_distance_m
+}
