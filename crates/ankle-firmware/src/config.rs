@@ -5,6 +5,7 @@
 //! [`ControlConfig`] field by field; [`ControlConfig::validate`] is the gate.
 
 use crate::board::MAX_PMAS_PER_SIDE;
+use crate::model_law::ModelTuning;
 
 /// Actuation mode (paper section 3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -181,6 +182,9 @@ pub struct ControlConfig {
     pub actuator: ActuatorModel,
     /// Load model (for [`LoadForceSource::Model`] and model-based laws).
     pub load_model: LoadModel,
+    /// Tuning of [`ControllerKind::ModelBased`] (not in the protocol's
+    /// `Configure`; [`ModelTuning::DEFAULT`] unless the edge chooses another).
+    pub model_tuning: ModelTuning,
 }
 
 impl ControlConfig {
@@ -209,6 +213,7 @@ impl ControlConfig {
             heartbeat_timeout_ms: 500,
             actuator: ActuatorModel::PAPER,
             load_model: LoadModel::paper(3.0),
+            model_tuning: ModelTuning::DEFAULT,
         }
     }
 
@@ -269,7 +274,32 @@ impl ControlConfig {
         check_non_negative("gains.ki_pct_per_deg_s", g.ki_pct_per_deg_s)?;
         check_non_negative("gains.kd_pct_s_per_deg", g.kd_pct_s_per_deg)?;
         check_non_negative("error_band_deg", self.error_band_deg)?;
-        check_non_negative("recruitment_margin", self.recruitment_margin)
+        check_non_negative("recruitment_margin", self.recruitment_margin)?;
+        self.validate_model_tuning()
+    }
+
+    fn validate_model_tuning(&self) -> Result<(), ConfigError> {
+        let t = &self.model_tuning;
+        check_non_negative("model_tuning.kp_nm_per_deg", t.kp_nm_per_deg)?;
+        check_non_negative("model_tuning.ki_nm_per_deg_s", t.ki_nm_per_deg_s)?;
+        check_non_negative("model_tuning.kd_nm_s_per_deg", t.kd_nm_s_per_deg)?;
+        check_non_negative("model_tuning.integral_limit_nm", t.integral_limit_nm)?;
+        check_non_negative(
+            "model_tuning.pressure_gain_per_mpa",
+            t.pressure_gain_per_mpa,
+        )?;
+        check_non_negative("model_tuning.pressure_lead_s", t.pressure_lead_s)?;
+        check_non_negative("model_tuning.recruit_horizon_s", t.recruit_horizon_s)?;
+        check_non_negative("model_tuning.recruit_margin", t.recruit_margin)?;
+        check_positive(
+            "model_tuning.usable_supply_fraction",
+            t.usable_supply_fraction,
+        )?;
+        check_non_negative("model_tuning.estimator_memory_s", t.estimator_memory_s)?;
+        check_positive(
+            "model_tuning.estimator_prior_weight",
+            t.estimator_prior_weight,
+        )
     }
 
     fn validate_limits(&self) -> Result<(), ConfigError> {

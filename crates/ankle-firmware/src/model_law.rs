@@ -125,7 +125,7 @@ impl ModelTuning {
         integral_limit_nm: 1.0,
         pressure_gain_per_mpa: 8.0,
         pressure_lead_s: 0.03,
-        recruit_horizon_s: 0.2,
+        recruit_horizon_s: 0.1,
         recruit_samples: 4,
         recruit_margin: 0.15,
         usable_supply_fraction: 0.95,
@@ -171,16 +171,11 @@ fn index(side: Side) -> usize {
 }
 
 impl ModelLaw {
-    /// A fresh law for `config` with [`ModelTuning::DEFAULT`].
+    /// A fresh law for `config` (its `model_tuning`).
     pub fn new(config: &ControlConfig) -> Self {
-        Self::with_tuning(config, ModelTuning::DEFAULT)
-    }
-
-    /// A fresh law for `config` with `tuning`.
-    pub fn with_tuning(config: &ControlConfig, tuning: ModelTuning) -> Self {
         Self::with_table(
             config,
-            tuning,
+            config.model_tuning,
             HoldingDutyTable::new(config.actuator.supply_mpa),
         )
     }
@@ -382,7 +377,7 @@ impl ControlLaw for ModelLaw {
         } else {
             HoldingDutyTable::new(config.actuator.supply_mpa)
         };
-        *self = Self::with_table(config, self.tuning, holding);
+        *self = Self::with_table(config, config.model_tuning, holding);
     }
 
     fn update(&mut self, input: &LawInput<'_>) -> LawOutput {

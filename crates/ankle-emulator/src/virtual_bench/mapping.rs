@@ -27,6 +27,7 @@ pub fn control_config(c: &proto::Configure) -> fw::ControlConfig {
         error_band_deg: c.error_band_deg,
         recruitment_margin: c.recruitment_margin,
         load_force_source: fw::LoadForceSource::Transducer,
+        model_tuning: fw::ModelTuning::DEFAULT,
         limits: fw::SafetyLimits {
             angle_min_deg: c.limits.angle_min_deg,
             angle_max_deg: c.limits.angle_max_deg,
