@@ -81,6 +81,7 @@ fn accelerated_seconds() -> f64 {
 }
 
 struct Jitter {
+    outcome: String,
     samples: u64,
     expected: u64,
     missing: u64,
@@ -114,6 +115,14 @@ fn realtime_jitter(extra: &[&str]) -> Jitter {
     deviations.sort_by(f64::total_cmp);
     let m = &run["metrics"];
     Jitter {
+        outcome: format!(
+            "{}{}",
+            run["state"].as_str().unwrap_or("?"),
+            run["reason"]
+                .as_str()
+                .map(|r| format!(" ({r})"))
+                .unwrap_or_default()
+        ),
         samples: m["samples"].as_u64().unwrap_or(0),
         expected: m["mcu_reported_samples"].as_u64().unwrap_or(0),
         missing: m["sequence"]["missing_samples"].as_u64().unwrap_or(0),
@@ -132,8 +141,9 @@ fn print_jitter(label: &str, j: &Jitter) {
         f64::NAN
     };
     println!(
-        "realtime {label:<22} samples {:>6}/{:<6} lost {lost} ({loss_pct:.3} %, {} by sequence gaps)  \
+        "realtime {label:<22} run {}, samples {:>6}/{:<6} lost {lost} ({loss_pct:.3} %, {} by sequence gaps)  \
          interval p50 {:.0} µs p99 {:.0} µs  |interval − 1 ms| p50 {:.0} µs p99 {:.0} µs",
+        j.outcome,
         j.samples,
         j.expected,
         j.missing,

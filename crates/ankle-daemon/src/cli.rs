@@ -86,8 +86,9 @@ pub struct ServeArgs {
     #[arg(long, value_name = "DIR")]
     pub profiles: Option<PathBuf>,
     /// MCU heartbeat watchdog the daemon configures, ms (the daemon sends a
-    /// heartbeat every 20 ms); 0 keeps the profile's value.
-    #[arg(long, default_value_t = 80)]
+    /// heartbeat every 10 ms): a dead daemon leaves the bench safe within
+    /// 100 ms of bench time; 0 keeps the profile's value.
+    #[arg(long, default_value_t = 90)]
     pub heartbeat_timeout_ms: u32,
     /// Also stream every run live to a rerun viewer at this gRPC address,
     /// e.g. `rerun+http://127.0.0.1:9876/proxy` (start one with `rerun`).

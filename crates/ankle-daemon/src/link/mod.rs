@@ -34,7 +34,7 @@ pub use health::{FirmwareInfo, LinkHealth, LinkState, LinkTotals};
 pub use transport::{LinkTarget, open_transport};
 
 /// Heartbeat period (wall clock).
-pub const HEARTBEAT_PERIOD: Duration = Duration::from_millis(20);
+pub const HEARTBEAT_PERIOD: Duration = Duration::from_millis(10);
 /// A heartbeat also goes out whenever this much new bench time has been received, µs.
 pub const ACK_STEP_US: u64 = 10_000;
 /// How long the MCU has to answer `Hello`.
@@ -156,7 +156,22 @@ pub fn spawn_link(target: LinkTarget, events: mpsc::Sender<LinkEvent>) -> LinkHa
         commands: command_rx,
         health: health.clone(),
     };
-    tokio::spawn(task.run());
+    // The link runs on a thread of its own: whatever the rest of the daemon
+    // does (SQLite, HTTP, CSV), the heartbeat keeps its period.
+    let spawned = std::thread::Builder::new()
+        .name("bench-link".into())
+        .spawn(move || {
+            match tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+            {
+                Ok(rt) => rt.block_on(task.run()),
+                Err(e) => tracing::error!("cannot start the link's runtime: {e}"),
+            }
+        });
+    if let Err(e) = spawned {
+        tracing::error!("cannot start the link thread: {e}");
+    }
     LinkHandle { commands, health }
 }
 

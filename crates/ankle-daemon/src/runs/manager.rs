@@ -183,6 +183,7 @@ pub fn spawn_manager(
         queue: VecDeque::new(),
         active: None,
         estop_latched: false,
+        latch_known: false,
         connected: false,
         mcu_state: None,
     };
@@ -205,6 +206,8 @@ struct Manager {
     queue: VecDeque<Queued>,
     active: Option<ActiveRun>,
     estop_latched: bool,
+    /// Whether `estop_latched` reflects the connected MCU yet.
+    latch_known: bool,
     connected: bool,
     mcu_state: Option<(BenchState, Reason)>,
 }
@@ -396,6 +399,7 @@ impl Manager {
         match ev {
             LinkEvent::Connected(hello) => {
                 self.connected = true;
+                self.latch_known = false;
                 let _ = self.bus.send(DaemonEvent::Link {
                     connected: true,
                     text: format!("{} {}", hello.firmware_name, hello.firmware_version),
@@ -488,8 +492,12 @@ impl Manager {
 
     fn on_telemetry(&mut self, t: &Telemetry, received: Instant) {
         let flags = StateFlags(t.flags);
-        if flags.contains(StateFlags::ESTOP_LATCHED) {
-            self.estop_latched = true;
+        // After a (re)connect the latch is learnt from the first sample;
+        // from then on from the state changes (a sample queued before an
+        // `EStopReset` must not latch it again).
+        if !self.latch_known {
+            self.estop_latched = flags.contains(StateFlags::ESTOP_LATCHED);
+            self.latch_known = true;
         }
         let Some(active) = &mut self.active else {
             return;

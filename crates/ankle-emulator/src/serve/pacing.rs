@@ -14,17 +14,21 @@ use std::time::{Duration, Instant};
 /// Largest lead of bench time over the host's acknowledgement, µs.
 ///
 /// Must stay below the heartbeat watchdog the host configures (the daemon
-/// uses 80 ms): the bench waits at this lead, so the bench time since the
+/// uses 90 ms): the bench waits at this lead, so the bench time since the
 /// last heartbeat never exceeds it while the host is alive.
-pub const WINDOW_US: u64 = 50_000;
+pub const WINDOW_US: u64 = 80_000;
 
 /// Wall time without a new acknowledgement after which the host counts as
 /// silent and the clock falls back to the wall.
 pub const HOST_SILENT_AFTER: Duration = Duration::from_millis(250);
 
 /// Lag behind the wall clock beyond which the clock is re-anchored instead
-/// of caught up (after the process was suspended).
-pub const MAX_CATCH_UP: Duration = Duration::from_secs(1);
+/// of caught up. A lag that long means this process was not scheduled (a
+/// real MCU never stalls): catching it up in a burst would run that much
+/// bench time without the heartbeats the host sent in the meantime and trip
+/// the watchdog for the emulator's own stall, so the virtual clock pauses
+/// instead.
+pub const MAX_CATCH_UP: Duration = Duration::from_millis(20);
 
 /// The two speeds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -159,15 +163,17 @@ mod tests {
     fn max_runs_one_window_ahead_of_the_acknowledgement() {
         let t0 = Instant::now();
         let mut p = Pacer::new(Speed::Max, 0, t0);
-        p.on_ack(10_000, t0);
+        let ack = 10_000;
+        let edge = ack + WINDOW_US;
+        p.on_ack(ack, t0);
         assert_eq!(
-            p.next(t0, 59_000, 59_000, P, true),
+            p.next(t0, edge - P, edge - P, P, true),
             Pace::Step { lossless: true }
         );
-        assert!(matches!(p.next(t0, 60_000, 60_000, P, true), Pace::Wait(_)));
-        p.on_ack(20_000, t0);
+        assert!(matches!(p.next(t0, edge, edge, P, true), Pace::Wait(_)));
+        p.on_ack(ack + P, t0);
         assert_eq!(
-            p.next(t0, 60_000, 60_000, P, true),
+            p.next(t0, edge, edge, P, true),
             Pace::Step { lossless: true }
         );
     }
@@ -176,18 +182,16 @@ mod tests {
     fn a_silent_host_falls_back_to_the_wall_clock() {
         let t0 = Instant::now();
         let mut p = Pacer::new(Speed::Max, 0, t0);
+        let edge = 10_000 + WINDOW_US;
         p.on_ack(10_000, t0);
-        assert!(matches!(p.next(t0, 60_000, 60_000, P, true), Pace::Wait(_)));
+        assert!(matches!(p.next(t0, edge, edge, P, true), Pace::Wait(_)));
         let later = t0 + HOST_SILENT_AFTER + Duration::from_millis(1);
         // First call after the silence re-anchors at the present bench time.
-        assert!(matches!(
-            p.next(later, 60_000, 60_000, P, true),
-            Pace::Wait(_)
-        ));
+        assert!(matches!(p.next(later, edge, edge, P, true), Pace::Wait(_)));
         assert!(!p.host_pacing());
         let one_ms = later + Duration::from_micros(1_000);
         assert_eq!(
-            p.next(one_ms, 60_000, 60_000, P, true),
+            p.next(one_ms, edge, edge, P, true),
             Pace::Step { lossless: false }
         );
     }
