@@ -13,7 +13,8 @@
 //!   (the virtual MCU counts exactly those in `RunFinished::samples`).
 //! * Push them in arrival order, with [`MetricsAccumulator::new`]`(`
 //!   [`StallCriteria::default`]`())` unless a run states other thresholds.
-//! * Air: [`MetricsAccumulator::set_air_g`]`(PlantReport::air_used_mg as f64 / 1e3)`.
+//! * Air: [`MetricsAccumulator::set_plant_report`]`(&PlantReport)` (supply air
+//!   in g and valve switchings, also per second of run).
 //! * Every sum is f64 in sample order; angles come from
 //!   `Telemetry::angle_deg` / `desired_deg` (encoder counts, millidegrees),
 //!   so equal samples give bit-identical [`RunMetrics`].

@@ -39,6 +39,11 @@ pub struct RunMetrics {
     /// Air drawn from the supply over the run, g (emulator only: from its
     /// plant report; `None` when not known).
     pub air_g: Option<f64>,
+    /// Valve switchings (each valve open↔closed counts one) over the run
+    /// (emulator only: from its plant report; `None` when not known).
+    pub valve_switchings: Option<u64>,
+    /// `valve_switchings` per second of run (`duration_s`), 1/s.
+    pub valve_switchings_per_s: Option<f64>,
 }
 
 /// Streaming accumulator of [`RunMetrics`]: `push` every sample in the order
@@ -56,6 +61,7 @@ pub struct MetricsAccumulator {
     recruitment: RecruitmentTracker,
     sequence: SequenceTracker,
     air_g: Option<f64>,
+    valve_switchings: Option<u64>,
 }
 
 impl Default for MetricsAccumulator {
@@ -78,6 +84,7 @@ impl MetricsAccumulator {
             recruitment: RecruitmentTracker::default(),
             sequence: SequenceTracker::default(),
             air_g: None,
+            valve_switchings: None,
         }
     }
 
@@ -102,6 +109,17 @@ impl MetricsAccumulator {
     /// Record the air drawn from the supply over the run, g.
     pub fn set_air_g(&mut self, air_g: f64) {
         self.air_g = Some(air_g);
+    }
+
+    /// Record the valve switchings over the run.
+    pub fn set_valve_switchings(&mut self, valve_switchings: u64) {
+        self.valve_switchings = Some(valve_switchings);
+    }
+
+    /// Record a virtual MCU's `PlantReport`: air (mg → g) and valve switchings.
+    pub fn set_plant_report(&mut self, report: &ankle_protocol::PlantReport) {
+        self.set_air_g(f64::from(report.air_used_mg) / 1e3);
+        self.set_valve_switchings(u64::from(report.valve_switchings));
     }
 
     /// Samples pushed so far.
@@ -139,6 +157,11 @@ impl MetricsAccumulator {
             recruitment_timeline,
             sequence: self.sequence.stats(),
             air_g: self.air_g,
+            valve_switchings: self.valve_switchings,
+            valve_switchings_per_s: self
+                .valve_switchings
+                .filter(|_| self.last_t_s > 0.0)
+                .map(|n| n as f64 / self.last_t_s),
         }
     }
 }
@@ -171,6 +194,26 @@ mod tests {
         assert_eq!(m.err_min_deg, Some(-2.0));
         assert_eq!(m.err_max_deg, Some(2.0));
         assert!((m.duration_s - 0.002).abs() < 1e-12);
+    }
+
+    /// 1.234 g and 240 switchings over the 2 s between the first and last
+    /// sample: 120 switchings per second.
+    #[test]
+    fn plant_report_gives_air_and_switchings_per_second() {
+        let mut acc = MetricsAccumulator::default();
+        for i in 0..=2000 {
+            acc.push_sample(&sample(i, 0.0, 0.0));
+        }
+        acc.set_plant_report(&ankle_protocol::PlantReport {
+            air_used_mg: 1234,
+            valve_switchings: 240,
+        });
+        let m = acc.finish();
+        assert_eq!(m.air_g, Some(1.234));
+        assert_eq!(m.valve_switchings, Some(240));
+        assert_eq!(m.valve_switchings_per_s, Some(120.0));
+        let m = MetricsAccumulator::default().finish();
+        assert_eq!((m.air_g, m.valve_switchings_per_s), (None, None));
     }
 
     #[test]

@@ -16,7 +16,7 @@ use ankle_emulator::offline::{
     PlantOverrides, ReproduceOptions, SampleCsv, SimulateRequest, plant_params, reproduce,
     simulate_with_truth,
 };
-use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
+use ankle_profile::{BenchProfile, Controller, GainSet, TrajectorySpec};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -53,6 +53,9 @@ struct EffectArgs {
     /// Joint Coulomb friction, N m.
     #[arg(long)]
     friction_nm: Option<f64>,
+    /// Standard deviation of the force transducer's noise, N.
+    #[arg(long)]
+    force_noise_std_n: Option<f64>,
 }
 
 impl EffectArgs {
@@ -61,6 +64,7 @@ impl EffectArgs {
             valve_dead_time_ms: self.valve_dead_time_ms,
             pma_hysteresis_n: self.pma_hysteresis_n,
             friction_nm: self.friction_nm,
+            force_noise_std_n: self.force_noise_std_n,
         }
     }
 }
@@ -80,6 +84,13 @@ struct SimulateArgs {
     /// Load mass m2, kg (default: the profile's).
     #[arg(long)]
     load_kg: Option<f64>,
+    /// Load mass the controller is told, kg (default: the run's `--load-kg`);
+    /// e.g. `--load-kg 5 --told-load-kg 3` for a load the controller does not know.
+    #[arg(long)]
+    told_load_kg: Option<f64>,
+    /// Control law: paper or model (default: the profile's `[control] controller`).
+    #[arg(long, value_parser = parse_controller)]
+    controller: Option<Controller>,
     /// Gain set: experiment or simulation (default: the profile's).
     #[arg(long, value_parser = parse_gain_set)]
     gains: Option<GainSet>,
@@ -132,13 +143,19 @@ fn parse_gain_set(s: &str) -> Result<GainSet, String> {
     s.parse::<GainSet>().map_err(|e| e.to_string())
 }
 
+fn parse_controller(s: &str) -> Result<Controller, String> {
+    s.parse::<Controller>().map_err(|e| e.to_string())
+}
+
 /// The JSON summary of `simulate`.
 #[derive(Debug, serde::Serialize)]
 struct SimulateSummary<'a> {
     profile: &'a str,
     trajectory: &'a str,
     duration_s: f64,
+    controller: Controller,
     load_kg: f64,
+    told_load_kg: f64,
     gains: GainSet,
     seed: u64,
     effects: PlantOverrides,
@@ -157,6 +174,8 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
     let gains = args.gains.unwrap_or_else(|| profile.default_gain_set());
     let mut req = SimulateRequest::new(&profile, trajectory, args.duration, gains, args.seed);
     req.load_kg = args.load_kg;
+    req.told_load_kg = args.told_load_kg;
+    req.controller = args.controller;
     req.overrides = args.effects.overrides();
     let mut csv = match &args.csv {
         Some(path) => {
@@ -185,7 +204,9 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         profile: profile.name(),
         trajectory: &args.trajectory,
         duration_s: args.duration,
+        controller: req.controller(),
         load_kg: req.load_kg(),
+        told_load_kg: req.told_load_kg(),
         gains,
         seed: args.seed,
         effects: req.overrides,
@@ -214,6 +235,7 @@ fn run_reproduce(args: &ReproduceArgs) -> Result<()> {
     e.valve_dead_time_ms = o.valve_dead_time_ms.or(e.valve_dead_time_ms);
     e.pma_hysteresis_n = o.pma_hysteresis_n.or(e.pma_hysteresis_n);
     e.friction_nm = o.friction_nm.or(e.friction_nm);
+    e.force_noise_std_n = o.force_noise_std_n.or(e.force_noise_std_n);
     let report = reproduce(&options)?;
     let stdout = std::io::stdout();
     let mut lock = stdout.lock();

@@ -5,7 +5,7 @@
 use ankle_analysis::{MetricsAccumulator, RunMetrics, StallCriteria};
 use ankle_firmware::StateFlags;
 use ankle_model::PlantParams;
-use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
+use ankle_profile::{BenchProfile, Controller, GainSet, TrajectorySpec};
 use ankle_protocol as proto;
 use ankle_protocol::{EmulatorCommand, HostToMcu, McuToHost, Telemetry};
 use serde::Serialize;
@@ -29,6 +29,8 @@ pub struct PlantOverrides {
     pub pma_hysteresis_n: Option<f64>,
     /// Joint Coulomb friction, N m.
     pub friction_nm: Option<f64>,
+    /// Standard deviation of the force transducer's noise, N.
+    pub force_noise_std_n: Option<f64>,
 }
 
 impl PlantOverrides {
@@ -42,6 +44,9 @@ impl PlantOverrides {
         }
         if let Some(v) = self.friction_nm {
             params.ankle.friction_nm = v;
+        }
+        if let Some(v) = self.force_noise_std_n {
+            params.sensors.force_noise_std_n = v;
         }
     }
 
@@ -60,8 +65,14 @@ pub struct SimulateRequest<'a> {
     pub trajectory: TrajectorySpec,
     /// Run length, s.
     pub duration_s: f64,
-    /// Load mass m2, kg (`None`: the profile's).
+    /// Load mass m2 of the plant, kg (`None`: the profile's).
     pub load_kg: Option<f64>,
+    /// Load mass the controller is told (`Configure`'s load model), kg
+    /// (`None`: the plant's, `load_kg`). A robustness run tells it the
+    /// profile's load while the plant carries another.
+    pub told_load_kg: Option<f64>,
+    /// Control law (`None`: the profile's `[control] controller`).
+    pub controller: Option<Controller>,
     /// Gain set.
     pub gains: GainSet,
     /// Seed of the plant's noise.
@@ -87,6 +98,8 @@ impl<'a> SimulateRequest<'a> {
             trajectory,
             duration_s,
             load_kg: None,
+            told_load_kg: None,
+            controller: None,
             gains,
             seed,
             overrides: PlantOverrides::default(),
@@ -94,9 +107,19 @@ impl<'a> SimulateRequest<'a> {
         }
     }
 
-    /// Load mass of the run, kg.
+    /// Load mass of the run (the plant's), kg.
     pub fn load_kg(&self) -> f64 {
         self.load_kg.unwrap_or(self.profile.ankle.load_mass_kg)
+    }
+
+    /// Load mass the controller is told, kg.
+    pub fn told_load_kg(&self) -> f64 {
+        self.told_load_kg.unwrap_or_else(|| self.load_kg())
+    }
+
+    /// The control law of the run.
+    pub fn controller(&self) -> Controller {
+        self.controller.unwrap_or(self.profile.control.controller)
     }
 }
 
@@ -267,7 +290,10 @@ pub fn simulate_with_truth(
             schema_fingerprint: proto::SCHEMA_FINGERPRINT,
         },
     )?;
-    let configure = req.profile.to_configure_with_load(req.gains, load_kg);
+    let mut configure = req
+        .profile
+        .to_configure_with_load(req.gains, req.told_load_kg());
+    configure.controller = req.controller().into();
     host.send("Configure", &HostToMcu::Configure(configure))?;
     host.send(
         "SetPlant",
@@ -312,7 +338,7 @@ fn run_to_end(
                     }
                 }
                 McuToHost::Fault(f) => faults.push(format!("{:?} (detail {})", f.reason, f.detail)),
-                McuToHost::PlantReport(r) => metrics.set_air_g(f64::from(r.air_used_mg) / 1e3),
+                McuToHost::PlantReport(r) => metrics.set_plant_report(r),
                 McuToHost::RunFinished { samples, reason } => {
                     return Ok(SimulationOutcome {
                         finish_reason: format!("{reason:?}"),
