@@ -80,7 +80,7 @@ fn an_unknown_gain_set_is_refused() {
 }
 
 #[test]
-fn reproduce_json_lists_the_seven_cases_with_the_papers_figures_beside() {
+fn reproduce_json_lists_the_cases_with_the_papers_figures_and_both_controllers() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench-configs");
     let out = Command::new(env!("CARGO_BIN_EXE_ankle-emulator"))
         .args(["reproduce", "--json", "--profiles-dir", dir])
@@ -93,14 +93,23 @@ fn reproduce_json_lists_the_seven_cases_with_the_papers_figures_beside() {
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let cases = report["cases"].as_array().expect("cases");
-    assert_eq!(cases.len(), 7);
-    let sections: Vec<&str> = cases
-        .iter()
-        .map(|c| c["section"].as_str().unwrap_or(""))
-        .collect();
-    assert_eq!(sections.iter().filter(|s| **s == "simulation").count(), 3);
-    assert_eq!(sections.iter().filter(|s| **s == "experiment").count(), 4);
+    // 3 simulation (paper), 4 experiment × 2 controllers, 2 ω × 5 robustness variants × 2.
+    assert_eq!(cases.len(), 3 + 8 + 20);
+    let count = |section: &str, controller: &str| {
+        cases
+            .iter()
+            .filter(|c| c["section"] == section && c["controller"] == controller)
+            .count()
+    };
+    assert_eq!(count("simulation", "paper"), 3);
+    assert_eq!(count("simulation", "model"), 0);
+    assert_eq!(count("experiment", "paper"), 4);
+    assert_eq!(count("experiment", "model"), 4);
+    assert_eq!(count("robustness", "paper"), 10);
+    assert_eq!(count("robustness", "model"), 10);
     for c in cases {
+        assert!(c["air_g"].as_f64().is_some_and(|g| g > 0.0), "{c}");
+        assert!(c["valve_switchings_per_s"].is_f64(), "{c}");
         for key in [
             "profile",
             "omega_rad_s",
@@ -111,15 +120,17 @@ fn reproduce_json_lists_the_seven_cases_with_the_papers_figures_beside() {
             assert!(!c[key].is_null(), "{key} missing in {c}");
         }
         assert!(c["stall_intervals_s"].is_array());
-        if c["section"] == "experiment" {
-            assert!(c["paper_rmse_deg"].is_f64(), "{c}");
-        } else {
-            assert!(c["paper_stall_intervals_s"].is_array(), "{c}");
+        match c["section"].as_str() {
+            Some("experiment") => assert!(c["paper_rmse_deg"].is_f64(), "{c}"),
+            Some("simulation") => assert!(c["paper_stall_intervals_s"].is_array(), "{c}"),
+            _ => assert!(c["variant"].is_string(), "{c}"),
         }
     }
     let n2 = cases
         .iter()
-        .find(|c| c["profile"] == "multi-pma-2" && c["omega_rad_s"] == 1.0)
+        .find(|c| {
+            c["profile"] == "multi-pma-2" && c["omega_rad_s"] == 1.0 && c["controller"] == "paper"
+        })
         .expect("N = 2, 20 sin t");
     assert_eq!(n2["paper_rmse_deg"], 2.0056);
     assert!(!report["checks"].as_array().expect("checks").is_empty());

@@ -130,7 +130,7 @@ impl ModelTuning {
         recruit_margin: 0.15,
         usable_supply_fraction: 0.95,
         estimator_memory_s: 2.0,
-        estimator_prior_weight: 50.0,
+        estimator_prior_weight: 5.0,
     };
 }
 

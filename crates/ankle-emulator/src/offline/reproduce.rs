@@ -13,8 +13,20 @@
 //!   cases run with [`ReproduceOptions::experiment_effects`] on top of the
 //!   profile.
 //!
+//! * **Both controllers** (issue 6): every experiment-section case runs
+//!   with the paper's law (`controller` = `paper`) and with the model-based
+//!   law of `ankle_firmware::model_law` (`model`), beside the paper's
+//!   figures, with the air each used.
+//! * **Robustness** (`section` = `robustness`): Multi-PMA N = 4 at 20 sin t
+//!   and 20 sin 2t, each with both controllers, on a plant carrying 1, 3 or
+//!   5 kg while both are told the nominal load ([`ReproduceOptions::load_kg`]),
+//!   with a valve dead time of [`ROBUSTNESS_DEAD_TIME_MS`], and with
+//!   force-transducer noise of [`ROBUSTNESS_FORCE_NOISE_STD_N`].
+//!
 //! Every comparison is listed in [`ReproduceReport::checks`] with the
-//! paper's figure, the emulator's, the tolerance and whether it holds.
+//! paper's figure, the emulator's, the tolerance and whether it holds; the
+//! controller comparisons say whether the model-based law has the lower RMSE
+//! and uses no more air, and whether it meets issue 6's targets.
 //!
 //! # Calibration notes (measured with `ankle-emulator reproduce`, seed 1)
 //! * Simulation section: every behaviour of BENCH-MODEL.md §4 holds with the
@@ -46,7 +58,7 @@
 use std::path::PathBuf;
 
 use ankle_analysis::{RecruitmentSegment, StallCriteria, summarize_timeline};
-use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
+use ankle_profile::{BenchProfile, Controller, GainSet, TrajectorySpec};
 use serde::Serialize;
 
 use crate::offline::simulate::{PlantOverrides, SimulateError, SimulateRequest, simulate};
@@ -65,6 +77,18 @@ pub const STALL_TOLERANCE_S: f64 = 0.3;
 pub const RMSE_TOLERANCE: f64 = 0.30;
 /// Recruitment segments shorter than this are read as chatter, s.
 pub const RECRUITMENT_SUMMARY_MIN_S: f64 = 0.15;
+/// Profile of the robustness cases (the paper's prototype).
+pub const ROBUSTNESS_PROFILE: &str = "multi-pma-4";
+/// Plant loads of the robustness cases, kg (the controllers are told the nominal load).
+pub const ROBUSTNESS_LOADS_KG: [f64; 3] = [1.0, 3.0, 5.0];
+/// Valve dead time of the robustness case, ms.
+pub const ROBUSTNESS_DEAD_TIME_MS: f64 = 10.0;
+/// Force-transducer noise of the robustness case (standard deviation), N:
+/// ≈ 5 % of the agonist's largest force at 20° with 3 kg.
+pub const ROBUSTNESS_FORCE_NOISE_STD_N: f64 = 5.0;
+/// Issue 6's targets for the model-based law, Multi-PMA N = 4: RMSE at
+/// 20 sin t and 20 sin 2t, degrees (half the paper's Table 3).
+pub const MODEL_TARGET_RMSE_DEG: [(f64, f64); 2] = [(1.0, 0.6), (2.0, 1.0)];
 
 /// The paper's section a case belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -74,6 +98,9 @@ pub enum Section {
     Simulation,
     /// Section 4 (the prototype).
     Experiment,
+    /// Beyond the paper: the experiment setting with a load the controller
+    /// is not told, valve dead time, force-sensor noise (issue 6).
+    Robustness,
 }
 
 /// What the paper publishes for a case (only what it gives).
@@ -203,11 +230,92 @@ pub fn calibrated_experiment_effects() -> PlantOverrides {
     PlantOverrides::default()
 }
 
+/// What a case changes from its section's nominal setting.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Variant {
+    /// Short description (`nominal`, `load 5 kg (told 3 kg)`, …).
+    pub name: String,
+    /// Load the plant carries, kg.
+    pub load_kg: f64,
+    /// Plant effects over the profile.
+    pub effects: PlantOverrides,
+}
+
+impl Variant {
+    /// The section's own setting: the options' load and, for the experiment
+    /// section, its calibrated effects.
+    pub fn nominal(section: Section, options: &ReproduceOptions) -> Self {
+        Self {
+            name: "nominal".to_owned(),
+            load_kg: options.load_kg,
+            effects: match section {
+                Section::Simulation => PlantOverrides::default(),
+                Section::Experiment | Section::Robustness => options.experiment_effects,
+            },
+        }
+    }
+}
+
+/// The robustness cases (module docs): per ω, every load of
+/// [`ROBUSTNESS_LOADS_KG`], the dead time and the force noise, each as a
+/// [`Variant`] of the experiment setting.
+pub fn robustness_cases(options: &ReproduceOptions) -> Vec<(PaperCase, Variant)> {
+    let base = options.experiment_effects;
+    let mut out = Vec::new();
+    for omega_rad_s in [1.0, 2.0] {
+        let case = PaperCase {
+            section: Section::Robustness,
+            profile: ROBUSTNESS_PROFILE,
+            omega_rad_s,
+            gains: GainSet::Experiment,
+            duration_s: EXPERIMENT_DURATION_S,
+            paper: PaperFigures::default(),
+        };
+        for load_kg in ROBUSTNESS_LOADS_KG {
+            out.push((
+                case.clone(),
+                Variant {
+                    name: format!("load {load_kg} kg (told {} kg)", options.load_kg),
+                    load_kg,
+                    effects: base,
+                },
+            ));
+        }
+        out.push((
+            case.clone(),
+            Variant {
+                name: format!("valve dead time {ROBUSTNESS_DEAD_TIME_MS} ms"),
+                load_kg: options.load_kg,
+                effects: PlantOverrides {
+                    valve_dead_time_ms: Some(ROBUSTNESS_DEAD_TIME_MS),
+                    ..base
+                },
+            },
+        ));
+        out.push((
+            case,
+            Variant {
+                name: format!("force noise {ROBUSTNESS_FORCE_NOISE_STD_N} N"),
+                load_kg: options.load_kg,
+                effects: PlantOverrides {
+                    force_noise_std_n: Some(ROBUSTNESS_FORCE_NOISE_STD_N),
+                    ..base
+                },
+            },
+        ));
+    }
+    out
+}
+
 /// The emulator's result for one case, beside the paper's figures.
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseResult {
-    /// `simulation` or `experiment`.
+    /// `simulation`, `experiment` or `robustness`.
     pub section: Section,
+    /// Control law: `paper` or `model`.
+    pub controller: Controller,
+    /// What the case changes from its section's setting (`nominal` if nothing).
+    pub variant: String,
     /// Profile file stem.
     pub profile: String,
     /// Gain set.
@@ -216,8 +324,10 @@ pub struct CaseResult {
     pub omega_rad_s: f64,
     /// Run length, s.
     pub duration_s: f64,
-    /// Load, kg.
+    /// Load the plant carries, kg.
     pub load_kg: f64,
+    /// Load the controller is told, kg.
+    pub told_load_kg: f64,
     /// Plant effects applied over the profile.
     pub effects: PlantOverrides,
     /// Telemetry samples of the run.
@@ -243,6 +353,8 @@ pub struct CaseResult {
     pub recruitment_changes: usize,
     /// Air drawn from the supply, g.
     pub air_g: Option<f64>,
+    /// Valve switchings per second of run, 1/s.
+    pub valve_switchings_per_s: Option<f64>,
     /// The paper's Table 3 RMSE, degrees.
     pub paper_rmse_deg: Option<f64>,
     /// The paper's error range, lower end, degrees.
@@ -308,17 +420,26 @@ pub enum ReproduceError {
     },
 }
 
-/// Run one case.
+/// Run one case as the paper did: its controller, the nominal setting.
 pub fn run_case(
     case: &PaperCase,
     options: &ReproduceOptions,
 ) -> Result<CaseResult, ReproduceError> {
+    let variant = Variant::nominal(case.section, options);
+    run_case_with(case, Controller::Paper, &variant, options)
+}
+
+/// Run one case with `controller` in `variant` of its setting (the
+/// controller is told the options' load, whatever the plant carries).
+pub fn run_case_with(
+    case: &PaperCase,
+    controller: Controller,
+    variant: &Variant,
+    options: &ReproduceOptions,
+) -> Result<CaseResult, ReproduceError> {
     let profile = BenchProfile::load(options.profiles_dir.join(format!("{}.toml", case.profile)))?;
     let trajectory = TrajectorySpec::parse(&format!("sine:{AMPLITUDE_DEG}:{}", case.omega_rad_s))?;
-    let effects = match case.section {
-        Section::Simulation => PlantOverrides::default(),
-        Section::Experiment => options.experiment_effects,
-    };
+    let effects = variant.effects;
     let mut req = SimulateRequest::new(
         &profile,
         trajectory,
@@ -326,7 +447,9 @@ pub fn run_case(
         case.gains,
         options.seed,
     );
-    req.load_kg = Some(options.load_kg);
+    req.load_kg = Some(variant.load_kg);
+    req.told_load_kg = Some(options.load_kg);
+    req.controller = Some(controller);
     req.overrides = effects;
     req.stall_criteria = options.stall_criteria;
     let (mut angle_min_deg, mut angle_max_deg) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -344,11 +467,14 @@ pub fn run_case(
     let first_half_s = std::f64::consts::PI / case.omega_rad_s;
     Ok(CaseResult {
         section: case.section,
+        controller,
+        variant: variant.name.clone(),
         profile: case.profile.to_owned(),
         gains: case.gains,
         omega_rad_s: case.omega_rad_s,
         duration_s: case.duration_s,
-        load_kg: options.load_kg,
+        load_kg: variant.load_kg,
+        told_load_kg: options.load_kg,
         effects,
         samples: m.samples,
         rmse_deg: m.rmse_deg.unwrap_or(f64::NAN),
@@ -363,6 +489,7 @@ pub fn run_case(
         recruitment_changes: m.recruitment_timeline.len().saturating_sub(1),
         recruitment_summary: summary,
         air_g: m.air_g,
+        valve_switchings_per_s: m.valve_switchings_per_s,
         paper_rmse_deg: case.paper.rmse_deg,
         paper_err_min_deg: case.paper.err_min_deg,
         paper_err_max_deg: case.paper.err_max_deg,
@@ -393,11 +520,32 @@ fn max_side_b_before(timeline: &[RecruitmentSegment], until_s: f64) -> Option<u8
         .max()
 }
 
+/// Every run of `reproduce`: each paper case with the paper's controller,
+/// each experiment case also with the model-based one, then each robustness
+/// case with both.
+pub fn all_runs(options: &ReproduceOptions) -> Vec<(PaperCase, Controller, Variant)> {
+    let mut runs = Vec::new();
+    for case in paper_cases() {
+        let variant = Variant::nominal(case.section, options);
+        if case.section == Section::Experiment {
+            runs.push((case.clone(), Controller::Paper, variant.clone()));
+            runs.push((case, Controller::ModelBased, variant));
+        } else {
+            runs.push((case, Controller::Paper, variant));
+        }
+    }
+    for (case, variant) in robustness_cases(options) {
+        runs.push((case.clone(), Controller::Paper, variant.clone()));
+        runs.push((case, Controller::ModelBased, variant));
+    }
+    runs
+}
+
 /// Run every case and compare with the paper.
 pub fn reproduce(options: &ReproduceOptions) -> Result<ReproduceReport, ReproduceError> {
-    let cases = paper_cases()
+    let cases = all_runs(options)
         .iter()
-        .map(|case| run_case(case, options))
+        .map(|(case, controller, variant)| run_case_with(case, *controller, variant, options))
         .collect::<Result<Vec<_>, _>>()?;
     let checks = compare_with_paper(&cases);
     Ok(ReproduceReport {
@@ -413,9 +561,25 @@ fn find<'a>(
     profile: &str,
     omega: f64,
 ) -> Option<&'a CaseResult> {
-    cases
-        .iter()
-        .find(|c| c.section == section && c.profile == profile && c.omega_rad_s == omega)
+    find_run(cases, section, profile, omega, Controller::Paper, "nominal")
+}
+
+/// The run of `controller` in `variant` of a case.
+pub fn find_run<'a>(
+    cases: &'a [CaseResult],
+    section: Section,
+    profile: &str,
+    omega: f64,
+    controller: Controller,
+    variant: &str,
+) -> Option<&'a CaseResult> {
+    cases.iter().find(|c| {
+        c.section == section
+            && c.profile == profile
+            && c.omega_rad_s == omega
+            && c.controller == controller
+            && c.variant == variant
+    })
 }
 
 fn fmt_intervals(intervals: &[[f64; 2]]) -> String {
@@ -441,20 +605,85 @@ fn intervals_match(paper: &[[f64; 2]], emulator: &[[f64; 2]], tol: f64) -> bool 
 /// The comparisons of BENCH-MODEL.md §4 and issue 3.
 pub fn compare_with_paper(cases: &[CaseResult]) -> Vec<Check> {
     let mut checks = Vec::new();
-    for c in cases {
+    for c in cases
+        .iter()
+        .filter(|c| c.controller == Controller::Paper && c.section != Section::Robustness)
+    {
         case_checks(c, &mut checks);
     }
     ranking_checks(cases, &mut checks);
+    controller_checks(cases, &mut checks);
     checks
 }
 
-fn case_checks(c: &CaseResult, checks: &mut Vec<Check>) {
-    let label = format!(
+/// The paper's controller's run of the same case and variant as `model`.
+fn paper_twin<'a>(cases: &'a [CaseResult], model: &CaseResult) -> Option<&'a CaseResult> {
+    find_run(
+        cases,
+        model.section,
+        &model.profile,
+        model.omega_rad_s,
+        Controller::Paper,
+        &model.variant,
+    )
+}
+
+fn case_label(c: &CaseResult) -> String {
+    let mut label = format!(
         "{} {} ω={}",
         section_name(c.section),
         c.profile,
         c.omega_rad_s
     );
+    if c.variant != "nominal" {
+        label.push_str(&format!(" [{}]", c.variant));
+    }
+    label
+}
+
+/// Issue 6: the model-based law beats the paper's on RMSE with no more
+/// air in every experiment and robustness case, and meets its targets.
+fn controller_checks(cases: &[CaseResult], checks: &mut Vec<Check>) {
+    for model in cases
+        .iter()
+        .filter(|c| c.controller == Controller::ModelBased)
+    {
+        let Some(paper) = paper_twin(cases, model) else {
+            continue;
+        };
+        let label = case_label(model);
+        checks.push(Check {
+            what: format!("{label}: model RMSE below paper controller's"),
+            paper: format!("{:.4}°", paper.rmse_deg),
+            emulator: format!("{:.4}°", model.rmse_deg),
+            matches: model.rmse_deg < paper.rmse_deg,
+        });
+        let air = |c: &CaseResult| c.air_g.unwrap_or(f64::NAN);
+        checks.push(Check {
+            what: format!("{label}: model air no more than paper controller's"),
+            paper: format!("{:.3} g", air(paper)),
+            emulator: format!("{:.3} g", air(model)),
+            matches: air(model) <= air(paper),
+        });
+        let target = MODEL_TARGET_RMSE_DEG
+            .iter()
+            .find(|(omega, _)| *omega == model.omega_rad_s)
+            .map(|(_, t)| *t);
+        if let Some(target) = target
+            .filter(|_| model.section == Section::Experiment && model.profile == ROBUSTNESS_PROFILE)
+        {
+            checks.push(Check {
+                what: format!("{label}: model RMSE ≤ target (issue 6)"),
+                paper: format!("≤ {target}°"),
+                emulator: format!("{:.4}°", model.rmse_deg),
+                matches: model.rmse_deg <= target,
+            });
+        }
+    }
+}
+
+fn case_checks(c: &CaseResult, checks: &mut Vec<Check>) {
+    let label = case_label(c);
     if let Some(paper) = &c.paper_stall_intervals_s {
         checks.push(Check {
             what: format!("{label}: stall intervals (±{STALL_TOLERANCE_S} s)"),
@@ -556,11 +785,20 @@ fn section_name(s: Section) -> &'static str {
     match s {
         Section::Simulation => "simulation",
         Section::Experiment => "experiment",
+        Section::Robustness => "robustness",
     }
 }
 
-/// The report as text: one line per case, then the checks.
+/// The report as text: the paper's cases with the paper's controller, the
+/// two controllers side by side, the recruitment time lines, the checks.
 pub fn render_text(report: &ReproduceReport) -> String {
+    let mut s = render_paper_cases(report);
+    s.push_str(&render_controller_comparison(report));
+    s.push_str(&render_recruitment_and_checks(report));
+    s
+}
+
+fn render_paper_cases(report: &ReproduceReport) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(
@@ -568,7 +806,11 @@ pub fn render_text(report: &ReproduceReport) -> String {
         "{:<11} {:<12} {:>3} {:>8} {:>9} {:>17} {:>17} {:>15}  stalls (emulator | paper)",
         "section", "profile", "ω", "RMSE°", "paper", "error range°", "paper range°", "angle range°"
     );
-    for c in &report.cases {
+    for c in report
+        .cases
+        .iter()
+        .filter(|c| c.controller == Controller::Paper && c.section != Section::Robustness)
+    {
         let paper_range = match (c.paper_err_min_deg, c.paper_err_max_deg) {
             (Some(lo), Some(hi)) => format!("[{lo:.1}, {hi:.1}]"),
             _ => "–".to_owned(),
@@ -591,11 +833,87 @@ pub fn render_text(report: &ReproduceReport) -> String {
                 .map_or("–".to_owned(), fmt_intervals),
         );
     }
+    s
+}
+
+fn fmt_run(c: &CaseResult) -> String {
+    format!(
+        "{:>7.4} {:>15} {:>7.3} {:>6.1}",
+        c.rmse_deg,
+        format!("[{:.2}, {:.2}]", c.err_min_deg, c.err_max_deg),
+        c.air_g.unwrap_or(f64::NAN),
+        c.valve_switchings_per_s.unwrap_or(f64::NAN)
+    )
+}
+
+/// Experiment and robustness cases: the paper's controller and the
+/// model-based one on the same line, with Table 3 / Fig. 15 beside.
+fn render_controller_comparison(report: &ReproduceReport) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\ncontrollers side by side (RMSE °, error range °, supply air g, valve switchings /s):"
+    );
+    let _ = writeln!(
+        s,
+        "{:<11} {:<12} {:>3} {:<27} | {:>7} {:>15} {:>7} {:>6} | {:>7} {:>15} {:>7} {:>6} | paper (Table 3, Fig. 15)",
+        "section",
+        "profile",
+        "ω",
+        "variant",
+        "paper",
+        "range",
+        "air g",
+        "sw/s",
+        "model",
+        "range",
+        "air g",
+        "sw/s"
+    );
+    for model in report
+        .cases
+        .iter()
+        .filter(|c| c.controller == Controller::ModelBased)
+    {
+        let Some(paper) = paper_twin(&report.cases, model) else {
+            continue;
+        };
+        let published = match (
+            paper.paper_rmse_deg,
+            paper.paper_err_min_deg,
+            paper.paper_err_max_deg,
+        ) {
+            (Some(r), Some(lo), Some(hi)) => format!("{r:.4} [{lo:.1}, {hi:.1}]"),
+            _ => "–".to_owned(),
+        };
+        let _ = writeln!(
+            s,
+            "{:<11} {:<12} {:>3} {:<27} | {} | {} | {}",
+            section_name(model.section),
+            model.profile,
+            model.omega_rad_s,
+            model.variant,
+            fmt_run(paper),
+            fmt_run(model),
+            published
+        );
+    }
+    s
+}
+
+fn render_recruitment_and_checks(report: &ReproduceReport) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
     let _ = writeln!(
         s,
         "\nrecruitment (n_A/n_B, segments ≥ {RECRUITMENT_SUMMARY_MIN_S} s):"
     );
-    for c in &report.cases {
+    for c in report
+        .cases
+        .iter()
+        .filter(|c| c.section != Section::Robustness)
+    {
         let line: Vec<String> = c
             .recruitment_summary
             .iter()
@@ -603,10 +921,11 @@ pub fn render_text(report: &ReproduceReport) -> String {
             .collect();
         let _ = writeln!(
             s,
-            "  {} {} ω={} ({} changes): {}",
+            "  {} {} ω={} {} ({} changes): {}",
             section_name(c.section),
             c.profile,
             c.omega_rad_s,
+            c.controller,
             c.recruitment_changes,
             line.join(", ")
         );
