@@ -130,6 +130,9 @@ pub struct RunArgs {
     /// Gain set: `experiment` or `simulation` (default: the profile's).
     #[arg(long)]
     pub gains: Option<String>,
+    /// Control law: `paper` or `model` (default: the profile's).
+    #[arg(long)]
+    pub controller: Option<String>,
     /// Wait for the run to end, with a progress bar.
     #[arg(long)]
     pub wait: bool,

@@ -64,6 +64,7 @@ pub fn request_of(args: &RunArgs) -> anyhow::Result<RunRequest> {
         load_kg: args.load_kg,
         seed: args.seed,
         gains: args.gains.clone(),
+        controller: args.controller.clone(),
         limits: Default::default(),
         faults: Vec::new(),
     })

@@ -536,6 +536,7 @@ mod tests {
             load_kg: Some(3.0),
             seed: Some(1),
             gains: None,
+            controller: None,
             limits: Default::default(),
             faults: Vec::new(),
         }

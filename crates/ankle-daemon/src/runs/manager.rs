@@ -450,7 +450,7 @@ impl Manager {
             }
             McuToHost::PlantReport(report) => {
                 if let Some(a) = &mut self.active {
-                    a.acc.set_air_g(f64::from(report.air_used_mg) / 1000.0);
+                    a.acc.set_plant_report(&report);
                 }
             }
             McuToHost::HelloReply(_)

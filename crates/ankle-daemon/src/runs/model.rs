@@ -26,6 +26,12 @@ pub struct RunRequest {
     /// profile's default gain set).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gains: Option<String>,
+    /// Control law: `paper` (the paper's PID + force matching) or `model`
+    /// (model-based feed-forward, issue 6) (default: the profile's
+    /// `[control] controller`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "model")]
+    pub controller: Option<String>,
     /// Measurement limits by measurement name (see [`MEASUREMENT_NAMES`]);
     /// they override the profile's and the daemon's defaults.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]

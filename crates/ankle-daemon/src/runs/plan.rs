@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use ankle_protocol::{Configure, EmulatorCommand, FaultInjection, Side, TrajPoint, Trajectory};
 
 use super::model::{FaultKind, MeasurementLimit, SideName};
-use ankle_profile::{BenchProfile, GainSet, MAX_DURATION_S, TrajectorySpec};
+use ankle_profile::{BenchProfile, Controller, GainSet, MAX_DURATION_S, TrajectorySpec};
 use serde::Serialize;
 use utoipa::ToSchema;
 
@@ -212,7 +212,7 @@ fn finite(field: &str, v: f64) -> Result<f64, ApiError> {
 }
 
 /// Validate `request` against its profile and build the run's plan; the
-/// returned request has the defaults (load, seed, gains) filled in.
+/// returned request has the defaults (load, seed, gains, controller) filled in.
 pub fn build_plan(
     catalog: &ProfileCatalog,
     options: &PlanOptions,
@@ -234,6 +234,12 @@ pub fn build_plan(
             .parse::<GainSet>()
             .map_err(|e| invalid("gains", e.to_string()))?,
     };
+    let controller = match &request.controller {
+        None => profile.control.controller,
+        Some(name) => name
+            .parse::<Controller>()
+            .map_err(|e| invalid("controller", e.to_string()))?,
+    };
     let load_kg = finite(
         "load_kg",
         request.load_kg.unwrap_or(profile.ankle.load_mass_kg),
@@ -251,12 +257,14 @@ pub fn build_plan(
     let (faults_before_arm, faults_after_start, faults_timed) =
         plan_faults(profile, &request.faults, duration_s)?;
     let mut configure = profile.to_configure_with_load(gains, load_kg);
+    configure.controller = controller.into();
     if let Some(ms) = options.heartbeat_timeout_ms {
         configure.heartbeat_timeout_ms = ms;
     }
     request.load_kg = Some(load_kg);
     request.seed = Some(seed);
     request.gains = Some(gains.to_string());
+    request.controller = Some(controller.to_string());
     let plan = RunPlan {
         configure,
         set_plant: EmulatorCommand::SetPlant {
@@ -526,6 +534,7 @@ fn plan_faults(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ankle_protocol::ControllerKind;
 
     fn catalog() -> ProfileCatalog {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench-configs");
@@ -552,8 +561,28 @@ mod tests {
         assert_eq!(resolved.load_kg, Some(3.0));
         assert_eq!(resolved.seed, Some(1));
         assert_eq!(resolved.gains.as_deref(), Some("experiment"));
+        assert_eq!(resolved.controller.as_deref(), Some("paper"));
         assert_eq!(plan.duration_s, 12.0);
         assert_eq!(plan.configure.pmas_per_side, 4);
+        assert_eq!(plan.configure.controller, ControllerKind::Paper);
+    }
+
+    #[test]
+    fn a_run_may_choose_the_controller() {
+        let sine = serde_json::json!({"kind": "sine", "amplitude_deg": 20, "omega_rad_s": 1, "duration_s": 12});
+        let r = request(
+            serde_json::json!({"profile": "multi-pma-4", "trajectory": sine, "controller": "model"}),
+        );
+        let (resolved, plan) =
+            build_plan(&catalog(), &PlanOptions::default(), r).expect("valid request");
+        assert_eq!(resolved.controller.as_deref(), Some("model"));
+        assert_eq!(plan.configure.controller, ControllerKind::ModelBased);
+        assert_eq!(
+            field_of(
+                serde_json::json!({"profile": "multi-pma-4", "trajectory": sine, "controller": "pid"})
+            ),
+            Some("controller".to_owned())
+        );
     }
 
     #[test]
