@@ -138,3 +138,50 @@ impl LoadEstimator {
 pub fn gravity_coefficient_nm(load: &LoadModel) -> f32 {
     (load.foot_mass_kg + 2.0 * load.load_mass_kg) / 2.0 * GRAVITY_M_S2 * load.sole_distance_m
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// G for 3 kg: (0.5 + 6) / 2 · 9.81 · 0.172 = 5.4839 N·m (eq 11 by hand).
+    #[test]
+    fn gravity_coefficient_is_eq_11() {
+        let g = gravity_coefficient_nm(&LoadModel::paper(3.0));
+        assert!((g - 5.4839).abs() < 1e-3, "{g}");
+    }
+
+    /// Told 3 kg, the transducer reads what 5 kg needs along 20 sin t
+    /// (r F = G₅ sin θ + J₅ θ̈ + c θ̇): after 4 s the estimate is 5 kg less
+    /// the prior's pull (weight 5 against Σ λ^k sin²θ ≈ 120: ≈ 0.1 kg).
+    #[test]
+    fn converges_to_a_load_it_was_not_told() {
+        let truth = LoadModel::paper(5.0);
+        let mut est = LoadEstimator::new(LoadModel::paper(3.0), 2.0, 1e-3, 5.0);
+        let r = 0.045;
+        for k in 0..4000 {
+            let t = k as f32 * 1e-3;
+            let (angle, rate, accel) = (
+                20.0 * libm::sinf(t),
+                20.0 * libm::cosf(t),
+                -20.0 * libm::sinf(t),
+            );
+            let force = truth.required_torque_nm(angle, rate, accel) / r;
+            est.update(angle, rate, force, accel, r);
+        }
+        let m = est.load_mass_kg();
+        assert!(m > 4.8 && m < 5.0, "{m}");
+        let j = |kg: f32| LoadModel::paper(kg).inertia_kgm2;
+        assert!((est.inertia_kgm2() - j(m)).abs() < 1e-6);
+    }
+
+    /// Without excitation (θ = 0) the prior stands; NaN readings are ignored.
+    #[test]
+    fn keeps_the_prior_without_excitation_and_ignores_bad_readings() {
+        let mut est = LoadEstimator::new(LoadModel::paper(3.0), 2.0, 1e-3, 5.0);
+        for _ in 0..1000 {
+            est.update(0.0, 0.0, 0.0, 0.0, 0.045);
+        }
+        est.update(10.0, 0.0, f32::NAN, 0.0, 0.045);
+        assert!((est.load_mass_kg() - 3.0).abs() < 1e-4);
+    }
+}

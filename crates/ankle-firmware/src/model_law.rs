@@ -422,3 +422,109 @@ impl ControlLaw for ModelLaw {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Mode;
+
+    const ACT: ActuatorModel = ActuatorModel::PAPER;
+
+    #[test]
+    fn pressure_for_force_inverts_eq_13() {
+        for (eps, f) in [(0.0, 60.0), (10.0, 40.0), (17.7, 50.0)] {
+            let p = pressure_for_force_mpa(&ACT, eps, f);
+            assert!((ACT.force_n(eps, p) - f).abs() < 1e-3, "ε {eps}: p {p}");
+        }
+        // F(0, 0.4) = 133.088 N (BENCH-MODEL sanity value).
+        assert!((pressure_for_force_mpa(&ACT, 0.0, 133.088) - 0.4).abs() < 1e-5);
+        assert_eq!(pressure_for_force_mpa(&ACT, 45.0, 10.0), f32::INFINITY);
+    }
+
+    /// 1 N·m at θ = 10° with one PMA a side, B vented: A pulls 1 / 0.045 =
+    /// 22.2 N net plus B's stretch resistance F(ε_B, 0); the target makes
+    /// F_A − F_B = T / r exactly. A negative torque makes B active.
+    #[test]
+    fn allocation_gives_the_net_force_against_the_antagonist() {
+        let a = allocate(&ACT, 1.0, 10.0, [1, 1], [0.0, 0.0]);
+        assert_eq!(a.active, Side::A);
+        assert_eq!(a.pressure_mpa[1], 0.0);
+        assert!(!a.saturated);
+        let f_a = ACT.force_n(ACT.contraction_mm(Side::A, 10.0), a.pressure_mpa[0]);
+        let f_b = ACT.force_n(ACT.contraction_mm(Side::B, 10.0), 0.0);
+        assert!(f_b > 5.0, "B is stretched: {f_b} N");
+        assert!((f_a - f_b - 1.0 / 0.045).abs() < 1e-2);
+        let b = allocate(&ACT, -1.0, -10.0, [1, 2], [0.0, 0.0]);
+        assert_eq!(b.active, Side::B);
+        assert_eq!(b.pressure_mpa[0], 0.0);
+        let sat = allocate(&ACT, 5.0, 20.0, [1, 1], [0.0, 0.0]);
+        assert!(sat.saturated && sat.pressure_mpa[0] == ACT.supply_mpa);
+    }
+
+    /// 3 kg at θ = 20° (at rest): G sin 20° / r = 41.7 N plus one vented
+    /// antagonist at ε_B = −13.7 mm (55.6 N) is 97.3 N; with the 15 % margin
+    /// 111.9 N; one PMA at ε_A = 17.7 mm and 0.38 MPa gives 57.7 N → 2.
+    /// At 5° one is enough; a side that does not pull keeps 1; N caps it.
+    #[test]
+    fn recruitment_counts_the_coming_demand() {
+        let load = LoadModel::paper(3.0);
+        let t = ModelTuning::DEFAULT;
+        let torque = |deg: f32| feedforward_torque_nm(&load, &Reference::hold(deg));
+        assert_eq!(needed_count(&ACT, Side::A, torque(20.0), 20.0, &t, 4), 2);
+        assert_eq!(needed_count(&ACT, Side::A, torque(5.0), 5.0, &t, 4), 1);
+        assert_eq!(needed_count(&ACT, Side::B, torque(20.0), 20.0, &t, 4), 1);
+        assert_eq!(needed_count(&ACT, Side::B, torque(-20.0), -20.0, &t, 4), 2);
+        assert_eq!(needed_count(&ACT, Side::A, 10.0, 20.0, &t, 4), 4);
+        assert_eq!(needed_count(&ACT, Side::A, 10.0, 20.0, &t, 2), 2);
+    }
+
+    /// The law in the controller: it recruits ahead of the demand (20 sin t
+    /// reaches 2 PMAs' worth before its peak), drives only the pulling side,
+    /// and S-PMA / D-PMA keep their fixed counts.
+    #[test]
+    fn law_recruits_ahead_and_drives_the_pulling_side() {
+        let mut cfg = ControlConfig::paper(Mode::MultiPma, 4);
+        cfg.controller = crate::ControllerKind::ModelBased;
+        let mut law = ModelLaw::new(&cfg);
+        let trajectory = crate::Trajectory::Sine {
+            amplitude_deg: 20.0,
+            omega_rad_s: 1.0,
+            offset_deg: 0.0,
+            duration_s: 10.0,
+        };
+        let input = |t_s: f32, angle_deg: f32, period_start: bool| LawInput {
+            config: &cfg,
+            trajectory: &trajectory,
+            t_s,
+            reference: trajectory.reference(t_s),
+            stopping: false,
+            angle_deg,
+            velocity_deg_s: 0.0,
+            force_n: 0.0,
+            pressure_a_mpa: 0.0,
+            pressure_b_mpa: 0.0,
+            pwm_period_start: period_start,
+        };
+        let out = law.update(&input(0.1, 0.0, true));
+        assert_eq!((out.recruited_a, out.recruited_b), (1, 1));
+        assert!(out.duty_a_permille > 0 && out.duty_b_permille == 0);
+        // 1.0 s: θd = 16.8°, within 0.1 s of needing 2 on side A.
+        let out = law.update(&input(1.0, 16.8, true));
+        assert_eq!((out.recruited_a, out.recruited_b), (2, 1));
+        // Far below the reference on the way down to −20°: B pulls.
+        let out = law.update(&input(4.5, 10.0, false));
+        assert!(out.duty_b_permille > 0 && out.duty_a_permille == 0);
+
+        for (mode, n) in [(Mode::SPma, 1), (Mode::DPma, 2)] {
+            let mut cfg = ControlConfig::paper(mode, n);
+            cfg.controller = crate::ControllerKind::ModelBased;
+            let mut law = ModelLaw::new(&cfg);
+            let input = LawInput {
+                config: &cfg,
+                ..input(1.5, 18.0, true)
+            };
+            let out = law.update(&input);
+            assert_eq!((out.recruited_a, out.recruited_b), (n, n));
+        }
+    }
+}

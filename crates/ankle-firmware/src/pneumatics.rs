@@ -80,7 +80,9 @@ pub fn holding_duty(pressure_mpa: f32, supply_mpa: f32) -> f32 {
 
 /// [`holding_duty`] tabulated at [`HOLDING_TABLE_INTERVALS`] + 1 equally
 /// spaced pressures from 0 to the supply; read with linear interpolation
-/// (a few flops instead of four `powf`).
+/// (a few flops instead of four `powf`): within 0.5 % duty of the formula
+/// from 0.02 to 0.375 MPa (at 0.4 MPa supply), 8 % in the end intervals, where d_hold
+/// is steep (the subsonic flows there go like √Δp).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoldingDutyTable {
     supply_mpa: f32,
@@ -120,5 +122,59 @@ impl HoldingDutyTable {
         let i = (x as usize).min(HOLDING_TABLE_INTERVALS - 1);
         let frac = x - i as f32;
         self.duty[i] + frac * (self.duty[i + 1] - self.duty[i])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Choked flow (p_d / p_u = 0.2 < 0.528): ψ = p_u √(2k/(k+1) (2/(k+1))^(2/(k−1)))
+    /// = 0.5 × 0.68473 MPa; subsonic at ratio 0.8: 0.5 √(7 (0.8^1.4286 − 0.8^1.7143))
+    /// = 0.5 √(7 (0.72699 − 0.68212)) = 0.5 × 0.56044 (by hand).
+    #[test]
+    fn flow_function_is_eq_22_23_without_the_orifice_constant() {
+        assert!((flow_function_mpa(0.5, 0.1) - 0.5 * 0.684_73).abs() < 1e-4);
+        assert!((flow_function_mpa(0.5, 0.4) - 0.5 * 0.560_44).abs() < 1e-3);
+        assert_eq!(flow_function_mpa(0.3, 0.3), 0.0);
+        assert_eq!(flow_function_mpa(0.2, 0.3), 0.0);
+    }
+
+    /// d_hold runs 0 → 1 and rises; at 0.2 MPa gauge behind 0.4 MPa it is
+    /// ψ(0.301, 0.101) / (ψ(0.501, 0.301) + ψ(0.301, 0.101)) = 0.378 (by hand,
+    /// the same numbers as the module docs' air estimate).
+    #[test]
+    fn holding_duty_balances_filling_and_venting() {
+        assert_eq!(holding_duty(0.0, 0.4), 0.0);
+        assert_eq!(holding_duty(0.4, 0.4), 1.0);
+        assert!((holding_duty(0.2, 0.4) - 0.378).abs() < 0.002);
+        let mut last = 0.0;
+        for i in 1..40 {
+            let d = holding_duty(i as f32 * 0.01, 0.4);
+            assert!(d > last, "not rising at {} MPa", i as f32 * 0.01);
+            last = d;
+        }
+    }
+
+    /// Within 0.5 % duty from 0.02 to 0.375 MPa; at both ends d_hold is steep
+    /// (the subsonic flows near the atmosphere and near the supply go like
+    /// √Δp) and the end intervals' chords are off by up to 8 % — a few
+    /// thousandths of an MPa, which the pressure feedback takes up.
+    #[test]
+    fn table_interpolates_the_holding_duty_closely() {
+        let table = HoldingDutyTable::new(0.4);
+        for i in 0..=400 {
+            let p = i as f32 * 0.001;
+            let err = (table.duty(p) - holding_duty(p, 0.4)).abs();
+            let tolerance = if (0.02..=0.375).contains(&p) {
+                0.005
+            } else {
+                0.085
+            };
+            assert!(err < tolerance, "{p} MPa: table off by {err}");
+        }
+        assert_eq!(table.duty(-0.1), 0.0);
+        assert_eq!(table.duty(f32::NAN), 0.0);
+        assert_eq!(table.duty(0.5), 1.0);
     }
 }
