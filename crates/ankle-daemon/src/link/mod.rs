@@ -340,8 +340,11 @@ struct Session<R, W> {
     writer: W,
     decoder: HostDecoder,
     seq: SeqCounter,
-    pending: VecDeque<(u32, Instant, oneshot::Sender<Reply>)>,
-    pending_chunk: VecDeque<oneshot::Sender<Reply>>,
+    /// Frames waiting for their `Ack`/`Nack`/`ChunkAck` (heartbeats too,
+    /// without a requester, for the round-trip time).
+    pending: VecDeque<(u32, Instant, Option<oneshot::Sender<Reply>>)>,
+    /// Sequence numbers of point-table frames, answered by `ChunkAck` in order.
+    pending_chunk: VecDeque<u32>,
     newest_mcu_time_us: u64,
     acked_mcu_time_us: u64,
     epoch: Instant,
@@ -393,9 +396,18 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             host_time_us,
             ack_mcu_time_us: ack,
         })
-        .await?;
+        .await
+        .map(|seq| self.expect_answer(seq, None))?;
         self.acked_mcu_time_us = ack;
         Ok(())
+    }
+
+    /// Remember that frame `seq` will be answered (at most 256 remembered).
+    fn expect_answer(&mut self, seq: u32, reply: Option<oneshot::Sender<Reply>>) {
+        self.pending.push_back((seq, Instant::now(), reply));
+        while self.pending.len() > 256 {
+            self.pending.pop_front();
+        }
     }
 
     async fn command(&mut self, cmd: Command) -> Result<(), String> {
@@ -404,13 +416,10 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             HostToMcu::BeginPoints { .. } | HostToMcu::PointsChunk { .. }
         );
         let seq = self.write(cmd.msg).await?;
-        if let Some(reply) = cmd.reply {
-            if chunked {
-                self.pending_chunk.push_back(reply);
-            } else {
-                self.pending.push_back((seq, Instant::now(), reply));
-            }
+        if chunked {
+            self.pending_chunk.push_back(seq);
         }
+        self.expect_answer(seq, cmd.reply);
         Ok(())
     }
 
@@ -418,35 +427,33 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
     fn settle_reply(&mut self, msg: &McuToHost) {
         let (seq, reply) = match *msg {
             McuToHost::Ack { seq } => (seq, Reply::Ack),
-            McuToHost::Nack { seq, code } => (seq, Reply::Nack(code)),
+            McuToHost::Nack { seq, code } => {
+                self.pending_chunk.retain(|s| *s != seq);
+                (seq, Reply::Nack(code))
+            }
             McuToHost::ChunkAck {
                 next_offset,
                 window,
-            } => {
-                if let Some(tx) = self.pending_chunk.pop_front() {
-                    // The requester may have given up (timeout); nothing to do then.
-                    let _ = tx.send(Reply::ChunkAck {
+            } => match self.pending_chunk.pop_front() {
+                Some(seq) => (
+                    seq,
+                    Reply::ChunkAck {
                         next_offset,
                         window,
-                    });
-                }
-                return;
-            }
+                    },
+                ),
+                None => return,
+            },
             _ => return,
         };
         if let Some(pos) = self.pending.iter().position(|(s, ..)| *s == seq)
             && let Some((_, sent, tx)) = self.pending.remove(pos)
         {
             self.rtt_us = Some(sent.elapsed().as_micros() as u64);
-            let _ = tx.send(reply);
-        }
-        // Commands never answered (lost frames) are dropped after a while.
-        while self
-            .pending
-            .front()
-            .is_some_and(|(_, sent, _)| sent.elapsed() > REPLY_TIMEOUT * 2)
-        {
-            self.pending.pop_front();
+            if let Some(tx) = tx {
+                // The requester may have given up (timeout); nothing to do then.
+                let _ = tx.send(reply);
+            }
         }
     }
 }

@@ -39,6 +39,8 @@ use crate::store::{RunOutcome, SampleRow, SampleWriter, Store, StoreError, now_r
 pub const END_GRACE: Duration = Duration::from_millis(1500);
 /// A running run that receives no telemetry for this long fails.
 pub const TELEMETRY_SILENCE: Duration = Duration::from_secs(5);
+/// Wall time between two looks at a full point table while streaming.
+const STREAM_POLL: Duration = Duration::from_millis(1);
 /// Samples handed to observers per batch (at most).
 const OBSERVER_BATCH: usize = 64;
 
@@ -245,6 +247,62 @@ struct ActiveRun {
     terminal: Option<Reason>,
     fault: Option<(Reason, i32)>,
     mcu_reported_samples: Option<u64>,
+    /// The task streaming the rest of a point table.
+    stream: Option<tokio::task::JoinHandle<()>>,
+}
+
+/// Streams the rest of a point table while the run goes: whenever the
+/// MCU's table has room (`ChunkAck` says how much), the chunks that fill it
+/// go out together (the window allows that much before the next answer);
+/// a full table is polled with an empty chunk.
+async fn stream_points(
+    link: LinkHandle,
+    points: Vec<ankle_protocol::TrajPoint>,
+    mut next: u32,
+    mut window: u16,
+) {
+    while (next as usize) < points.len() {
+        if window == 0 {
+            tokio::time::sleep(STREAM_POLL).await;
+        }
+        let end = (next as usize + usize::from(window)).min(points.len());
+        let mut requests = Vec::new();
+        let mut offset = next as usize;
+        loop {
+            let n = POINTS_PER_CHUNK.min(end - offset);
+            let Ok(chunk) = heapless::Vec::from_slice(&points[offset..offset + n]) else {
+                return;
+            };
+            requests.push(link.request(HostToMcu::PointsChunk {
+                offset: offset as u32,
+                points: chunk,
+            }));
+            offset += n;
+            if offset >= end {
+                break;
+            }
+        }
+        let mut progressed = false;
+        for reply in futures::future::join_all(requests).await {
+            match reply {
+                Ok(Reply::ChunkAck {
+                    next_offset,
+                    window: w,
+                }) if next_offset >= next => {
+                    progressed |= next_offset > next;
+                    next = next_offset;
+                    window = w;
+                }
+                Ok(_) | Err(LinkError::Timeout(_)) => window = 0,
+                // The link is gone: the run ends with it.
+                Err(_) => return,
+            }
+        }
+        if !progressed && window > 0 && end > next as usize {
+            // Refused though announced as room (the run ended): stop.
+            return;
+        }
+    }
 }
 
 impl ActiveRun {
@@ -670,6 +728,7 @@ impl Manager {
             terminal: None,
             fault: None,
             mcu_reported_samples: None,
+            stream: None,
         });
         self.run_event(None, "run", "started on the bench");
         let plan = match &self.active {
@@ -684,6 +743,7 @@ impl Manager {
 
     /// Send the run's set-up, `Arm` and `Start` (see [`RunPlan`]).
     async fn send_plan(&mut self, plan: &RunPlan) -> Result<(), String> {
+        let mut pending_stream = None;
         let virtual_bench = self.link.health().firmware.is_some_and(|f| f.is_virtual);
         let configure = HostToMcu::Configure(plan.configure);
         match self.link.request(configure.clone()).await {
@@ -722,7 +782,7 @@ impl Manager {
                     .await?;
             }
             PlannedTrajectory::Points { points, duration_s } => {
-                self.send_points(points, *duration_s).await?;
+                pending_stream = Some(self.send_points(points, *duration_s).await?);
             }
         }
         if virtual_bench {
@@ -733,6 +793,17 @@ impl Manager {
         }
         self.expect_ack("Arm", HostToMcu::Arm).await?;
         self.expect_ack("Start", HostToMcu::Start).await?;
+        if let Some((rest, next, window)) = pending_stream
+            && (next as usize) < rest.len()
+            && let Some(a) = self.active.as_mut()
+        {
+            a.stream = Some(tokio::spawn(stream_points(
+                self.link.clone(),
+                rest,
+                next,
+                window,
+            )));
+        }
         if virtual_bench {
             for f in &plan.faults_after_start {
                 let cmd = HostToMcu::Emulator(EmulatorCommand::InjectFault(*f));
@@ -752,39 +823,50 @@ impl Manager {
         }
     }
 
-    /// Send a point table in chunks, one chunk per `ChunkAck`.
+    /// Send a point table in chunks, one chunk per `ChunkAck`, as far as the
+    /// MCU's table takes it; returns the points and where the MCU is, for
+    /// [`stream_points`] to send the rest during the run.
     async fn send_points(
         &mut self,
         points: &[ankle_protocol::TrajPoint],
         duration_s: f32,
-    ) -> Result<(), String> {
+    ) -> Result<(Vec<ankle_protocol::TrajPoint>, u32, u16), String> {
         let total_points = u32::try_from(points.len()).map_err(|_| "too many points".to_owned())?;
         let begin = HostToMcu::BeginPoints {
             total_points,
             duration_s,
         };
-        let mut next = self.chunk_reply("BeginPoints", begin).await?;
-        while (next as usize) < points.len() {
+        let (mut next, mut window) = self.chunk_reply("BeginPoints", begin).await?;
+        while (next as usize) < points.len() && window > 0 {
             let start = next as usize;
-            let end = (start + POINTS_PER_CHUNK).min(points.len());
-            let chunk = heapless::Vec::from_slice(&points[start..end])
+            let n = POINTS_PER_CHUNK
+                .min(usize::from(window))
+                .min(points.len() - start);
+            let chunk = heapless::Vec::from_slice(&points[start..start + n])
                 .map_err(|_| "chunk larger than POINTS_PER_CHUNK".to_owned())?;
             let msg = HostToMcu::PointsChunk {
                 offset: next,
                 points: chunk,
             };
-            let after = self.chunk_reply("PointsChunk", msg).await?;
-            if after <= next {
-                return Err(format!("the bench did not take points from {next}"));
+            let (after, w) = self.chunk_reply("PointsChunk", msg).await?;
+            if after != next + n as u32 {
+                return Err(format!(
+                    "the bench took points up to {after}, expected {}",
+                    next + n as u32
+                ));
             }
             next = after;
+            window = w;
         }
-        Ok(())
+        Ok((points.to_vec(), next, window))
     }
 
-    async fn chunk_reply(&mut self, what: &str, msg: HostToMcu) -> Result<u32, String> {
+    async fn chunk_reply(&mut self, what: &str, msg: HostToMcu) -> Result<(u32, u16), String> {
         match self.link.request(msg).await {
-            Ok(Reply::ChunkAck { next_offset, .. }) => Ok(next_offset),
+            Ok(Reply::ChunkAck {
+                next_offset,
+                window,
+            }) => Ok((next_offset, window)),
             Ok(Reply::Nack(code)) => Err(format!("the bench refused {what}: {code:?}")),
             Ok(Reply::Ack) => Err(format!("unexpected Ack to {what}")),
             Err(e) => Err(format!("{what}: {e}")),
@@ -795,6 +877,9 @@ impl Manager {
         let Some(mut active) = self.active.take() else {
             return;
         };
+        if let Some(stream) = active.stream.take() {
+            stream.abort();
+        }
         active.flush_observers();
         if let Err(e) = active.writer.flush() {
             tracing::error!(run = active.id, "cannot flush samples: {e}");
