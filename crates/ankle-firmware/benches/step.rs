@@ -3,15 +3,19 @@
 //! The board is a cheap synthetic one (the encoder follows the reference
 //! with a lag, force and pressures vary smoothly) so the measured time is the
 //! core's, not a plant's. Cases: a plain period and a recruitment period
-//! (first of a PWM period), Multi-PMA N = 4, sine reference, both
-//! load-force sources. The estimated Cortex-M3 cost is in the crate docs
-//! (`src/lib.rs`, "Cycle budget").
+//! (first of a PWM period), Multi-PMA N = 4, sine reference: the paper's
+//! law with both load-force sources, and the model-based law
+//! (`ControllerKind::ModelBased`, named `model_law`). The estimated
+//! Cortex-M3 cost is in the crate docs (`src/lib.rs`, "Cycle budget") and
+//! `src/model_law.rs` ("Cost").
 //!
 //! Run: `cargo bench -p ankle-firmware --bench step`.
 
 use std::hint::black_box;
 
-use ankle_firmware::{Board, ControlConfig, Controller, LoadForceSource, Mode, Side, Trajectory};
+use ankle_firmware::{
+    Board, ControlConfig, Controller, ControllerKind, LoadForceSource, Mode, Side, Trajectory,
+};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 struct SyntheticBoard {
@@ -43,9 +47,13 @@ impl Board for SyntheticBoard {
     }
 }
 
-fn running_controller(source: LoadForceSource) -> (Controller, SyntheticBoard) {
+fn running_controller(
+    source: LoadForceSource,
+    kind: ControllerKind,
+) -> (Controller, SyntheticBoard) {
     let mut cfg = ControlConfig::paper(Mode::MultiPma, 4);
     cfg.load_force_source = source;
+    cfg.controller = kind;
     cfg.heartbeat_timeout_ms = 0;
     let mut ctl = Controller::with_config(cfg).expect("valid paper config");
     ctl.set_trajectory(Trajectory::Sine {
@@ -65,11 +73,20 @@ fn running_controller(source: LoadForceSource) -> (Controller, SyntheticBoard) {
 }
 
 fn bench_step(c: &mut Criterion) {
-    for (name, source) in [
-        ("transducer", LoadForceSource::Transducer),
-        ("model", LoadForceSource::Model),
+    for (name, source, kind) in [
+        (
+            "transducer",
+            LoadForceSource::Transducer,
+            ControllerKind::Paper,
+        ),
+        ("model", LoadForceSource::Model, ControllerKind::Paper),
+        (
+            "model_law",
+            LoadForceSource::Transducer,
+            ControllerKind::ModelBased,
+        ),
     ] {
-        let (mut ctl, mut board) = running_controller(source);
+        let (mut ctl, mut board) = running_controller(source, kind);
         c.bench_function(
             &format!("step/multi4_sine/{name}/mean_over_pwm_period"),
             |b| {
@@ -80,7 +97,7 @@ fn bench_step(c: &mut Criterion) {
             },
         );
         // Only the recruitment periods (the first of every 50): time it, run 49 untimed.
-        let (mut ctl, mut board) = running_controller(source);
+        let (mut ctl, mut board) = running_controller(source, kind);
         c.bench_function(
             &format!("step/multi4_sine/{name}/recruitment_period"),
             |b| {
