@@ -59,11 +59,19 @@ impl Orifice {
         if upstream_pa <= downstream_pa || upstream_pa <= 0.0 {
             return 0.0;
         }
-        let ratio = downstream_pa / upstream_pa;
-        if ratio < CRITICAL_PRESSURE_RATIO {
+        self.forward_flow_kg_per_s(upstream_pa, downstream_pa)
+    }
+
+    /// φ_m of eq 23 for upstream > downstream and upstream > 0, kg/s.
+    /// The choked branch is chosen without dividing (p_o < p_cr p_i ⇔
+    /// p_o/p_i < p_cr for p_i > 0); both exponents of the subsonic branch
+    /// come from one power r^(1/k): r^(2/k) = (r^(1/k))², r^((k+1)/k) = r·r^(1/k).
+    #[inline]
+    fn forward_flow_kg_per_s(&self, upstream_pa: f64, downstream_pa: f64) -> f64 {
+        if downstream_pa < CRITICAL_PRESSURE_RATIO * upstream_pa {
             return self.choked_s_per_m * upstream_pa;
         }
-        // (p_o/p_i)^(2/k) and ^((k+1)/k) from one power: r^(1/k).
+        let ratio = downstream_pa / upstream_pa;
         let root = ratio.max(0.0).powf(1.0 / ADIABATIC_INDEX);
         let bracket = root * root - ratio * root;
         self.subsonic_s_per_m * upstream_pa * bracket.max(0.0).sqrt()
@@ -73,10 +81,19 @@ impl Orifice {
     /// connected to a reservoir at `reservoir_pa` (both absolute), kg/s:
     /// φ_m(reservoir, chamber) − φ_m(chamber, reservoir). The valve port
     /// passes air both ways: a chamber above the supply relieves into the
-    /// supply line, one below the atmosphere draws air in.
+    /// supply line, one below the atmosphere draws air in. (At most one of
+    /// the two terms is non-zero, so only that one is evaluated.)
     pub fn net_inflow_kg_per_s(&self, reservoir_pa: f64, chamber_pa: f64) -> f64 {
-        self.mass_flow_kg_per_s(reservoir_pa, chamber_pa)
-            - self.mass_flow_kg_per_s(chamber_pa, reservoir_pa)
+        if reservoir_pa > chamber_pa {
+            if reservoir_pa <= 0.0 {
+                return 0.0;
+            }
+            self.forward_flow_kg_per_s(reservoir_pa, chamber_pa)
+        } else if chamber_pa > reservoir_pa && chamber_pa > 0.0 {
+            -self.forward_flow_kg_per_s(chamber_pa, reservoir_pa)
+        } else {
+            0.0
+        }
     }
 }
 

@@ -4,9 +4,7 @@ use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
-use crate::ankle::{
-    Side, angular_acceleration_rad_s2, contraction_mm, contraction_rate_mm_per_s, pma_torque_nm,
-};
+use crate::ankle::{Mechanics, Side, contraction_mm, contraction_rate_mm_per_s, pma_torque_nm};
 use crate::consts::{ATMOSPHERIC_PRESSURE_PA, PA_PER_MPA};
 use crate::flow::{Orifice, pressure_rate_from_inverse_volume};
 use crate::params::{MAX_PMAS_PER_SIDE, ParamsError, PlantParams, ValveFault};
@@ -123,10 +121,14 @@ pub struct PlantSnapshot {
     pub valve_switch_count: u64,
 }
 
+/// MPa per Pa (a multiplication instead of a division by [`PA_PER_MPA`]).
+const MPA_PER_PA: f64 = 1.0e-6;
+
 /// Quantities derived once from the parameters.
 #[derive(Debug, Clone)]
 struct Derived {
     chamber: ChamberVolume,
+    mechanics: Mechanics,
     rest_inverse_volume_per_m3: f64,
     no_leak_mask: u8,
     valve: Orifice,
@@ -179,6 +181,7 @@ impl Derived {
             leaks,
             supply_pa: ATMOSPHERIC_PRESSURE_PA + params.supply_mpa * PA_PER_MPA,
             inertia_kg_m2: params.ankle.total_inertia_kg_m2(),
+            mechanics: Mechanics::new(&params.ankle, params.ankle.total_inertia_kg_m2()),
             hysteresis_half_n: params.pma_hysteresis_n / 2.0,
             hysteresis_inverse_smoothing_s_per_mm: 1.0
                 / (params.ankle.coulomb_smoothing_rad_s * params.ankle.pulley_radius_m * 1.0e3),
@@ -195,6 +198,31 @@ impl Derived {
 struct PendingCommand {
     effective_time_s: f64,
     open_mask: u8,
+}
+
+/// Eq 13 at one contraction, for the recruited PMAs of one side.
+#[derive(Debug, Clone, Copy, Default)]
+struct SideForceModel {
+    /// a(ε), N/MPa.
+    pressure_gain_n_per_mpa: f64,
+    /// b(ε), N.
+    elastic_force_n: f64,
+    /// h/2 · tanh(ε̇ / smoothing), N (0 without hysteresis).
+    hysteresis_offset_n: f64,
+}
+
+impl SideForceModel {
+    /// F = max(0, a(ε) p + b(ε)) at absolute pressure `pressure_pa`, then
+    /// (if non-zero) the hysteresis offset, again never below 0, N.
+    #[inline]
+    fn force_n(&self, pressure_pa: f64) -> f64 {
+        let gauge_mpa = (pressure_pa - ATMOSPHERIC_PRESSURE_PA) * MPA_PER_PA;
+        let static_n = (self.pressure_gain_n_per_mpa * gauge_mpa + self.elastic_force_n).max(0.0);
+        if self.hysteresis_offset_n == 0.0 || static_n == 0.0 {
+            return static_n;
+        }
+        (static_n - self.hysteresis_offset_n).max(0.0)
+    }
 }
 
 /// The ankle plant: state, parameters and the RK4 integrator.
@@ -348,8 +376,9 @@ impl Plant {
         let k2 = self.derivative(&axpy(&x, 0.5 * h, &k1), active);
         let k3 = self.derivative(&axpy(&x, 0.5 * h, &k2), active);
         let k4 = self.derivative(&axpy(&x, h, &k3), active);
+        let sixth_h = h / 6.0;
         for i in 0..STATE_LEN {
-            self.state[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            self.state[i] = x[i] + sixth_h * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
     }
 
@@ -386,6 +415,10 @@ impl Plant {
 
     /// Time derivative of the state: eq 9–12 for θ, eq 20–23 for each PMA,
     /// the filling flow for the supply mass.
+    ///
+    /// Per side, what all its PMAs share is computed once: the contraction
+    /// and its rate (eq 17), the engaged chamber's volume, 1/V and V̇
+    /// (eq 21), a(ε) and b(ε) of eq 13 and the hysteresis offset.
     fn derivative(&self, x: &StateVec, active_mask: u8) -> StateVec {
         let ankle = &self.params.ankle;
         let d = &self.derived;
@@ -393,19 +426,35 @@ impl Plant {
         let mut dx = [0.0; STATE_LEN];
         dx[ANGLE] = velocity;
         let mut side_force_n = [0.0; 2];
+        let side_mask = (1u8 << MAX_PMAS_PER_SIDE) - 1;
         for side in Side::BOTH {
+            let shift = side.index() * MAX_PMAS_PER_SIDE;
+            let side_active = (active_mask >> shift) & side_mask;
+            if side_active == 0 {
+                continue;
+            }
+            let side_recruited = (self.recruited_mask >> shift) & side_active;
             let eps_mm = contraction_mm(ankle, side, angle);
             let eps_rate = contraction_rate_mm_per_s(ankle, side, velocity);
-            let engaged_inverse_volume = 1.0 / d.chamber.volume_m3(eps_mm);
-            let engaged_rate_m3_s = d.chamber.volume_rate_m3_per_s(eps_mm, eps_rate);
+            let (engaged_inverse_volume, engaged_rate_m3_s, force) = if side_recruited != 0 {
+                let (volume_m3, rate_m3_s) = d.chamber.volume_and_rate(eps_mm, eps_rate);
+                (
+                    1.0 / volume_m3,
+                    rate_m3_s,
+                    self.side_force_model(eps_mm, eps_rate),
+                )
+            } else {
+                (0.0, 0.0, SideForceModel::default())
+            };
+            let mut force_n = 0.0;
             for pma in 0..self.params.pmas_per_side {
-                let s = slot(side, pma);
-                let bit = 1u8 << s;
-                if active_mask & bit == 0 {
+                if side_active & (1 << pma) == 0 {
                     continue;
                 }
+                let s = shift + pma;
+                let bit = 1u8 << s;
                 let p_pa = x[PRESSURE0 + s];
-                let recruited = self.recruited_mask & bit != 0;
+                let recruited = side_recruited & (1 << pma) != 0;
                 let open = self.valve_open_mask & bit != 0;
                 let (inverse_volume, volume_rate) = if recruited {
                     (engaged_inverse_volume, engaged_rate_m3_s)
@@ -418,7 +467,7 @@ impl Plant {
                     ATMOSPHERIC_PRESSURE_PA
                 };
                 let valve_inflow = d.valve.net_inflow_kg_per_s(reservoir_pa, p_pa);
-                let leak_inflow = if d.leaks[s].is_closed() {
+                let leak_inflow = if d.no_leak_mask & bit != 0 {
                     0.0
                 } else {
                     d.leaks[s].net_inflow_kg_per_s(ATMOSPHERIC_PRESSURE_PA, p_pa)
@@ -433,13 +482,38 @@ impl Plant {
                     dx[SUPPLY_MASS] += valve_inflow;
                 }
                 if recruited {
-                    side_force_n[side.index()] += self.pma_force_n(eps_mm, p_pa, eps_rate);
+                    force_n += force.force_n(p_pa);
                 }
             }
+            side_force_n[side.index()] = force_n;
         }
         let torque = pma_torque_nm(ankle, side_force_n[0], side_force_n[1]);
-        dx[VELOCITY] = angular_acceleration_rad_s2(ankle, d.inertia_kg_m2, torque, angle, velocity);
+        dx[VELOCITY] = d
+            .mechanics
+            .angular_acceleration_rad_s2(torque, angle, velocity);
         dx
+    }
+
+    /// What eq 13 and the hysteresis share among the recruited PMAs of one
+    /// side at contraction `contraction_mm` moving at `contraction_rate_mm_per_s`.
+    fn side_force_model(
+        &self,
+        contraction_mm: f64,
+        contraction_rate_mm_per_s: f64,
+    ) -> SideForceModel {
+        let coefficients = &self.params.pma_force;
+        let half = self.derived.hysteresis_half_n;
+        let hysteresis_offset_n = if half == 0.0 {
+            0.0
+        } else {
+            half * (contraction_rate_mm_per_s * self.derived.hysteresis_inverse_smoothing_s_per_mm)
+                .tanh()
+        };
+        SideForceModel {
+            pressure_gain_n_per_mpa: coefficients.pressure_gain_n_per_mpa(contraction_mm),
+            elastic_force_n: coefficients.elastic_force_n(contraction_mm),
+            hysteresis_offset_n,
+        }
     }
 
     /// Force of one recruited PMA, N: eq 13 at its gauge pressure, with the
@@ -451,15 +525,8 @@ impl Plant {
         pressure_pa: f64,
         contraction_rate_mm_per_s: f64,
     ) -> f64 {
-        let gauge_mpa = (pressure_pa - ATMOSPHERIC_PRESSURE_PA) / PA_PER_MPA;
-        let static_n = self.params.pma_force.force_n(contraction_mm, gauge_mpa);
-        let half = self.derived.hysteresis_half_n;
-        if half == 0.0 || static_n == 0.0 {
-            return static_n;
-        }
-        let direction =
-            (contraction_rate_mm_per_s * self.derived.hysteresis_inverse_smoothing_s_per_mm).tanh();
-        (static_n - half * direction).max(0.0)
+        self.side_force_model(contraction_mm, contraction_rate_mm_per_s)
+            .force_n(pressure_pa)
     }
 
     /// Plant time since the last reset, s.

@@ -126,6 +126,26 @@ impl ChamberVolume {
             .max(self.min_volume_m3)
     }
 
+    /// Chamber volume (m³, floored as [`Self::volume_m3`]) and its rate
+    /// (m³/s, as [`Self::volume_rate_m3_per_s`]) at once, sharing L0 − ε and
+    /// the geometric volume (the integrator's hot path).
+    #[inline]
+    pub fn volume_and_rate(
+        &self,
+        contraction_mm: f64,
+        contraction_rate_mm_per_s: f64,
+    ) -> (f64, f64) {
+        let length_m = self.rest_length_m - contraction_mm * M_PER_MM;
+        let length_sq_cos2 = length_m * length_m * self.cos2_over_l0_sq_per_m2;
+        let geometric_m3 = self.area_factor_m2 * length_m * (1.0 - length_sq_cos2);
+        if geometric_m3 <= self.min_volume_m3 {
+            return (self.min_volume_m3, 0.0);
+        }
+        let rate_m_per_s = contraction_rate_mm_per_s * M_PER_MM;
+        let rate_m3_per_s = self.area_factor_m2 * (3.0 * length_sq_cos2 - 1.0) * rate_m_per_s;
+        (geometric_m3, rate_m3_per_s)
+    }
+
     /// Rate of the chamber volume, m³/s (eq 21):
     /// V̇ = π D0² / (4 sin²α0) · (3 (L0 − ε)² cos²α0 / L0² − 1) ε̇,
     /// zero where the volume sits at its lower limit.
