@@ -5,7 +5,7 @@
 
 use std::time::Duration;
 
-use ankle_e2e::{Daemon, csv_rows, sine_run};
+use ankle_e2e::{Daemon, RELAXED_WATCHDOG, csv_rows, sine_run};
 use serde_json::Value;
 
 fn event_texts(run: &Value) -> Vec<String> {
@@ -29,7 +29,10 @@ fn kept_samples(daemon: &Daemon, id: i64, run: &Value) -> u64 {
 #[test]
 fn abort_mid_run_reaches_the_safe_state_and_keeps_the_samples() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let daemon = Daemon::start(dir.path(), &["--emulate"]);
+    let daemon = Daemon::start(
+        dir.path(),
+        &["--emulate", RELAXED_WATCHDOG[0], RELAXED_WATCHDOG[1]],
+    );
     daemon.wait_connected(Duration::from_secs(15));
     let id = daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 8.0));
     daemon.wait_progress(id, 1.0, Duration::from_secs(20));
@@ -68,7 +71,10 @@ fn abort_mid_run_reaches_the_safe_state_and_keeps_the_samples() {
 #[test]
 fn estop_mid_run_fails_the_run_and_latches_until_reset() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let daemon = Daemon::start(dir.path(), &["--emulate"]);
+    let daemon = Daemon::start(
+        dir.path(),
+        &["--emulate", RELAXED_WATCHDOG[0], RELAXED_WATCHDOG[1]],
+    );
     daemon.wait_connected(Duration::from_secs(15));
     let id = daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 8.0));
     daemon.wait_progress(id, 1.0, Duration::from_secs(20));

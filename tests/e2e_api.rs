@@ -7,7 +7,7 @@ use std::io::{BufRead, BufReader};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use ankle_e2e::{Answer, Daemon, bin, sine_run};
+use ankle_e2e::{Answer, Daemon, RELAXED_WATCHDOG, bin, sine_run};
 use serde_json::{Value, json};
 
 fn assert_error(a: &Answer, status: u16, code: &str, field: Option<&str>) {
@@ -37,7 +37,16 @@ fn sine(amplitude_deg: f64, duration_s: f64) -> Value {
 #[test]
 fn bad_requests_get_their_status_and_a_json_error() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let mut daemon = Daemon::start(dir.path(), &["--emulate", "--token", "s3cret"]);
+    let mut daemon = Daemon::start(
+        dir.path(),
+        &[
+            "--emulate",
+            "--token",
+            "s3cret",
+            RELAXED_WATCHDOG[0],
+            RELAXED_WATCHDOG[1],
+        ],
+    );
     daemon.token = Some("s3cret".into());
     let post = |d: &Daemon, body: &str| d.post("/api/v1/runs", body);
 
@@ -320,7 +329,10 @@ fn profiles_bench_openapi_and_the_run_record() {
 #[test]
 fn the_event_stream_shows_a_run_live() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let daemon = Daemon::start(dir.path(), &["--emulate"]);
+    let daemon = Daemon::start(
+        dir.path(),
+        &["--emulate", RELAXED_WATCHDOG[0], RELAXED_WATCHDOG[1]],
+    );
     daemon.wait_connected(Duration::from_secs(15));
     let url = format!("{}/api/v1/events?decimate=100", daemon.url);
     let reader = std::thread::spawn(move || {

@@ -10,7 +10,7 @@
 
 use std::time::Duration;
 
-use ankle_e2e::{Daemon, Emulator, csv_rows, sine_run, wait_for};
+use ankle_e2e::{Daemon, Emulator, RELAXED_WATCHDOG, csv_rows, sine_run, wait_for};
 
 #[test]
 fn emulator_killed_mid_run_fails_the_run_and_the_daemon_reconnects() {
@@ -18,7 +18,15 @@ fn emulator_killed_mid_run_fails_the_run_and_the_daemon_reconnects() {
     let link = dir.path().join("bench.pty");
     let link_arg = link.display().to_string();
     let mut emulator = Emulator::start(&link, &["--speed", "realtime"]);
-    let daemon = Daemon::start(&dir.path().join("data"), &["--serial", &link_arg]);
+    let daemon = Daemon::start(
+        &dir.path().join("data"),
+        &[
+            "--serial",
+            &link_arg,
+            RELAXED_WATCHDOG[0],
+            RELAXED_WATCHDOG[1],
+        ],
+    );
     daemon.wait_connected(Duration::from_secs(15));
     let id = daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 8.0));
     daemon.wait_progress(id, 1.0, Duration::from_secs(20));

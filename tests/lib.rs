@@ -72,6 +72,12 @@ pub fn bin(name: &str) -> PathBuf {
     path
 }
 
+/// Daemon options for tests at realtime speed that do not test the
+/// watchdog: a 300 ms heartbeat timeout instead of the default 90 ms, so a
+/// loaded 2-core CI machine that stalls a process for 100 ms does not trip
+/// the bench (the default is tested in `e2e_link_loss`).
+pub const RELAXED_WATCHDOG: [&str; 2] = ["--heartbeat-timeout-ms", "300"];
+
 /// A free TCP port on loopback.
 pub fn free_port() -> u16 {
     let l = TcpListener::bind("127.0.0.1:0").expect("bind an ephemeral port");
