@@ -13,7 +13,11 @@
 //!   streamed piecewise-linear [`PointTable`]) giving θd, θ̇d, θ̈d.
 //! * [`law`]: the [`ControlLaw`] trait and the [`Law`] enum; [`PaperLaw`] is
 //!   the paper's PID → signed duty → side choice, with the force-matching
-//!   recruitment of Fig. 5 ([`recruitment`]).
+//!   recruitment of Fig. 5 ([`recruitment`]). [`ModelLaw`]
+//!   ([`ControllerKind::ModelBased`], [`model_law`]) is the second law:
+//!   model-based feed-forward (eq 9–13) with pressure feedback and the valve
+//!   model of eq 20–23 ([`pneumatics`]), recruitment by the coming force
+//!   demand, and an online load estimate ([`load_estimator`]).
 //! * [`PwmGenerator`]: 20 Hz carrier, natural sampling, duty updated every period.
 //! * [`safety`]: the supervisor's states, reasons, faults and checks;
 //!   [`Controller`] runs it: Disarmed → Armed → Running (→ Stopping) →
@@ -55,7 +59,10 @@
 //!
 //! So ≈ 6 000 cycles (≈ 8 % of the period) typically and under 12 000
 //! (< 17 %) in the worst period (recruitment decision, model source, chirp
-//! reference). RAM: the [`Controller`] is 2 440 bytes, 2 KiB of it the point
+//! reference). The model-based law costs more: ≈ 12 000–17 000 cycles per
+//! period, under 37 000 (52 %) in a recruitment period (table in
+//! [`model_law`], "Cost"). RAM: the [`Controller`] is 2 672 bytes (the law enum
+//! sized for the model-based law), 2 KiB of it the point
 //! table ([`TABLE_CAPACITY`] vertices); the stack of `step` is a few hundred
 //! bytes (no recursion, no heap).
 //!

@@ -36,8 +36,9 @@
 //!    −k p V̇ / V term of eq 20).
 //!
 //! # Recruitment: by the coming force demand
-//! At every PWM period start the law looks `recruit_horizon_s` ahead along
-//! the trajectory (`recruit_samples` + 1 points) and, for each side, finds
+//! At every PWM period start the law looks `recruit_horizon_s` (0.1 s: the
+//! time a PMA takes to fill) ahead along the trajectory (`recruit_samples`
+//! + 1 points: now, +50 ms, +100 ms) and, for each side, finds
 //! the fewest PMAs that can give the largest demand in that window with a
 //! margin, at `usable_supply_fraction` of the supply (headroom for the
 //! feedback):
@@ -68,13 +69,18 @@
 //! | allocation: eq 13 ×2, eq 17 ×2, inverse (1 div) | ≈ 40 flops, 2 div | 2 000–2 800 |
 //! | 2 × (table look-up + pressure feedback), 2 × `roundf` | ≈ 20 flops | 1 000–1 400 |
 //! | **every period** (law only) | | **≈ 8 400–11 600** |
-//! | recruitment (every 50th period) | 5 × (`sinf` + `cosf` + `sinf` + 2 × eq 13) | + 18 000–25 000 |
+//! | recruitment (every 50th period) | 3 points × (`sinf` + `cosf` + `sinf` + 2 × (eq 17 + 2 × eq 13)) | + 16 000–20 000 |
 //!
-//! With the rest of [`crate::Controller::step`] (≈ 4 400–6 300 without the
-//! paper's law) that is ≈ 13 000–18 000 cycles (18–25 % of the 72 000-cycle
-//! period) in a typical period and under 45 000 (63 %) in a recruitment
-//! period. The holding-duty table (33 × 4 `powf`) is built once at
-//! configuration, outside the control loop. RAM: [`ModelLaw`] is < 300 bytes.
+//! With the rest of [`crate::Controller::step`] (≈ 3 400–4 900 without the
+//! paper's PID and recruitment) that is ≈ 12 000–17 000 cycles (17–24 % of
+//! the 72 000-cycle period) in a typical period and under 37 000 (52 %) in a
+//! recruitment period. The holding-duty table (33 × 4 `powf`) is built once
+//! at configuration, outside the control loop. RAM: [`ModelLaw`] is
+//! ≈ 250 bytes (the 33-entry table is 132 of them). Host figures
+//! (criterion, `cargo bench -p ankle-firmware --bench step`, medians on the
+//! shared 2-core x86 machine): one `Controller::step` with this law ≈ 209 ns
+//! (the paper's law: ≈ 113 ns), a recruitment period ≈ 453 ns (≈ 221 ns) —
+//! the same ≈ 2× ratio as the cycle counts above.
 
 use crate::board::{MAX_PMAS_PER_SIDE, Side};
 use crate::config::{ActuatorModel, ControlConfig, LoadModel};
@@ -126,7 +132,7 @@ impl ModelTuning {
         pressure_gain_per_mpa: 8.0,
         pressure_lead_s: 0.03,
         recruit_horizon_s: 0.1,
-        recruit_samples: 4,
+        recruit_samples: 2,
         recruit_margin: 0.15,
         usable_supply_fraction: 0.95,
         estimator_memory_s: 2.0,
