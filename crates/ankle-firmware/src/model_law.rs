@@ -37,8 +37,8 @@
 //!
 //! # Recruitment: by the coming force demand
 //! At every PWM period start the law looks `recruit_horizon_s` (0.1 s: the
-//! time a PMA takes to fill) ahead along the trajectory (`recruit_samples`
-//! + 1 points: now, +50 ms, +100 ms) and, for each side, finds
+//! time a PMA takes to fill) ahead along the trajectory, at
+//! `recruit_samples` plus one points (now, +50 ms, +100 ms), and for each side finds
 //! the fewest PMAs that can give the largest demand in that window with a
 //! margin, at `usable_supply_fraction` of the supply (headroom for the
 //! feedback):
