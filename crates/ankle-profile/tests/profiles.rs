@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use ankle_profile::{BenchMode, BenchProfile, GainSet, ProfileError};
+use ankle_profile::{BenchMode, BenchProfile, Controller, GainSet, ProfileError};
 use ankle_protocol::Mode;
 
 fn configs_dir() -> PathBuf {
@@ -185,4 +185,29 @@ fn gain_set_names_parse() {
         GainSet::Simulation
     );
     assert!("paper".parse::<GainSet>().is_err());
+}
+
+#[test]
+fn controller_key_chooses_the_control_law() {
+    assert_eq!(
+        "paper".parse::<Controller>().expect("known"),
+        Controller::Paper
+    );
+    assert_eq!(
+        "model".parse::<Controller>().expect("known"),
+        Controller::ModelBased
+    );
+    assert_eq!(Controller::ModelBased.to_string(), "model");
+    assert!("pid".parse::<Controller>().is_err());
+    let profile = BenchProfile::load(configs_dir().join("multi-pma-4.toml")).expect("loads");
+    assert_eq!(profile.control.controller, Controller::Paper);
+    let text = reference_text().replace("controller = \"paper\"", "controller = \"model\"");
+    let path = std::env::temp_dir().join(format!("model-law-{}.toml", std::process::id()));
+    std::fs::write(&path, text).expect("temp profile");
+    let model = BenchProfile::load(&path).expect("a model-law profile loads");
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(
+        model.to_configure(GainSet::Experiment).controller,
+        ankle_protocol::ControllerKind::ModelBased
+    );
 }
