@@ -53,6 +53,7 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
     tracing::info!(profiles = ?profiles.names(), dir = %dir.display(), "profiles loaded");
 
     let (stop_tx, stop_rx) = watch::channel(false);
+    let (closing_tx, closing_rx) = watch::channel(false);
     let (target, emulator) = bench_target(&args, stop_rx).await?;
     let (link_tx, link_rx) = mpsc::channel(LINK_EVENT_CAPACITY);
     let link = spawn_link(target, link_tx);
@@ -68,14 +69,20 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
                 .then_some(args.heartbeat_timeout_ms),
         }),
         bus,
+        closing: closing_rx,
     };
     let app = api::router(state, Token(token.map(Into::into)));
     let listener = tokio::net::TcpListener::bind(args.listen)
         .await
         .with_context(|| format!("cannot listen on {}", args.listen))?;
     tracing::info!("HTTP API on http://{}/api/v1", listener.local_addr()?);
+    let shutdown = async move {
+        shutdown_signal().await;
+        // Ends the event streams, which would otherwise hold the shutdown.
+        let _ = closing_tx.send(true);
+    };
     axum::serve(listener, app)
-        .with_graceful_shutdown(shutdown_signal())
+        .with_graceful_shutdown(shutdown)
         .await?;
     let _ = stop_tx.send(true);
     if let Some(task) = emulator {

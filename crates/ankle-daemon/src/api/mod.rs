@@ -40,6 +40,8 @@ pub struct AppState {
     pub plan_options: Arc<PlanOptions>,
     /// Live events.
     pub bus: EventBus,
+    /// Turns true when the daemon stops (ends the event streams).
+    pub closing: tokio::sync::watch::Receiver<bool>,
 }
 
 #[derive(OpenApi)]

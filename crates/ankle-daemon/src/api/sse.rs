@@ -42,6 +42,10 @@ pub async fn events(
             });
         }
     };
+    let mut closing = s.closing.clone();
+    let closed = async move {
+        let _ = closing.wait_for(|c| *c).await;
+    };
     let mut seen = 0u64;
     let stream = BroadcastStream::new(s.bus.subscribe()).filter_map(move |item| match item {
         Ok(DaemonEvent::Sample(sample)) => {
@@ -54,6 +58,7 @@ pub async fn events(
             Some(Ok(Event::default().event("lagged").data(n.to_string())))
         }
     });
+    let stream = futures::StreamExt::take_until(stream, closed);
     Ok(Sse::new(stream).keep_alive(KeepAlive::new().interval(Duration::from_secs(5))))
 }
 
