@@ -259,23 +259,27 @@ impl Store {
     }
 
     fn mark_interrupted(&self) -> Result<(), StoreError> {
-        let ids: Vec<i64> = {
+        let runs: Vec<(i64, String)> = {
             let conn = self.conn();
             let mut stmt =
-                conn.prepare("SELECT id FROM runs WHERE state IN ('running', 'queued')")?;
-            let rows = stmt.query_map([], |r| r.get(0))?;
+                conn.prepare("SELECT id, state FROM runs WHERE state IN ('running', 'queued')")?;
+            let rows = stmt.query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?;
             rows.collect::<Result<Vec<_>, _>>()?
         };
-        for id in ids {
+        for (id, state) in runs {
             truncate_partial_row(&self.samples_path(id))?;
             let metrics = self.metrics_from_samples(id)?;
-            let measurements = Vec::new();
+            let reason = if state == "running" {
+                "interrupted: the daemon stopped during the run"
+            } else {
+                "interrupted: the daemon stopped before the run started"
+            };
             let outcome = RunOutcome {
                 state: RunState::Interrupted,
                 metrics,
-                measurements,
+                measurements: Vec::new(),
                 verdict: Verdict::Fail,
-                reason: Some("interrupted: the daemon stopped during the run".into()),
+                reason: Some(reason.into()),
             };
             self.finish_run(id, &outcome)?;
             self.append_event(
@@ -284,7 +288,7 @@ impl Store {
                     at: now_rfc3339(),
                     bench_time_us: None,
                     kind: "run".into(),
-                    text: "marked interrupted at daemon start".into(),
+                    text: format!("was {state}; marked interrupted at daemon start"),
                 },
             )?;
         }
