@@ -89,6 +89,6 @@ pub use params::{
     AnkleParams, FaultParams, MAX_PMAS_PER_SIDE, ParamsError, PlantParams, SensorParams,
     ValveFault, ValveParams,
 };
-pub use plant::{Plant, PlantSnapshot, ValveInputs, pma_bit};
+pub use plant::{Plant, PlantSnapshot, ValveInputs, mechanical_rate_bound_per_s, pma_bit};
 pub use pma::{ChamberVolume, PmaForceCoefficients, PmaGeometry};
 pub use sensors::{Encoder, ForceSensor, Sensors};

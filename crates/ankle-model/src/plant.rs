@@ -5,7 +5,7 @@ use std::collections::VecDeque;
 use serde::{Deserialize, Serialize};
 
 use crate::ankle::{Mechanics, Side, contraction_mm, contraction_rate_mm_per_s, pma_torque_nm};
-use crate::consts::{ATMOSPHERIC_PRESSURE_PA, PA_PER_MPA};
+use crate::consts::{ATMOSPHERIC_PRESSURE_PA, MM_PER_M, PA_PER_MPA};
 use crate::flow::{Orifice, pressure_rate_from_inverse_volume};
 use crate::params::{MAX_PMAS_PER_SIDE, ParamsError, PlantParams, ValveFault};
 use crate::pma::ChamberVolume;
@@ -23,7 +23,54 @@ const STATE_LEN: usize = SUPPLY_MASS + 1;
 /// sensor's resolution; a numerical tolerance, not a physical parameter).
 const VENTED_SNAP_TOLERANCE_PA: f64 = 10.0;
 
+/// Largest h · |λ|max the integrator allows for the mechanics
+/// (dimensionless; RK4 is stable up to 2.78 on the real axis and 2.83 on
+/// the imaginary one, and at 1 its damping error is below 2 %).
+const STABILITY_STEP_RATE: f64 = 1.0;
+
+/// A valve switching this close to a step boundary (in steps) happens at
+/// the boundary: clock rounding must not split a step into a sliver.
+const EVENT_TOLERANCE_STEPS: f64 = 1.0e-6;
+
+/// Contraction samples of the PMA stiffness bound over the reachable range.
+const STIFFNESS_SAMPLES: usize = 16;
+
 type StateVec = [f64; STATE_LEN];
+
+/// Upper bound of the mechanical modes' rate |λ|, 1/s, for the step bound
+/// of [`Plant::integration_step_s`]. θ̈ = −(a θ̇ + b θ) linearised has
+/// |λ| ≤ max(a, √b), with a J = c + end-stop damping + T_f/ω_s (friction's
+/// tanh slope) + every PMA's hysteresis slope (h/2) r/ω_s, and b J = end-stop
+/// stiffness + gravity amplitude + every PMA's stiffness r² |dF/dε| (eq 13 at
+/// 0 and supply pressure, sampled over the contractions the end stops allow).
+pub fn mechanical_rate_bound_per_s(params: &PlantParams) -> f64 {
+    let ankle = &params.ankle;
+    let inertia = ankle.total_inertia_kg_m2();
+    let r = ankle.pulley_radius_m;
+    let pmas = 2.0 * params.pmas_per_side as f64;
+    let damping = ankle.damping_nms_per_rad
+        + ankle.end_stop_damping_nms_per_rad
+        + ankle.friction_nm / ankle.coulomb_smoothing_rad_s
+        + pmas * 0.5 * params.pma_hysteresis_n * r / ankle.coulomb_smoothing_rad_s;
+    let reach_mm = r * ankle.end_stop_deg.to_radians() * MM_PER_M;
+    let f = &params.pma_force;
+    let slope_n_per_mm = |eps: f64, p_mpa: f64| {
+        let da = f.a1 + 2.0 * f.a0 * eps;
+        let db = f.b3 + eps * (2.0 * f.b2 + eps * (3.0 * f.b1 + eps * 4.0 * f.b0));
+        (da * p_mpa + db).abs()
+    };
+    let pma_slope_n_per_mm = (0..=STIFFNESS_SAMPLES)
+        .map(|i| {
+            let eps = ankle.pretension_mm - reach_mm
+                + 2.0 * reach_mm * i as f64 / STIFFNESS_SAMPLES as f64;
+            slope_n_per_mm(eps, 0.0).max(slope_n_per_mm(eps, params.supply_mpa))
+        })
+        .fold(0.0, f64::max);
+    let stiffness = ankle.end_stop_stiffness_nm_per_rad
+        + ankle.gravity_torque_amplitude_nm()
+        + pmas * pma_slope_n_per_mm * MM_PER_M * r * r;
+    (damping / inertia).max((stiffness / inertia).sqrt())
+}
 
 /// Bit of PMA `pma` (0..4) of `side` in a valve or recruitment mask: bit i =
 /// PMA i of side A, bit 4 + i = PMA i of side B (the protocol's convention);
@@ -138,6 +185,7 @@ struct Derived {
     hysteresis_half_n: f64,
     hysteresis_inverse_smoothing_s_per_mm: f64,
     dead_time_s: f64,
+    integration_step_s: f64,
     stuck_open_mask: u8,
     stuck_closed_mask: u8,
     mounted_mask: u8,
@@ -186,6 +234,9 @@ impl Derived {
             hysteresis_inverse_smoothing_s_per_mm: 1.0
                 / (params.ankle.coulomb_smoothing_rad_s * params.ankle.pulley_radius_m * 1.0e3),
             dead_time_s: params.valve.dead_time_ms * 1.0e-3,
+            integration_step_s: params
+                .physics_step_s
+                .min(STABILITY_STEP_RATE / mechanical_rate_bound_per_s(params)),
             stuck_open_mask: stuck_open_mask & mounted_mask,
             stuck_closed_mask: stuck_closed_mask & mounted_mask,
             mounted_mask,
@@ -316,10 +367,12 @@ impl Plant {
     }
 
     /// Advances the plant by `dt_s` seconds with `inputs` held constant:
-    /// ⌈dt / physics_step⌉ equal RK4 steps (a 1 ms control period at the
-    /// default 0.1 ms step is 10 steps). Valve commands take effect after
-    /// the valves' dead time; stuck valves ignore them. A non-positive or
-    /// non-finite `dt_s` does nothing.
+    /// ⌈dt / h⌉ equal RK4 steps with h = [`Self::integration_step_s`]
+    /// (normally `physics_step_s`: a 1 ms control period is 1 step at the
+    /// profiles' 1 ms, 10 at 0.1 ms). Valve commands take effect after the
+    /// valves' dead time, exactly: the period is split at a switching
+    /// instant that falls inside it. Stuck valves ignore commands. A
+    /// non-positive or non-finite `dt_s` does nothing.
     pub fn advance(&mut self, dt_s: f64, inputs: &ValveInputs) {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return;
@@ -334,18 +387,51 @@ impl Plant {
                 open_mask: open,
             });
         }
-        let steps = (dt_s / self.params.physics_step_s - 1.0e-9).ceil().max(1.0) as u64;
-        let step_s = dt_s / steps as f64;
+        let end_s = self.time_s + dt_s;
+        let step_s = self.derived.integration_step_s;
+        let tolerance_s = EVENT_TOLERANCE_STEPS * step_s;
+        // Commands are latched at the start of a segment (a switching due
+        // exactly at the end of the period shows from the next period on).
+        loop {
+            self.apply_due_commands(tolerance_s);
+            let segment_end_s = match self.pending.front() {
+                Some(cmd) if cmd.effective_time_s < end_s - tolerance_s => cmd.effective_time_s,
+                _ => end_s,
+            };
+            self.integrate(segment_end_s - self.time_s, step_s);
+            if end_s - self.time_s <= tolerance_s {
+                break;
+            }
+        }
+    }
+
+    /// ⌈`duration_s` / `max_step_s`⌉ equal RK4 steps with the valves as they
+    /// are; a slack, exhausted PMA that reaches the atmosphere is settled
+    /// there after each step.
+    fn integrate(&mut self, duration_s: f64, max_step_s: f64) {
+        let steps = (duration_s / max_step_s - 1.0e-9).ceil().max(1.0) as u64;
+        let step_s = duration_s / steps as f64;
         for _ in 0..steps {
-            self.apply_due_commands(step_s);
             self.rk4_step(step_s);
             self.time_s += step_s;
             self.settle_vented_slack_pmas();
         }
     }
 
-    fn apply_due_commands(&mut self, step_s: f64) {
-        let horizon_s = self.time_s + 0.5 * step_s;
+    /// The RK4 step the plant takes, s: `physics_step_s`, or less where the
+    /// mechanics would be too stiff for it (see [`mechanical_rate_bound_per_s`]:
+    /// h · |λ|max ≤ 1, well inside RK4's stability limit of 2.78). With the
+    /// bench profiles' 3 kg load the bound is ≈ 4 ms, above every allowed
+    /// `physics_step_s`; a light load with stiff end stops or friction
+    /// lowers it. A control period is split at every valve switching
+    /// instant (dead time), so switchings are exact at any step.
+    pub fn integration_step_s(&self) -> f64 {
+        self.derived.integration_step_s
+    }
+
+    /// Latches every pending command effective by now (within `tolerance_s`).
+    fn apply_due_commands(&mut self, tolerance_s: f64) {
+        let horizon_s = self.time_s + tolerance_s;
         let mut latched = self.latched_open_mask;
         while let Some(cmd) = self.pending.front().copied() {
             if cmd.effective_time_s > horizon_s {
