@@ -54,6 +54,16 @@
 //!   is all effects off and 3 kg, so [`calibrated_experiment_effects`] is
 //!   empty; the effects stay available (`--valve-dead-time-ms`,
 //!   `--pma-hysteresis-n`, `--friction-nm`, and the profile keys).
+//!
+//! # Controller comparison (measured, seed 1)
+//! The model-based law tracks 20 sin t with 0.244° RMSE and 20 sin 2t with
+//! 0.423° at N = 2 and N = 4 alike (it recruits at most 2 + 1 on this load),
+//! against the paper's law's 2.04° / 2.23° (N = 2) and 1.84° / 2.03°
+//! (N = 4), with 4.61 g / 5.08 g of supply air against 5.21 g / 5.35 g
+//! (N = 2) and 9.90 g / 9.95 g (N = 4). Its largest errors are the first
+//! 0.2 s from rest. It stays ahead in every robustness case (worst: 5 kg
+//! untold at 20 sin 2t, 0.54° against 2.38°). The tests in
+//! `tests/model_controller.rs` hold these margins.
 
 use std::path::PathBuf;
 
