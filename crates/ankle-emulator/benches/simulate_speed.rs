@@ -1,8 +1,10 @@
 //! Speed of the offline closed loop: `simulate` of a long run (Multi-PMA
 //! N = 4, 20 sin t, 3 kg, experiment gains, 600 s of bench time), reported
 //! as simulated seconds per wall-clock second on one core (target ≥ 1000×).
-//! Prints the median of 5 runs and each run's figure, at the profile's
-//! physics step (0.1 ms) and, for comparison, at 0.5 ms and 1 ms RK4 steps.
+//! Prints the median of 5 runs and each run's figure, at the profiles'
+//! physics step (1 ms; its accuracy against 0.1 ms is held by
+//! `tests/physics_step.rs`) and, for comparison, at 0.5 ms and at the
+//! 0.1 ms reference step.
 //!
 //! Run: `cargo bench -p ankle-emulator --bench simulate_speed`.
 
@@ -22,7 +24,7 @@ fn main() {
         ("multi-pma-4", None),
         ("s-pma", None),
         ("multi-pma-4", Some(5e-4)),
-        ("multi-pma-4", Some(1e-3)),
+        ("multi-pma-4", Some(1e-4)),
     ] {
         let mut profile =
             BenchProfile::load(dir.join(format!("{profile_name}.toml"))).expect("profile");

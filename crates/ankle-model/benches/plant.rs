@@ -1,4 +1,5 @@
-//! Criterion bench: one control period (1 ms = 10 RK4 steps at 0.1 ms) of
+//! Criterion bench: one control period (1 ms: 1 RK4 step at the profiles'
+//! 1 ms physics step, 10 at the 0.1 ms reference step) of
 //! the plant, with the valves driven like a 20 Hz PWM at 50 % duty (25 ms
 //! open, 25 ms closed), so that the chambers fill and vent as in a run.
 
@@ -59,6 +60,31 @@ fn one_control_period(c: &mut Criterion) {
         0b1111_1111,
         0b0000_1111,
         1.0e-4,
+    );
+    // The profiles' 1 ms physics step (1 RK4 step per period).
+    bench_case(
+        c,
+        "plant_1ms_s_pma_step_1ms",
+        1,
+        0b0001_0001,
+        0b0000_0001,
+        1.0e-3,
+    );
+    bench_case(
+        c,
+        "plant_1ms_multi_pma_4_n2_step_1ms",
+        4,
+        0b0001_0011,
+        0b0000_0011,
+        1.0e-3,
+    );
+    bench_case(
+        c,
+        "plant_1ms_multi_pma_4_all_step_1ms",
+        4,
+        0b1111_1111,
+        0b0000_1111,
+        1.0e-3,
     );
     // The N = 4 case at a 0.2 ms physics step (5 RK4 steps per period).
     bench_case(

@@ -26,7 +26,7 @@
 //! // Recruit 1 PMA per side and open the valve of PMA 0 of side A.
 //! let inputs = ValveInputs::recruit_first(1, 1).with_valve(Side::A, 0, true);
 //! for _ in 0..300 {
-//!     plant.advance(1.0e-3, &inputs); // one 1 ms control period = 10 RK4 steps
+//!     plant.advance(1.0e-3, &inputs); // one 1 ms control period = 10 RK4 steps at 0.1 ms
 //! }
 //! let counts = sensors.encoder.counts(plant.angle_rad());
 //! let force_n = sensors.force.read_n(plant.net_tendon_force_n());
@@ -38,8 +38,13 @@
 //!   (vented, θ̇ = 0) at a given angle; [`Plant::set_params`] changes load,
 //!   disturbance, faults etc. keeping the state.
 //! - [`Plant::advance`]`(dt_s, &ValveInputs)` holds the inputs for `dt_s` and
-//!   sub-steps with RK4 at `physics_step_s` (default 0.1 ms), independent of
-//!   the control period. Valve masks: bit i = PMA i of side A, bit 4 + i =
+//!   sub-steps with RK4 at `physics_step_s`, independent of the control
+//!   period (the bench profiles use 1 ms, whose accuracy against 0.1 ms is
+//!   tested in `tests/step_accuracy.rs` and in the emulator's
+//!   `tests/physics_step.rs`; [`PlantParams::bench_model_reference`] keeps
+//!   the 0.1 ms reference). A valve switching inside a period splits it,
+//!   and the step is lowered where the mechanics are too stiff for it
+//!   ([`Plant::integration_step_s`]). Valve masks: bit i = PMA i of side A, bit 4 + i =
 //!   PMA i of side B; an open valve connects its PMA to the supply, a closed
 //!   one exhausts it. Recruited PMAs are engaged on the pulley; the others
 //!   are slack (no force, rest volume) but their pressure still follows

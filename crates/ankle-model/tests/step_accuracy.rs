@@ -114,8 +114,8 @@ fn the_paper_plant_takes_the_configured_step() {
 }
 
 /// Without a load the foot's inertia is 18× smaller and the end stops'
-/// damping alone gives |λ| ≈ 4000 1/s: a 1 ms RK4 step (h|λ| > 2.78) would
-/// diverge on hitting a stop. The plant refines its step, and slamming the
+/// damping alone gives |λ| ≈ 4000 1/s: a 1 ms RK4 step (h|λ| > 2.78) is
+/// outside RK4's stability region while the foot is in a stop. The plant refines its step, and slamming the
 /// foot into the +35° stop (thrown at it at 20 rad/s from 34°, vented)
 /// stays bounded and matches the 0.1 ms run within 0.05° (measured 0.03°;
 /// with the step guard removed the gap is 0.73°).

@@ -162,7 +162,7 @@ fn malformed_toml_names_the_line() {
 fn load_names_the_path_of_a_bad_file() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("broken.toml");
-    let text = reference_text().replace("step_s = 1e-4", "step_s = 0.5");
+    let text = reference_text().replace("step_s = 1e-3", "step_s = 0.5");
     std::fs::write(&path, text).expect("write");
     let err = BenchProfile::load(&path).expect_err("must fail");
     let message = err.to_string();
