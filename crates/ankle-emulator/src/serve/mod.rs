@@ -243,10 +243,15 @@ impl Server {
                 let mut out = std::mem::take(&mut self.out);
                 out.clear();
                 self.bench.handle(env.seq, &env.msg, &mut out);
-                if matches!(env.msg, HostToMcu::Heartbeat { .. }) {
+                if let HostToMcu::Heartbeat {
+                    ack_mcu_time_us, ..
+                } = env.msg
+                {
                     self.last_heartbeat_bench_us = Some(self.bench.bench_time_us());
-                    self.pacer
-                        .on_ack(self.bench.last_ack_mcu_time_us(), Instant::now());
+                    // The host cannot have seen the future: an acknowledgement
+                    // beyond the MCU clock predates an MCU reset.
+                    let ack = ack_mcu_time_us.min(self.bench.mcu_time_us());
+                    self.pacer.on_ack(ack, Instant::now());
                 }
                 self.emit(&out, true);
                 self.out = out;
