@@ -226,12 +226,16 @@ impl ModelLaw {
 
     /// θd and derivatives `ahead_s` after now: the trajectory's own (it may
     /// be looked ahead without changing it), or, during a controlled stop,
-    /// the stop ramp extrapolated.
+    /// the stop ramp extrapolated (it ends at 0°: not past it).
     fn reference_ahead(input: &LawInput<'_>, ahead_s: f32) -> Reference {
         if input.stopping {
             let r = input.reference;
+            let ahead_deg = r.angle_deg + r.velocity_deg_s * ahead_s;
+            if ahead_deg * r.angle_deg <= 0.0 {
+                return Reference::hold(0.0);
+            }
             return Reference {
-                angle_deg: r.angle_deg + r.velocity_deg_s * ahead_s,
+                angle_deg: ahead_deg,
                 ..r
             };
         }
