@@ -3,6 +3,7 @@
 use crate::consts::{
     ADIABATIC_INDEX, CRITICAL_PRESSURE_RATIO, GAS_CONSTANT_J_PER_KG_K, GAS_TEMPERATURE_K,
 };
+use crate::subsonic::subsonic_psi;
 
 /// An orifice obeying Sanville's formula (eq 23): a valve port or a leak.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,17 +65,16 @@ impl Orifice {
 
     /// φ_m of eq 23 for upstream > downstream and upstream > 0, kg/s.
     /// The choked branch is chosen without dividing (p_o < p_cr p_i ⇔
-    /// p_o/p_i < p_cr for p_i > 0); both exponents of the subsonic branch
-    /// come from one power r^(1/k): r^(2/k) = (r^(1/k))², r^((k+1)/k) = r·r^(1/k).
+    /// p_o/p_i < p_cr for p_i > 0); the subsonic ψ(p_o/p_i) comes from a
+    /// table of its smooth factor ([`crate::subsonic`], relative error
+    /// < 1e−15) instead of a `powf`.
     #[inline]
     fn forward_flow_kg_per_s(&self, upstream_pa: f64, downstream_pa: f64) -> f64 {
         if downstream_pa < CRITICAL_PRESSURE_RATIO * upstream_pa {
             return self.choked_s_per_m * upstream_pa;
         }
         let ratio = downstream_pa / upstream_pa;
-        let root = ratio.max(0.0).powf(1.0 / ADIABATIC_INDEX);
-        let bracket = root * root - ratio * root;
-        self.subsonic_s_per_m * upstream_pa * bracket.max(0.0).sqrt()
+        self.subsonic_s_per_m * upstream_pa * subsonic_psi(ratio)
     }
 
     /// Net mass flow into a chamber at `chamber_pa` through this orifice

@@ -87,6 +87,7 @@ pub mod params;
 pub mod plant;
 pub mod pma;
 pub mod sensors;
+mod subsonic;
 
 pub use ankle::Side;
 pub use flow::Orifice;
