@@ -351,6 +351,7 @@ impl Manager {
                 },
                 _ = tick.tick() => self.on_tick().await,
             }
+            self.start_next_if_idle().await;
             self.publish_view();
         }
     }
@@ -583,9 +584,11 @@ impl Manager {
         if active.batch.len() >= OBSERVER_BATCH {
             active.flush_observers();
         }
-        let _ = self
-            .bus
-            .send(DaemonEvent::Sample(LiveSample::new(active.id, t)));
+        if self.bus.receiver_count() > 0 {
+            let _ = self
+                .bus
+                .send(DaemonEvent::Sample(LiveSample::new(active.id, t)));
+        }
         let elapsed_s = active.elapsed_s();
         if elapsed_s + 1e-6 >= active.plan.duration_s {
             active.ending_since.get_or_insert_with(Instant::now);
@@ -665,9 +668,13 @@ impl Manager {
                     Some("no telemetry from the bench for 5 s".into()),
                 );
             }
-            return;
         }
-        if self.connected
+    }
+
+    /// Start the next queued run when the bench is connected and free.
+    async fn start_next_if_idle(&mut self) {
+        if self.active.is_none()
+            && self.connected
             && !self.estop_latched
             && let Some(next) = self.queue.pop_front()
         {
