@@ -1,7 +1,7 @@
 //! Speed of the offline closed loop: `simulate` of a long run (Multi-PMA
 //! N = 4, 20 sin t, 3 kg, experiment gains, 600 s of bench time), reported
 //! as simulated seconds per wall-clock second on one core (target ≥ 1000×).
-//! Prints the median of 5 runs and each run's figure, at the profiles'
+//! Prints the median of 9 runs and each run's figure, at the profiles'
 //! physics step (1 ms; its accuracy against 0.1 ms is held by
 //! `tests/physics_step.rs`) and, for comparison, at 0.5 ms and at the
 //! 0.1 ms reference step.
@@ -15,7 +15,7 @@ use ankle_emulator::offline::{SimulateRequest, simulate};
 use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
 
 const SIMULATED_S: f64 = 600.0;
-const RUNS: usize = 5;
+const RUNS: usize = 9;
 
 fn main() {
     // `cargo bench` passes `--bench`; nothing else to parse.

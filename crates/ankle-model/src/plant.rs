@@ -602,19 +602,6 @@ impl Plant {
         }
     }
 
-    /// Force of one recruited PMA, N: eq 13 at its gauge pressure, with the
-    /// optional hysteresis (a shortening PMA pulls h/2 less, a lengthening
-    /// one h/2 more), never below 0.
-    fn pma_force_n(
-        &self,
-        contraction_mm: f64,
-        pressure_pa: f64,
-        contraction_rate_mm_per_s: f64,
-    ) -> f64 {
-        self.side_force_model(contraction_mm, contraction_rate_mm_per_s)
-            .force_n(pressure_pa)
-    }
-
     /// Plant time since the last reset, s.
     pub fn time_s(&self) -> f64 {
         self.time_s
@@ -664,12 +651,10 @@ impl Plant {
         let eps_mm = self.contraction_mm(side);
         let eps_rate =
             contraction_rate_mm_per_s(&self.params.ankle, side, self.angular_velocity_rad_s());
+        let force = self.side_force_model(eps_mm, eps_rate);
         (0..self.params.pmas_per_side)
             .filter(|&pma| self.recruited_mask & pma_bit(side, pma) != 0)
-            .map(|pma| {
-                let p_pa = self.state[PRESSURE0 + slot(side, pma)];
-                self.pma_force_n(eps_mm, p_pa, eps_rate)
-            })
+            .map(|pma| force.force_n(self.state[PRESSURE0 + slot(side, pma)]))
             .sum()
     }
 
