@@ -251,6 +251,21 @@ struct PendingCommand {
     open_mask: u8,
 }
 
+/// One PMA's part of the state derivative, with the inputs it depends on
+/// besides what its side shares.
+#[derive(Debug, Clone, Copy, Default)]
+struct PmaRate {
+    pressure_pa: f64,
+    recruited: bool,
+    open: bool,
+    /// ṗ of eq 20, Pa/s.
+    pressure_rate_pa_per_s: f64,
+    /// Net inflow through the valve port, kg/s.
+    valve_inflow_kg_per_s: f64,
+    /// Eq 13 force (0 when not recruited), N.
+    force_n: f64,
+}
+
 /// Eq 13 at one contraction, for the recruited PMAs of one side.
 #[derive(Debug, Clone, Copy, Default)]
 struct SideForceModel {
@@ -533,6 +548,11 @@ impl Plant {
                 (0.0, 0.0, SideForceModel::default())
             };
             let mut force_n = 0.0;
+            // Leak-free PMAs of this side already evaluated: a twin (same
+            // pressure, valve and recruitment — PMAs recruited together and
+            // driven by one command stay bit-identical) reuses the result.
+            let mut evaluated = [PmaRate::default(); MAX_PMAS_PER_SIDE];
+            let mut n_evaluated = 0;
             for pma in 0..self.params.pmas_per_side {
                 if side_active & (1 << pma) == 0 {
                     continue;
@@ -542,33 +562,62 @@ impl Plant {
                 let p_pa = x[PRESSURE0 + s];
                 let recruited = side_recruited & (1 << pma) != 0;
                 let open = self.valve_open_mask & bit != 0;
-                let (inverse_volume, volume_rate) = if recruited {
-                    (engaged_inverse_volume, engaged_rate_m3_s)
+                let leak_free = d.no_leak_mask & bit != 0;
+                let twin = if leak_free {
+                    evaluated[..n_evaluated]
+                        .iter()
+                        .find(|e| {
+                            e.pressure_pa == p_pa && e.recruited == recruited && e.open == open
+                        })
+                        .copied()
                 } else {
-                    (d.rest_inverse_volume_per_m3, 0.0)
+                    None
                 };
-                let reservoir_pa = if open {
-                    d.supply_pa
-                } else {
-                    ATMOSPHERIC_PRESSURE_PA
+                let rate = match twin {
+                    Some(rate) => rate,
+                    None => {
+                        let (inverse_volume, volume_rate) = if recruited {
+                            (engaged_inverse_volume, engaged_rate_m3_s)
+                        } else {
+                            (d.rest_inverse_volume_per_m3, 0.0)
+                        };
+                        let reservoir_pa = if open {
+                            d.supply_pa
+                        } else {
+                            ATMOSPHERIC_PRESSURE_PA
+                        };
+                        let valve_inflow = d.valve.net_inflow_kg_per_s(reservoir_pa, p_pa);
+                        let leak_inflow = if leak_free {
+                            0.0
+                        } else {
+                            d.leaks[s].net_inflow_kg_per_s(ATMOSPHERIC_PRESSURE_PA, p_pa)
+                        };
+                        let rate = PmaRate {
+                            pressure_pa: p_pa,
+                            recruited,
+                            open,
+                            pressure_rate_pa_per_s: pressure_rate_from_inverse_volume(
+                                p_pa,
+                                inverse_volume,
+                                volume_rate,
+                                valve_inflow + leak_inflow,
+                            ),
+                            valve_inflow_kg_per_s: valve_inflow,
+                            force_n: if recruited { force.force_n(p_pa) } else { 0.0 },
+                        };
+                        if leak_free {
+                            evaluated[n_evaluated] = rate;
+                            n_evaluated += 1;
+                        }
+                        rate
+                    }
                 };
-                let valve_inflow = d.valve.net_inflow_kg_per_s(reservoir_pa, p_pa);
-                let leak_inflow = if d.no_leak_mask & bit != 0 {
-                    0.0
-                } else {
-                    d.leaks[s].net_inflow_kg_per_s(ATMOSPHERIC_PRESSURE_PA, p_pa)
-                };
-                dx[PRESSURE0 + s] = pressure_rate_from_inverse_volume(
-                    p_pa,
-                    inverse_volume,
-                    volume_rate,
-                    valve_inflow + leak_inflow,
-                );
-                if open && valve_inflow > 0.0 {
-                    dx[SUPPLY_MASS] += valve_inflow;
+                dx[PRESSURE0 + s] = rate.pressure_rate_pa_per_s;
+                if open && rate.valve_inflow_kg_per_s > 0.0 {
+                    dx[SUPPLY_MASS] += rate.valve_inflow_kg_per_s;
                 }
                 if recruited {
-                    force_n += force.force_n(p_pa);
+                    force_n += rate.force_n;
                 }
             }
             side_force_n[side.index()] = force_n;
