@@ -1,5 +1,6 @@
 //! Cost of one control period of the virtual MCU: `VirtualBench::step` =
-//! firmware `Controller::step` + 10 RK4 plant sub-steps (0.1 ms) + sensors
+//! firmware `Controller::step` + the plant's RK4 sub-steps at the profile's
+//! physics step (1 ms by default) + sensors
 //! + telemetry, Multi-PMA N = 4 running 20 sin t with a 3 kg load.
 //!
 //! Run: `cargo bench -p ankle-emulator --bench control_period`.

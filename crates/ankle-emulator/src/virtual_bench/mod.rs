@@ -5,7 +5,7 @@
 //! reads the sensors (plant state at the start of the period), runs its
 //! supervisor, law and PWM and sets the valves; the plant then integrates the
 //! period with those valves held (RK4 sub-steps at the profile's physics
-//! step, 0.1 ms). [`VirtualBench::handle`] answers host messages.
+//! step, `[physics] step_s`, 1 ms by default). [`VirtualBench::handle`] answers host messages.
 //!
 //! Telemetry is sent every `telemetry_divider` periods in every state; the
 //! samples of a run are the ones with [`StateFlags::RUNNING`] set, between
