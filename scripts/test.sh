@@ -11,8 +11,10 @@ bash scripts/install-rerun.sh
 echo "== no_std check (protocol, firmware core)"
 bash scripts/check-no-std.sh
 
-echo "== building the binaries the end-to-end tests spawn"
-cargo build --workspace --bins
+echo "== building the binaries the end-to-end tests spawn, and the tests"
+# One invocation for both, so the binaries are built with the same (dev-
+# dependency-unified) features as the tests and `cargo test` rebuilds nothing.
+cargo build --workspace --bins --tests
 
 echo "== cargo test --workspace"
 cargo test --workspace
