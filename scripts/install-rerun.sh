@@ -15,6 +15,10 @@ python="${PYTHON:-python3}"
 if [ -x "$venv/bin/rerun" ] && "$venv/bin/rerun" --version 2>/dev/null | grep -q "$RERUN_VERSION"; then
     echo "rerun $RERUN_VERSION already installed in $venv"
 else
+    # Debian's system python needs python3-venv for `-m venv` (the image's pyenv python has it).
+    if ! "$python" -m venv --help >/dev/null 2>&1 && command -v apt-get >/dev/null; then
+        apt-get update -qq && apt-get install -y -qq python3-venv
+    fi
     "$python" -m venv "$venv"
     "$venv/bin/python" -m pip install --quiet --upgrade pip
     "$venv/bin/python" -m pip install --quiet "rerun-sdk==$RERUN_VERSION"
