@@ -283,6 +283,24 @@ impl Daemon {
         panic!("ankle-daemon did not answer /health within 20 s");
     }
 
+    /// The daemon's process id (while it runs).
+    pub fn pid(&self) -> Option<u32> {
+        self.child.as_ref().map(Child::id)
+    }
+
+    /// Wait for the daemon to exit by itself (after a signal), at most `timeout`.
+    pub fn wait_exit(&mut self, timeout: Duration) -> Option<ExitStatus> {
+        let deadline = Instant::now() + timeout;
+        while Instant::now() < deadline {
+            if let Some(status) = self.try_wait() {
+                self.child = None;
+                return Some(status);
+            }
+            thread::sleep(Duration::from_millis(20));
+        }
+        None
+    }
+
     fn try_wait(&mut self) -> Option<ExitStatus> {
         self.child
             .as_mut()

@@ -78,6 +78,28 @@ pub struct ServeArgs {
     /// listening beyond loopback).
     #[arg(long, env = "ANKLE_DAEMON_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
+    /// Bearer token also for reads (every endpoint but `GET /api/v1/health`);
+    /// default: on when listening beyond loopback, off on loopback.
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, default_missing_value = "true")]
+    pub protect_reads: Option<bool>,
+    /// A host name (as in the `Host` header, without port) that names this
+    /// daemon besides `localhost` and its addresses (repeatable); other
+    /// names get 421 (DNS-rebinding protection).
+    #[arg(long = "allow-host", value_name = "NAME")]
+    pub allow_hosts: Vec<String>,
+    /// An origin (`scheme://host[:port]`) whose web pages may call the API
+    /// (repeatable): CORS headers for it; other origins get 403.
+    #[arg(long = "allow-origin", value_name = "ORIGIN")]
+    pub allow_origins: Vec<String>,
+    /// Retention: keep the records (rows, CSV, `.rrd`) of the newest N
+    /// finished runs, delete older ones (checked at start and every 10 s);
+    /// 0 keeps everything.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub keep_runs: u64,
+    /// Free space the data directory must have, MB: a run is refused (507)
+    /// below it, and a running run fails "disk full".
+    #[arg(long, value_name = "MB", default_value_t = 256)]
+    pub min_free_mb: u64,
     /// Directory of the run records (SQLite database, samples CSV per run).
     #[arg(long, default_value = "ankle-data")]
     pub data_dir: PathBuf,

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use anyhow::{Context, bail};
 use tokio::sync::{broadcast, mpsc, watch};
 
-use crate::api::{self, AppState, Token};
+use crate::api::{self, Access, AppState, Exposure, SiteGuard, Token};
 use crate::cli::ServeArgs;
 use crate::emulate::{EmulatorSpec, locate_emulator, supervise_emulator};
 use crate::link::{LinkTarget, spawn_link};
@@ -15,6 +15,7 @@ use crate::observer::ObserverFactory;
 use crate::runs::manager::spawn_manager;
 use crate::runs::plan::{PlanOptions, ProfileCatalog};
 use crate::store::Store;
+use crate::store::disk::DiskGuard;
 
 /// Capacity of the link → run manager channel (messages); when full the
 /// link stops reading and acknowledging (backpressure).
@@ -36,12 +37,17 @@ pub fn profiles_dir(explicit: Option<&Path>) -> PathBuf {
 /// Run the daemon until Ctrl-C / SIGTERM. `observers` build the per-run
 /// observers (e.g. the rerun recorder).
 pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::Result<()> {
-    let token = args.token.clone().filter(|t| !t.is_empty());
-    if !args.listen.ip().is_loopback() && token.is_none() {
+    let token = checked_token(args.token.as_deref())?;
+    let beyond_loopback = !args.listen.ip().is_loopback();
+    if beyond_loopback && token.is_none() {
         bail!(
             "listening on {} (beyond loopback) needs a bearer token: --token or ANKLE_DAEMON_TOKEN",
             args.listen
         );
+    }
+    let protect_reads = args.protect_reads.unwrap_or(beyond_loopback);
+    if protect_reads && token.is_none() {
+        bail!("--protect-reads needs a bearer token: --token or ANKLE_DAEMON_TOKEN");
     }
     let store = Arc::new(
         Store::open(&args.data_dir)
@@ -59,6 +65,13 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
     let link = spawn_link(target, link_tx);
     let (bus, _) = broadcast::channel(4096);
     let manager = spawn_manager(store.clone(), link.clone(), link_rx, bus.clone(), observers);
+    let disk = Arc::new(DiskGuard::new(&args.data_dir, args.min_free_mb));
+    if let Err(e) = disk.check() {
+        tracing::warn!("{e}: runs will be refused until space is freed");
+    }
+    if args.keep_runs > 0 {
+        tokio::spawn(crate::runs::retention::run(store.clone(), args.keep_runs));
+    }
     let state = AppState {
         store,
         manager,
@@ -70,8 +83,16 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
         }),
         bus,
         closing: closing_rx,
+        disk,
     };
-    let app = api::router(state, Token(token.map(Into::into)));
+    let exposure = Exposure {
+        access: Access {
+            token: Token(token.map(Into::into)),
+            protect_reads,
+        },
+        guard: SiteGuard::new(args.listen, &args.allow_hosts, &args.allow_origins),
+    };
+    let app = api::router(state, exposure);
     let listener = tokio::net::TcpListener::bind(args.listen)
         .await
         .with_context(|| format!("cannot listen on {}", args.listen))?;
@@ -81,14 +102,30 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
         // Ends the event streams, which would otherwise hold the shutdown.
         let _ = closing_tx.send(true);
     };
-    axum::serve(listener, app)
-        .with_graceful_shutdown(shutdown)
-        .await?;
+    api::conn::serve(listener, app, shutdown).await;
     let _ = stop_tx.send(true);
     if let Some(task) = emulator {
         let _ = task.await;
     }
     Ok(())
+}
+
+/// The bearer token: none when not given; refused when empty or only
+/// white space (nobody could present it), or with white space around it
+/// (a client's `Bearer` value is trimmed).
+pub fn checked_token(raw: Option<&str>) -> anyhow::Result<Option<String>> {
+    match raw {
+        None => Ok(None),
+        Some(t) if t.trim().is_empty() => {
+            bail!(
+                "--token / ANKLE_DAEMON_TOKEN is empty or white space only: give a real token or none"
+            )
+        }
+        Some(t) if t.trim() != t => {
+            bail!("--token / ANKLE_DAEMON_TOKEN has white space around it: give the token alone")
+        }
+        Some(t) => Ok(Some(t.to_owned())),
+    }
 }
 
 async fn bench_target(

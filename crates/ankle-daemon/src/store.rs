@@ -18,6 +18,8 @@ use ankle_protocol::Telemetry;
 use rusqlite::{Connection, OptionalExtension, params};
 use serde::{Deserialize, Serialize};
 
+pub mod disk;
+
 use crate::runs::model::{
     Measurement, Run, RunEvent, RunMetricsView, RunPage, RunRequest, RunState, Verdict,
 };
@@ -256,6 +258,48 @@ impl Store {
         let mut stmt = conn.prepare("SELECT id FROM runs WHERE state = 'queued' ORDER BY id")?;
         let ids = stmt.query_map([], |r| r.get(0))?;
         Ok(ids.collect::<Result<Vec<_>, _>>()?)
+    }
+
+    /// Retention: delete every finished run but the newest `keep` — its
+    /// samples CSV and recording first, then its rows (run and event log)
+    /// in one transaction; a run whose files cannot be removed keeps its
+    /// rows. Queued and running runs are never deleted. Returns the ids
+    /// deleted.
+    pub fn prune_finished(&self, keep: u64) -> Result<Vec<i64>, StoreError> {
+        let ids: Vec<i64> = {
+            let conn = self.conn();
+            let mut stmt = conn.prepare(
+                "SELECT id FROM runs WHERE state NOT IN (?1, ?2) ORDER BY id DESC LIMIT -1 OFFSET ?3",
+            )?;
+            stmt.query_map(
+                params![
+                    RunState::Queued.as_str(),
+                    RunState::Running.as_str(),
+                    clamp_i64(keep)
+                ],
+                |r| r.get(0),
+            )?
+            .collect::<Result<_, _>>()?
+        };
+        let mut deleted = Vec::with_capacity(ids.len());
+        for id in ids {
+            let files = [self.samples_path(id), self.recording_path(id)];
+            let removed = files.iter().try_for_each(|f| match fs::remove_file(f) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
+                _ => Ok(()),
+            });
+            if let Err(e) = removed {
+                tracing::warn!(run = id, error = %e, "retention: cannot remove the run's files; its record stays");
+                continue;
+            }
+            let mut conn = self.conn();
+            let tx = conn.transaction()?;
+            tx.execute("DELETE FROM run_events WHERE run_id = ?1", params![id])?;
+            tx.execute("DELETE FROM runs WHERE id = ?1", params![id])?;
+            tx.commit()?;
+            deleted.push(id);
+        }
+        Ok(deleted)
     }
 
     fn mark_interrupted(&self) -> Result<(), StoreError> {
@@ -606,6 +650,55 @@ mod tests {
         assert_eq!(page.total, 5);
         let ids: Vec<i64> = page.runs.iter().map(|r| r.id).collect();
         assert_eq!(ids, vec![3, 2]);
+        Ok(())
+    }
+
+    #[test]
+    fn retention_deletes_files_and_rows_of_old_finished_runs_only() -> anyhow::Result<()> {
+        let dir = tempfile::tempdir()?;
+        let store = Store::open(dir.path())?;
+        let ids: Vec<i64> = (0..5)
+            .map(|_| store.insert_run(&request(), &now_rfc3339()))
+            .collect::<Result<_, _>>()?;
+        for &id in &ids[..4] {
+            fs::write(store.samples_path(id), "")?;
+            fs::write(store.recording_path(id), "rrd")?;
+            store.append_event(
+                id,
+                &RunEvent {
+                    at: now_rfc3339(),
+                    bench_time_us: None,
+                    kind: "run".into(),
+                    text: "t".into(),
+                },
+            )?;
+            let outcome = RunOutcome {
+                state: RunState::Completed,
+                metrics: store.metrics_from_samples(id)?,
+                measurements: Vec::new(),
+                verdict: Verdict::Pass,
+                reason: None,
+            };
+            store.finish_run(id, &outcome)?;
+        }
+        // ids[4] stays queued.
+        let deleted = store.prune_finished(2)?;
+        assert_eq!(deleted, vec![ids[1], ids[0]]);
+        for &id in &ids[..2] {
+            assert!(store.get_run(id)?.is_none());
+            assert!(!store.samples_path(id).exists());
+            assert!(!store.recording_path(id).exists());
+        }
+        for &id in &ids[2..] {
+            assert!(store.get_run(id)?.is_some());
+        }
+        assert!(store.samples_path(ids[3]).exists());
+        let orphans: i64 = store.conn().query_row(
+            "SELECT COUNT(*) FROM run_events WHERE run_id NOT IN (SELECT id FROM runs)",
+            [],
+            |r| r.get(0),
+        )?;
+        assert_eq!(orphans, 0);
         Ok(())
     }
 }

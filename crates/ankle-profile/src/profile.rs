@@ -309,6 +309,10 @@ pub struct LimitsSection {
     pub pressure_max_mpa: f64,
     /// Highest allowed |F_A − F_B|, N.
     pub force_max_n: f64,
+    /// Longest run the daemon accepts on this bench, s (at most
+    /// [`crate::MAX_DURATION_S`]): bounds the records one run can write
+    /// (about 100 bytes of CSV and 500 bytes of `.rrd` per sample at 1 kHz).
+    pub max_run_duration_s: f64,
 }
 
 /// `[physics]`: the emulator's integrator.
@@ -642,6 +646,12 @@ impl BenchProfile {
             "must be above limits.angle_min_deg",
         )?;
         c.range_open_low("limits.pressure_max_mpa", l.pressure_max_mpa, 0.0, 1.0)?;
-        c.range_open_low("limits.force_max_n", l.force_max_n, 0.0, 10_000.0)
+        c.range_open_low("limits.force_max_n", l.force_max_n, 0.0, 10_000.0)?;
+        c.range_open_low(
+            "limits.max_run_duration_s",
+            l.max_run_duration_s,
+            0.0,
+            crate::MAX_DURATION_S,
+        )
     }
 }

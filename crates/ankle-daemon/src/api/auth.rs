@@ -1,5 +1,7 @@
 //! Bearer-token guard: when the daemon has a token, every mutating request
-//! (any method but GET, HEAD, OPTIONS) must carry `Authorization: Bearer <token>`.
+//! (any method but GET, HEAD, OPTIONS) must carry `Authorization: Bearer <token>`;
+//! with `protect_reads` (`--protect-reads`, on by default beyond loopback)
+//! every request does, but `GET /api/v1/health` (liveness probes).
 
 use std::sync::Arc;
 
@@ -14,15 +16,28 @@ use super::error::ApiError;
 #[derive(Debug, Clone, Default)]
 pub struct Token(pub Option<Arc<str>>);
 
+/// The token and what it protects.
+#[derive(Debug, Clone, Default)]
+pub struct Access {
+    /// The token, if any (no token: nothing is protected).
+    pub token: Token,
+    /// Whether reads need the token too.
+    pub protect_reads: bool,
+}
+
+/// The one endpoint that never needs a token.
+pub const UNPROTECTED_PATH: &str = "/api/v1/health";
+
 /// Middleware: reject a mutating request without the right bearer token.
-pub async fn require_token(State(token): State<Token>, request: Request, next: Next) -> Response {
-    let Some(expected) = token.0.as_deref() else {
+pub async fn require_token(State(access): State<Access>, request: Request, next: Next) -> Response {
+    let Some(expected) = access.token.0.as_deref() else {
         return next.run(request).await;
     };
-    let safe = matches!(
+    let read = matches!(
         *request.method(),
         Method::GET | Method::HEAD | Method::OPTIONS
     );
+    let safe = (read && !access.protect_reads) || request.uri().path() == UNPROTECTED_PATH;
     if safe || presented(&request).is_some_and(|t| same(t.as_bytes(), expected.as_bytes())) {
         next.run(request).await
     } else {

@@ -1,41 +1,18 @@
 //! The `/api/v1` handlers.
 
-use std::collections::HashMap;
-
 use axum::Json;
-use axum::body::Bytes;
-use axum::extract::{Path, Query, State};
-use axum::http::{StatusCode, header};
+use axum::extract::{Path, Request, State};
+use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use serde::Serialize;
-use utoipa::ToSchema;
+use tower::ServiceExt;
+use tower_http::services::ServeFile;
 
 use super::AppState;
-use super::error::{ApiError, ErrorBody, parse_json};
-use crate::link::LinkHealth;
-use crate::runs::manager::BenchView;
+use super::error::{ApiError, ErrorBody};
+use super::extract::{ApiJson, ApiQuery, RunId};
+pub use super::model::{BenchStatus, Health};
 use crate::runs::model::{Run, RunPage, RunRequest};
 use crate::runs::plan::{ProfileSummary, build_plan};
-
-/// `GET /health` answer.
-#[derive(Debug, Clone, Serialize, ToSchema)]
-pub struct Health {
-    /// Always `ok` when the daemon answers.
-    pub status: String,
-    /// Daemon version.
-    pub version: String,
-    /// Whether the bench is connected.
-    pub bench_connected: bool,
-}
-
-/// `GET /bench` answer: the link and the run manager.
-#[derive(Debug, Clone, Serialize, ToSchema)]
-pub struct BenchStatus {
-    /// Link state, firmware, fingerprint, capabilities, counters.
-    pub link: LinkHealth,
-    /// MCU state, e-stop latch, current run, queue.
-    pub runs: BenchView,
-}
 
 fn bench_status(s: &AppState) -> BenchStatus {
     BenchStatus {
@@ -77,10 +54,10 @@ pub async fn get_profile(
     State(s): State<AppState>,
     Path(name): Path<String>,
 ) -> Result<Json<serde_json::Value>, ApiError> {
-    s.profiles
-        .detail(&name)
-        .map(Json)
-        .ok_or_else(|| ApiError::NotFound(format!("no profile {name:?}")))
+    s.profiles.detail(&name).map(Json).ok_or_else(|| {
+        let shown: String = name.chars().take(64).collect();
+        ApiError::NotFound(format!("no profile {shown:?}"))
+    })
 }
 
 /// Submit a run: validated against its profile, queued, started when the bench is free.
@@ -91,11 +68,16 @@ pub async fn get_profile(
         (status = 401, body = ErrorBody),
         (status = 409, body = ErrorBody, description = "E-stop latched"),
         (status = 422, body = ErrorBody, description = "Invalid request; `field` names the culprit"),
+        (status = 503, body = ErrorBody, description = "The run manager is stopping"),
+        (status = 507, body = ErrorBody, description = "Disk full: the data directory has less than --min-free-mb free"),
     ),
     security((), ("bearer" = [])))]
-pub async fn create_run(State(s): State<AppState>, body: Bytes) -> Result<Response, ApiError> {
-    let request: RunRequest = parse_json(&body)?;
+pub async fn create_run(
+    State(s): State<AppState>,
+    ApiJson(request): ApiJson<RunRequest>,
+) -> Result<Response, ApiError> {
     let (resolved, plan) = build_plan(&s.profiles, &s.plan_options, request)?;
+    s.disk.check_before_run()?;
     let run = s.manager.submit(resolved, plan).await?;
     let location = format!("/api/v1/runs/{}", run.id);
     Ok((
@@ -109,16 +91,13 @@ pub async fn create_run(State(s): State<AppState>, body: Bytes) -> Result<Respon
 /// Runs, newest first, paged.
 #[utoipa::path(get, path = "/runs", tag = "runs",
     params(
-        ("page" = Option<u64>, Query, description = "Page number from 1 (default 1)"),
-        ("per_page" = Option<u64>, Query, description = "Runs per page, 1..=200 (default 20)"),
+        ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
+        ("per_page" = Option<u64>, Query, minimum = 1, maximum = 200, description = "Runs per page, 1..=200 (default 20)"),
     ),
     responses((status = 200, body = RunPage), (status = 400, body = ErrorBody)))]
-pub async fn list_runs(
-    State(s): State<AppState>,
-    Query(q): Query<HashMap<String, String>>,
-) -> Result<Json<RunPage>, ApiError> {
-    let page = query_u64(&q, "page", 1, 1..=u64::MAX)?;
-    let per_page = query_u64(&q, "per_page", 20, 1..=200)?;
+pub async fn list_runs(State(s): State<AppState>, q: ApiQuery) -> Result<Json<RunPage>, ApiError> {
+    let page = q.u64("page", 1, 1..=MAX_PAGE)?;
+    let per_page = q.u64("per_page", 20, 1..=200)?;
     let mut runs = s.store.list_runs(page, per_page)?;
     runs.runs = runs
         .runs
@@ -128,29 +107,8 @@ pub async fn list_runs(
     Ok(Json(runs))
 }
 
-/// A numeric query parameter within `range` (400 otherwise).
-pub fn query_u64(
-    q: &HashMap<String, String>,
-    name: &str,
-    default: u64,
-    range: std::ops::RangeInclusive<u64>,
-) -> Result<u64, ApiError> {
-    let Some(raw) = q.get(name) else {
-        return Ok(default);
-    };
-    match raw.parse::<u64>() {
-        Ok(v) if range.contains(&v) => Ok(v),
-        _ => Err(ApiError::BadQuery {
-            field: name.to_owned(),
-            message: format!("must be an integer in {}..={}", range.start(), range.end()),
-        }),
-    }
-}
-
-fn run_id(raw: &str) -> Result<i64, ApiError> {
-    raw.parse()
-        .map_err(|_| ApiError::NotFound(format!("no run {raw:?}")))
-}
+/// Highest page number `GET /runs` accepts (beyond any store's size).
+pub const MAX_PAGE: u64 = 1_000_000_000;
 
 fn with_progress(s: &AppState, mut run: Run) -> Run {
     let view = s.manager.view();
@@ -160,8 +118,7 @@ fn with_progress(s: &AppState, mut run: Run) -> Run {
     run
 }
 
-fn load_run(s: &AppState, raw: &str) -> Result<Run, ApiError> {
-    let id = run_id(raw)?;
+fn load_run(s: &AppState, RunId(id): RunId) -> Result<Run, ApiError> {
     s.store
         .get_run(id)?
         .map(|r| with_progress(s, r))
@@ -170,68 +127,84 @@ fn load_run(s: &AppState, raw: &str) -> Result<Run, ApiError> {
 
 /// One run: request, state, timestamps, metrics, measurements, verdict, reason, events.
 #[utoipa::path(get, path = "/runs/{id}", tag = "runs",
-    params(("id" = i64, Path, description = "Run id")),
+    params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses((status = 200, body = Run), (status = 404, body = ErrorBody)))]
-pub async fn get_run(
-    State(s): State<AppState>,
-    Path(id): Path<String>,
-) -> Result<Json<Run>, ApiError> {
-    load_run(&s, &id).map(Json)
+pub async fn get_run(State(s): State<AppState>, id: RunId) -> Result<Json<Run>, ApiError> {
+    load_run(&s, id).map(Json)
 }
 
-/// The run's telemetry samples as CSV, one row per sample.
+/// The run's telemetry samples as CSV, one row per sample, streamed from
+/// disk (HTTP `Range` supported; a queued run's CSV is empty).
 #[utoipa::path(get, path = "/runs/{id}/samples", tag = "runs",
-    params(("id" = i64, Path, description = "Run id")),
+    params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses(
         (status = 200, content_type = "text/csv", body = String),
-        (status = 404, body = ErrorBody)))]
+        (status = 206, content_type = "text/csv", body = String, description = "The requested range"),
+        (status = 404, body = ErrorBody),
+        (status = 416, body = ErrorBody, description = "Range not satisfiable")))]
 pub async fn get_samples(
     State(s): State<AppState>,
-    Path(id): Path<String>,
+    id: RunId,
+    request: Request,
 ) -> Result<Response, ApiError> {
-    let run = load_run(&s, &id)?;
-    let csv = match tokio::fs::read(s.store.samples_path(run.id)).await {
-        Ok(bytes) => bytes,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(e) => {
-            return Err(ApiError::Internal(format!(
-                "samples of run {}: {e}",
-                run.id
-            )));
-        }
-    };
-    Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], csv).into_response())
+    let run = load_run(&s, id)?;
+    let path = s.store.samples_path(run.id);
+    if !path.exists() {
+        return Ok(([(header::CONTENT_TYPE, CSV)], "").into_response());
+    }
+    serve_file(path, request, CSV).await
 }
 
-/// The run's rerun recording (`.rrd`), when a recorder wrote one.
+/// The run's rerun recording (`.rrd`), streamed from disk with HTTP `Range`
+/// support; 404 until a recorder wrote one (a queued run has none).
 #[utoipa::path(get, path = "/runs/{id}/recording.rrd", tag = "runs",
-    params(("id" = i64, Path, description = "Run id")),
+    params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses(
         (status = 200, content_type = "application/octet-stream", body = Vec<u8>),
-        (status = 404, body = ErrorBody)))]
+        (status = 206, content_type = "application/octet-stream", body = Vec<u8>, description = "The requested range"),
+        (status = 404, body = ErrorBody, description = "No such run, or the run has no recording (yet)"),
+        (status = 416, body = ErrorBody, description = "Range not satisfiable")))]
 pub async fn get_recording(
     State(s): State<AppState>,
-    Path(id): Path<String>,
+    id: RunId,
+    request: Request,
 ) -> Result<Response, ApiError> {
-    let run = load_run(&s, &id)?;
-    match tokio::fs::read(s.store.recording_path(run.id)).await {
-        Ok(bytes) => {
-            Ok(([(header::CONTENT_TYPE, "application/octet-stream")], bytes).into_response())
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(ApiError::NotFound(format!(
+    let run = load_run(&s, id)?;
+    let path = s.store.recording_path(run.id);
+    if !path.exists() {
+        return Err(ApiError::NotFound(format!(
             "run {} has no recording",
             run.id
-        ))),
-        Err(e) => Err(ApiError::Internal(format!(
-            "recording of run {}: {e}",
-            run.id
-        ))),
+        )));
     }
+    serve_file(path, request, "application/octet-stream").await
+}
+
+const CSV: &str = "text/csv; charset=utf-8";
+
+/// Stream `path` with tower-http's file service (constant memory, `Range`,
+/// conditional requests), under `content_type`.
+async fn serve_file(
+    path: std::path::PathBuf,
+    request: Request,
+    content_type: &'static str,
+) -> Result<Response, ApiError> {
+    let mut response = ServeFile::new(&path)
+        .oneshot(request)
+        .await
+        .map_err(|e| ApiError::Internal(format!("serving {}: {e}", path.display())))?
+        .into_response();
+    if response.status().is_success() {
+        response
+            .headers_mut()
+            .insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
+    }
+    Ok(response)
 }
 
 /// Abort a run: a queued run is dropped, a running one goes to the safe state.
 #[utoipa::path(post, path = "/runs/{id}/abort", tag = "runs",
-    params(("id" = i64, Path, description = "Run id")),
+    params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses(
         (status = 202, body = Run, description = "Abort sent; the run ends `aborted`"),
         (status = 401, body = ErrorBody),
@@ -240,11 +213,10 @@ pub async fn get_recording(
     security((), ("bearer" = [])))]
 pub async fn abort_run(
     State(s): State<AppState>,
-    Path(id): Path<String>,
+    id: RunId,
 ) -> Result<(StatusCode, Json<Run>), ApiError> {
-    let id = run_id(&id)?;
-    s.manager.abort(id).await?;
-    let run = load_run(&s, &id.to_string())?;
+    s.manager.abort(id.0).await?;
+    let run = load_run(&s, id)?;
     Ok((StatusCode::ACCEPTED, Json(run)))
 }
 

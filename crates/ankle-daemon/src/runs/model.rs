@@ -7,6 +7,29 @@ use ankle_analysis::RunMetrics;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+/// The ranges the daemon accepts for the numeric fields of a request
+/// (inclusive). They keep every value meaningful to the MCU and exact
+/// enough after the wire's conversion (f32; milliseconds as u32); the
+/// OpenAPI schema states the same numbers (checked by a test).
+pub mod bounds {
+    /// Any angle, degrees (the profile's `[limits]` narrow it further).
+    pub const ANGLE_DEG: (f64, f64) = (-180.0, 180.0);
+    /// Run length, seconds: one control period at least; at most
+    /// `ankle_profile::MAX_DURATION_S` (the profile's
+    /// `limits.max_run_duration_s` narrows it).
+    pub const DURATION_S: (f64, f64) = (0.001, 86_400.0);
+    /// Sine angular frequency, rad/s.
+    pub const OMEGA_RAD_S: (f64, f64) = (0.0, 1_000.0);
+    /// Chirp frequencies, Hz (the 1 kHz control loop's Nyquist limit).
+    pub const FREQUENCY_HZ: (f64, f64) = (0.0, 500.0);
+    /// Ramp rate, degrees per second (and > 0).
+    pub const RATE_DEG_S: (f64, f64) = (0.0, 100_000.0);
+    /// Leak orifice diameter, mm (and > 0).
+    pub const LEAK_ORIFICE_MM: (f64, f64) = (0.0, 10.0);
+    /// Load mass, kg.
+    pub const LOAD_KG: (f64, f64) = (0.0, 50.0);
+}
+
 /// `POST /api/v1/runs` body: what to run on the bench.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -18,6 +41,7 @@ pub struct RunRequest {
     pub trajectory: TrajectoryRequest,
     /// Load mass m2, kilograms (default: the profile's load).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 50.0)]
     pub load_kg: Option<f64>,
     /// Seed of the plant's sensor noise (emulator only; default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -48,46 +72,62 @@ pub enum TrajectoryRequest {
     /// θd = offset + amplitude · sin(ω t).
     Sine {
         /// Amplitude, degrees.
+        #[schema(minimum = -180.0, maximum = 180.0)]
         amplitude_deg: f64,
         /// Angular frequency ω, rad/s.
+        #[schema(minimum = 0.0, maximum = 1000.0)]
         omega_rad_s: f64,
         /// Offset, degrees.
         #[serde(default)]
+        #[schema(minimum = -180.0, maximum = 180.0)]
         offset_deg: f64,
         /// Run length, seconds.
+        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
     /// θd = from before `at_s`, `to` afterwards.
     Step {
         /// Angle before the step, degrees.
+        #[schema(minimum = -180.0, maximum = 180.0)]
         from_deg: f64,
         /// Angle after the step, degrees.
+        #[schema(minimum = -180.0, maximum = 180.0)]
         to_deg: f64,
         /// Time of the step, seconds.
+        #[schema(minimum = 0.0, maximum = 86400.0)]
         at_s: f64,
         /// Run length, seconds.
+        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
     /// θd moves from `from_deg` towards `to_deg` at `rate_deg_s`, then holds.
     Ramp {
         /// Start angle, degrees.
+        #[schema(minimum = -180.0, maximum = 180.0)]
         from_deg: f64,
         /// End angle, degrees.
+        #[schema(minimum = -180.0, maximum = 180.0)]
         to_deg: f64,
         /// Rate magnitude, degrees per second.
+        #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
         rate_deg_s: f64,
         /// Run length, seconds.
+        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
     /// Linear chirp θd = amplitude · sin(2π (f0 t + (f1 − f0) t² / (2 T))).
     Chirp {
         /// Amplitude, degrees.
+        #[schema(minimum = -180.0, maximum = 180.0)]
         amplitude_deg: f64,
         /// Start frequency, hertz.
+        #[schema(minimum = 0.0, maximum = 500.0)]
         f0_hz: f64,
         /// End frequency (reached at t = duration), hertz.
+        #[schema(minimum = 0.0, maximum = 500.0)]
         f1_hz: f64,
         /// Run length T, seconds.
+        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
     /// Piecewise-linear table of points (sent to the MCU in chunks).
@@ -95,6 +135,7 @@ pub enum TrajectoryRequest {
         /// Vertices, strictly increasing in time.
         points: Vec<PointRequest>,
         /// Run length, seconds (θd holds after the last point).
+        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
 }
@@ -117,8 +158,10 @@ impl TrajectoryRequest {
 #[serde(deny_unknown_fields)]
 pub struct PointRequest {
     /// Time since start, seconds.
+    #[schema(minimum = 0.0, maximum = 86400.0)]
     pub t_s: f64,
     /// Desired angle, degrees.
+    #[schema(minimum = -180.0, maximum = 180.0)]
     pub angle_deg: f64,
 }
 
@@ -153,6 +196,7 @@ pub const MEASUREMENT_NAMES: &[&str] = &[
 pub struct FaultRequest {
     /// Bench time after start at which to inject it, seconds (0 = before start).
     #[serde(default)]
+    #[schema(minimum = 0.0, maximum = 86400.0)]
     pub at_s: f64,
     /// The fault.
     pub fault: FaultKind,
@@ -175,11 +219,13 @@ pub enum FaultKind {
     /// Flip a bit in this many of every million MCU → host frames.
     CorruptFrames {
         /// Frames per million.
+        #[schema(maximum = 1000000)]
         per_million: u32,
     },
     /// Drop this many of every million MCU → host frames.
     DropFrames {
         /// Frames per million.
+        #[schema(maximum = 1000000)]
         per_million: u32,
     },
     /// Reset the virtual MCU.
@@ -200,6 +246,7 @@ pub enum FaultKind {
         /// PMA index on that side, 0-based.
         index: u8,
         /// Leak orifice diameter, millimetres.
+        #[schema(exclusive_minimum = 0.0, maximum = 10.0)]
         leak_orifice_mm: f64,
     },
     /// Add an offset to the encoder once.

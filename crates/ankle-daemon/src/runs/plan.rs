@@ -9,8 +9,20 @@ use ankle_profile::{BenchProfile, Controller, GainSet, MAX_DURATION_S, Trajector
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use super::model::{FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest};
-use crate::api::error::ApiError;
+use super::model::{
+    FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest, bounds,
+};
+
+/// Why a request cannot become a plan: the field at fault and what is
+/// wrong (the API answers it as a 422).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct PlanError {
+    /// Dotted path of the field.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
 
 /// The trajectory as the MCU takes it.
 #[derive(Debug, Clone, PartialEq)]
@@ -101,7 +113,7 @@ pub fn is_link_fault(f: &FaultInjection) -> bool {
 /// Most points a point-table trajectory may have.
 pub const MAX_POINTS: usize = 100_000;
 /// Largest load mass a request may ask for, kg.
-pub const MAX_LOAD_KG: f64 = 50.0;
+pub const MAX_LOAD_KG: f64 = bounds::LOAD_KG.1;
 
 /// The bench profiles the daemon knows (`--profiles DIR`, loaded at start).
 #[derive(Debug, Clone, Default)]
@@ -199,15 +211,30 @@ pub struct PlanOptions {
     pub heartbeat_timeout_ms: Option<u32>,
 }
 
-fn invalid(field: impl Into<String>, message: impl Into<String>) -> ApiError {
-    ApiError::validation(field, message)
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> PlanError {
+    PlanError {
+        field: field.into(),
+        message: message.into(),
+    }
 }
 
-fn finite(field: &str, v: f64) -> Result<f64, ApiError> {
+fn finite(field: &str, v: f64) -> Result<f64, PlanError> {
     if v.is_finite() {
         Ok(v)
     } else {
         Err(invalid(field, "must be a finite number"))
+    }
+}
+
+/// `v` finite and within `[lo, hi]`: every bound of [`bounds`] keeps the
+/// value representable after the wire's conversion (f32, ms as u32) and
+/// meaningful to the MCU.
+fn within(field: &str, v: f64, (lo, hi): (f64, f64)) -> Result<f64, PlanError> {
+    let v = finite(field, v)?;
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(invalid(field, format!("must be within [{lo}, {hi}]")))
     }
 }
 
@@ -217,7 +244,7 @@ pub fn build_plan(
     catalog: &ProfileCatalog,
     options: &PlanOptions,
     mut request: RunRequest,
-) -> Result<(RunRequest, RunPlan), ApiError> {
+) -> Result<(RunRequest, RunPlan), PlanError> {
     let profile = catalog.get(&request.profile).ok_or_else(|| {
         invalid(
             "profile",
@@ -240,16 +267,11 @@ pub fn build_plan(
             .parse::<Controller>()
             .map_err(|e| invalid("controller", e.to_string()))?,
     };
-    let load_kg = finite(
+    let load_kg = within(
         "load_kg",
         request.load_kg.unwrap_or(profile.ankle.load_mass_kg),
+        (0.0, MAX_LOAD_KG),
     )?;
-    if !(0.0..=MAX_LOAD_KG).contains(&load_kg) {
-        return Err(invalid(
-            "load_kg",
-            format!("must be in [0, {MAX_LOAD_KG}] kg"),
-        ));
-    }
     let seed = request.seed.unwrap_or(1);
     let trajectory = plan_trajectory(profile, &request.trajectory)?;
     let duration_s = request.trajectory.duration_s();
@@ -282,7 +304,7 @@ pub fn build_plan(
     Ok((request, plan))
 }
 
-fn check_angle(profile: &BenchProfile, field: &str, lo: f64, hi: f64) -> Result<(), ApiError> {
+fn check_angle(profile: &BenchProfile, field: &str, lo: f64, hi: f64) -> Result<(), PlanError> {
     let (min, max) = (profile.limits.angle_min_deg, profile.limits.angle_max_deg);
     if lo < min || hi > max {
         return Err(invalid(
@@ -298,12 +320,13 @@ fn check_angle(profile: &BenchProfile, field: &str, lo: f64, hi: f64) -> Result<
 fn plan_trajectory(
     profile: &BenchProfile,
     t: &TrajectoryRequest,
-) -> Result<PlannedTrajectory, ApiError> {
-    let duration_s = finite("trajectory.duration_s", t.duration_s())?;
-    if !(duration_s > 0.0 && duration_s <= MAX_DURATION_S) {
+) -> Result<PlannedTrajectory, PlanError> {
+    let duration_s = within("trajectory.duration_s", t.duration_s(), bounds::DURATION_S)?;
+    let max_s = profile.limits.max_run_duration_s.min(MAX_DURATION_S);
+    if duration_s > max_s {
         return Err(invalid(
             "trajectory.duration_s",
-            format!("must be in (0, {MAX_DURATION_S}] s"),
+            format!("exceeds the profile's limits.max_run_duration_s ({max_s} s)"),
         ));
     }
     let spec = match *t {
@@ -313,12 +336,9 @@ fn plan_trajectory(
             offset_deg,
             ..
         } => {
-            let a = finite("trajectory.amplitude_deg", amplitude_deg)?;
-            let w = finite("trajectory.omega_rad_s", omega_rad_s)?;
-            let o = finite("trajectory.offset_deg", offset_deg)?;
-            if w < 0.0 {
-                return Err(invalid("trajectory.omega_rad_s", "must be >= 0"));
-            }
+            let a = within("trajectory.amplitude_deg", amplitude_deg, bounds::ANGLE_DEG)?;
+            let w = within("trajectory.omega_rad_s", omega_rad_s, bounds::OMEGA_RAD_S)?;
+            let o = within("trajectory.offset_deg", offset_deg, bounds::ANGLE_DEG)?;
             check_angle(profile, "trajectory.offset_deg", o, o)?;
             check_angle(
                 profile,
@@ -338,12 +358,9 @@ fn plan_trajectory(
             at_s,
             ..
         } => {
-            let f = finite("trajectory.from_deg", from_deg)?;
-            let to = finite("trajectory.to_deg", to_deg)?;
-            let at = finite("trajectory.at_s", at_s)?;
-            if at < 0.0 {
-                return Err(invalid("trajectory.at_s", "must be >= 0"));
-            }
+            let f = within("trajectory.from_deg", from_deg, bounds::ANGLE_DEG)?;
+            let to = within("trajectory.to_deg", to_deg, bounds::ANGLE_DEG)?;
+            let at = within("trajectory.at_s", at_s, (0.0, duration_s))?;
             check_angle(profile, "trajectory.from_deg", f, f)?;
             check_angle(profile, "trajectory.to_deg", to, to)?;
             TrajectorySpec::Step {
@@ -358,9 +375,9 @@ fn plan_trajectory(
             rate_deg_s,
             ..
         } => {
-            let f = finite("trajectory.from_deg", from_deg)?;
-            let to = finite("trajectory.to_deg", to_deg)?;
-            let r = finite("trajectory.rate_deg_s", rate_deg_s)?;
+            let f = within("trajectory.from_deg", from_deg, bounds::ANGLE_DEG)?;
+            let to = within("trajectory.to_deg", to_deg, bounds::ANGLE_DEG)?;
+            let r = within("trajectory.rate_deg_s", rate_deg_s, bounds::RATE_DEG_S)?;
             if r <= 0.0 {
                 return Err(invalid("trajectory.rate_deg_s", "must be > 0"));
             }
@@ -378,15 +395,9 @@ fn plan_trajectory(
             f1_hz,
             ..
         } => {
-            let a = finite("trajectory.amplitude_deg", amplitude_deg)?;
-            let f0 = finite("trajectory.f0_hz", f0_hz)?;
-            let f1 = finite("trajectory.f1_hz", f1_hz)?;
-            if f0 < 0.0 {
-                return Err(invalid("trajectory.f0_hz", "must be >= 0"));
-            }
-            if f1 < 0.0 {
-                return Err(invalid("trajectory.f1_hz", "must be >= 0"));
-            }
+            let a = within("trajectory.amplitude_deg", amplitude_deg, bounds::ANGLE_DEG)?;
+            let f0 = within("trajectory.f0_hz", f0_hz, bounds::FREQUENCY_HZ)?;
+            let f1 = within("trajectory.f1_hz", f1_hz, bounds::FREQUENCY_HZ)?;
             check_angle(profile, "trajectory.amplitude_deg", -a.abs(), a.abs())?;
             TrajectorySpec::Chirp {
                 amplitude_deg: a,
@@ -407,7 +418,7 @@ fn plan_points(
     profile: &BenchProfile,
     points: &[PointRequest],
     duration_s: f64,
-) -> Result<PlannedTrajectory, ApiError> {
+) -> Result<PlannedTrajectory, PlanError> {
     if points.is_empty() || points.len() > MAX_POINTS {
         return Err(invalid(
             "trajectory.points",
@@ -419,11 +430,8 @@ fn plan_points(
     for (i, p) in points.iter().enumerate() {
         let t_field = format!("trajectory.points[{i}].t_s");
         let a_field = format!("trajectory.points[{i}].angle_deg");
-        let t_s = finite(&t_field, p.t_s)?;
-        let angle = finite(&a_field, p.angle_deg)?;
-        if !(0.0..=duration_s).contains(&t_s) {
-            return Err(invalid(t_field, "must be within [0, duration_s]"));
-        }
+        let t_s = within(&t_field, p.t_s, (0.0, duration_s))?;
+        let angle = within(&a_field, p.angle_deg, bounds::ANGLE_DEG)?;
         check_angle(profile, &a_field, angle, angle)?;
         let t_ms = (t_s * 1000.0).round() as u32;
         if last_ms.is_some_and(|l| t_ms <= l) {
@@ -441,7 +449,7 @@ fn plan_points(
     })
 }
 
-fn plan_limits(request: &RunRequest) -> Result<BTreeMap<String, MeasurementLimit>, ApiError> {
+fn plan_limits(request: &RunRequest) -> Result<BTreeMap<String, MeasurementLimit>, PlanError> {
     let mut limits = super::verdict::default_limits();
     for (name, limit) in &request.limits {
         let field = format!("limits.{name}");
@@ -482,14 +490,11 @@ fn plan_faults(
     profile: &BenchProfile,
     faults: &[FaultRequest],
     duration_s: f64,
-) -> Result<PlannedFaults, ApiError> {
+) -> Result<PlannedFaults, PlanError> {
     let (mut before, mut after, mut timed) = (Vec::new(), Vec::new(), Vec::new());
     for (i, f) in faults.iter().enumerate() {
         let at_field = format!("faults[{i}].at_s");
-        let at_s = finite(&at_field, f.at_s)?;
-        if !(0.0..=duration_s).contains(&at_s) {
-            return Err(invalid(at_field, "must be within [0, duration_s]"));
-        }
+        let at_s = within(&at_field, f.at_s, (0.0, duration_s))?;
         match f.fault {
             FaultKind::CorruptFrames { per_million } | FaultKind::DropFrames { per_million }
                 if per_million > 1_000_000 =>
@@ -512,11 +517,11 @@ fn plan_faults(
             }
             FaultKind::LeakingPma {
                 leak_orifice_mm, ..
-            } if !(leak_orifice_mm.is_finite() && leak_orifice_mm > 0.0) => {
-                return Err(invalid(
-                    format!("faults[{i}].fault.leak_orifice_mm"),
-                    "must be > 0",
-                ));
+            } => {
+                let field = format!("faults[{i}].fault.leak_orifice_mm");
+                if within(&field, leak_orifice_mm, bounds::LEAK_ORIFICE_MM)? <= 0.0 {
+                    return Err(invalid(field, "must be > 0"));
+                }
             }
             _ => {}
         }
@@ -548,7 +553,7 @@ mod tests {
     fn field_of(json: serde_json::Value) -> Option<String> {
         match build_plan(&catalog(), &PlanOptions::default(), request(json)) {
             Ok(_) => None,
-            Err(e) => e.body().field,
+            Err(e) => Some(e.field),
         }
     }
 

@@ -1,0 +1,489 @@
+//! The router in-process (`tower::ServiceExt::oneshot`): the guards, the
+//! limits and the extractors' refusals, each a JSON error. The bench link
+//! points at a closed port (never connects), so nothing here needs a bench.
+
+use std::sync::Arc;
+
+use axum::Router;
+use axum::body::Body;
+use axum::http::{Request, StatusCode, header};
+use http_body_util::BodyExt;
+use serde_json::{Value, json};
+use tokio::sync::{broadcast, mpsc, watch};
+use tower::ServiceExt;
+
+use super::{Access, AppState, Exposure, MAX_BODY_BYTES, SiteGuard, Token, router};
+use crate::link::{LinkTarget, spawn_link};
+use crate::runs::manager::spawn_manager;
+use crate::runs::plan::{PlanOptions, ProfileCatalog};
+use crate::store::Store;
+use crate::store::disk::DiskGuard;
+
+struct Fixture {
+    app: Router,
+    _dir: tempfile::TempDir,
+    _closing: watch::Sender<bool>,
+}
+
+fn fixture_with(token: Option<&str>, protect_reads: bool, min_free_mb: u64) -> Fixture {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let store = Arc::new(Store::open(dir.path()).expect("store"));
+    let (link_tx, link_rx) = mpsc::channel(16);
+    // Port 9 (discard) on loopback: nothing listens, the link never connects.
+    let link = spawn_link(LinkTarget::Tcp("127.0.0.1:9".into()), link_tx);
+    let (bus, _) = broadcast::channel(16);
+    let manager = spawn_manager(
+        store.clone(),
+        link.clone(),
+        link_rx,
+        bus.clone(),
+        Vec::new(),
+    );
+    let profiles = ProfileCatalog::load_dir(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench-configs"),
+    )
+    .expect("profiles");
+    let (closing_tx, closing) = watch::channel(false);
+    let state = AppState {
+        store,
+        manager,
+        link,
+        profiles: Arc::new(profiles),
+        plan_options: Arc::new(PlanOptions::default()),
+        bus,
+        closing,
+        disk: Arc::new(DiskGuard::new(dir.path(), min_free_mb)),
+    };
+    let exposure = Exposure {
+        access: Access {
+            token: Token(token.map(Into::into)),
+            protect_reads,
+        },
+        guard: SiteGuard::new(
+            "127.0.0.1:8080".parse().expect("addr"),
+            &["bench.lab".into()],
+            &["http://dash.lab".into()],
+        ),
+    };
+    Fixture {
+        app: router(state, exposure),
+        _dir: dir,
+        _closing: closing_tx,
+    }
+}
+
+fn fixture() -> Fixture {
+    fixture_with(None, false, 0)
+}
+
+fn request(method: &str, uri: &str) -> axum::http::request::Builder {
+    Request::builder()
+        .method(method)
+        .uri(uri)
+        .header(header::HOST, "127.0.0.1:8080")
+}
+
+async fn send(app: &Router, req: Request<Body>) -> (StatusCode, Option<String>, Value) {
+    let response = app.clone().oneshot(req).await.expect("infallible");
+    let status = response.status();
+    let content_type = response
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .map(str::to_owned);
+    let bytes = response
+        .into_body()
+        .collect()
+        .await
+        .expect("body")
+        .to_bytes();
+    let body = serde_json::from_slice(&bytes).unwrap_or(Value::Null);
+    (status, content_type, body)
+}
+
+fn post_json(uri: &str, body: impl Into<Body>) -> Request<Body> {
+    request("POST", uri)
+        .header(header::CONTENT_TYPE, "application/json")
+        .body(body.into())
+        .expect("request")
+}
+
+fn sine(duration_s: f64) -> Value {
+    json!({"profile": "multi-pma-4", "trajectory":
+        {"kind": "sine", "amplitude_deg": 20, "omega_rad_s": 1, "duration_s": duration_s}})
+}
+
+#[track_caller]
+fn assert_error(got: &(StatusCode, Option<String>, Value), status: StatusCode, code: &str) {
+    assert_eq!(got.0, status, "{:?}", got.2);
+    assert!(
+        got.1
+            .as_deref()
+            .is_some_and(|c| c.starts_with("application/json")),
+        "JSON error: {got:?}"
+    );
+    assert_eq!(got.2["error"], code, "{:?}", got.2);
+    assert!(got.2["message"].as_str().is_some_and(|m| !m.is_empty()));
+}
+
+#[tokio::test]
+async fn a_cross_site_simple_request_cannot_press_the_estop() {
+    let f = fixture();
+    // The curl of the report: text/plain from a foreign origin.
+    let req = request("POST", "/api/v1/estop")
+        .header(header::ORIGIN, "http://evil.example")
+        .header(header::CONTENT_TYPE, "text/plain")
+        .body(Body::from("x"))
+        .expect("request");
+    assert_error(
+        &send(&f.app, req).await,
+        StatusCode::FORBIDDEN,
+        "cross_origin",
+    );
+    // The same without Origin (a non-browser client) still is not JSON.
+    let req = request("POST", "/api/v1/estop")
+        .header(header::CONTENT_TYPE, "text/plain")
+        .body(Body::from("x"))
+        .expect("request");
+    assert_error(
+        &send(&f.app, req).await,
+        StatusCode::UNSUPPORTED_MEDIA_TYPE,
+        "unsupported_media_type",
+    );
+    // A form post of a run.
+    let req = request("POST", "/api/v1/runs")
+        .header(header::CONTENT_TYPE, "application/x-www-form-urlencoded")
+        .body(Body::from(sine(2.0).to_string()))
+        .expect("request");
+    assert_error(
+        &send(&f.app, req).await,
+        StatusCode::UNSUPPORTED_MEDIA_TYPE,
+        "unsupported_media_type",
+    );
+    // A run without any content type.
+    let req = request("POST", "/api/v1/runs")
+        .body(Body::from(sine(2.0).to_string()))
+        .expect("request");
+    assert_error(
+        &send(&f.app, req).await,
+        StatusCode::UNSUPPORTED_MEDIA_TYPE,
+        "unsupported_media_type",
+    );
+    // A GET from a foreign origin, and Origin: null (sandboxed pages).
+    for origin in ["http://evil.example", "null"] {
+        let req = request("GET", "/api/v1/bench")
+            .header(header::ORIGIN, origin)
+            .body(Body::empty())
+            .expect("request");
+        assert_error(
+            &send(&f.app, req).await,
+            StatusCode::FORBIDDEN,
+            "cross_origin",
+        );
+    }
+}
+
+#[tokio::test]
+async fn allowed_and_own_origins_pass_and_only_they_get_cors() {
+    let f = fixture();
+    let req = request("GET", "/api/v1/health")
+        .header(header::ORIGIN, "http://dash.lab")
+        .body(Body::empty())
+        .expect("request");
+    let response = f.app.clone().oneshot(req).await.expect("infallible");
+    assert_eq!(response.status(), StatusCode::OK);
+    assert_eq!(
+        response.headers().get(header::ACCESS_CONTROL_ALLOW_ORIGIN),
+        Some(&"http://dash.lab".parse().expect("header"))
+    );
+    let req = request("GET", "/api/v1/health")
+        .header(header::ORIGIN, "http://127.0.0.1:8080")
+        .body(Body::empty())
+        .expect("request");
+    let response = f.app.clone().oneshot(req).await.expect("infallible");
+    assert_eq!(response.status(), StatusCode::OK);
+    assert!(
+        response
+            .headers()
+            .get(header::ACCESS_CONTROL_ALLOW_ORIGIN)
+            .is_none()
+    );
+}
+
+#[tokio::test]
+async fn a_rebound_host_is_misdirected() {
+    let f = fixture();
+    for host in ["evil.example", "evil.example:8080", "10.1.2.3:8080"] {
+        let req = Request::builder()
+            .method("POST")
+            .uri("/api/v1/estop")
+            .header(header::HOST, host)
+            .body(Body::empty())
+            .expect("request");
+        assert_error(
+            &send(&f.app, req).await,
+            StatusCode::MISDIRECTED_REQUEST,
+            "misdirected_host",
+        );
+    }
+    for host in ["localhost:8080", "bench.lab", "[::1]:8080"] {
+        let req = Request::builder()
+            .uri("/api/v1/health")
+            .header(header::HOST, host)
+            .body(Body::empty())
+            .expect("request");
+        assert_eq!(send(&f.app, req).await.0, StatusCode::OK, "{host}");
+    }
+}
+
+#[tokio::test]
+async fn bodies_malformed_duplicated_or_invalid() {
+    let f = fixture();
+    assert_error(
+        &send(&f.app, post_json("/api/v1/runs", "{\"profile\": ")).await,
+        StatusCode::BAD_REQUEST,
+        "malformed_json",
+    );
+    let dup = r#"{"profile":"multi-pma-4","profile":"s-pma","trajectory":{"kind":"sine","amplitude_deg":20,"omega_rad_s":1,"duration_s":2}}"#;
+    assert_error(
+        &send(&f.app, post_json("/api/v1/runs", dup)).await,
+        StatusCode::BAD_REQUEST,
+        "duplicate_key",
+    );
+    let cases = [
+        (
+            json!({"kind": "sine", "amplitude_deg": 20, "omega_rad_s": 1e300, "duration_s": 2}),
+            "trajectory.omega_rad_s",
+        ),
+        (
+            json!({"kind": "chirp", "amplitude_deg": 20, "f0_hz": 1, "f1_hz": 1e300, "duration_s": 2}),
+            "trajectory.f1_hz",
+        ),
+        (
+            json!({"kind": "ramp", "from_deg": 0, "to_deg": 10, "rate_deg_s": 1e300, "duration_s": 2}),
+            "trajectory.rate_deg_s",
+        ),
+        (
+            json!({"kind": "step", "from_deg": 0, "to_deg": 10, "at_s": 1e300, "duration_s": 2}),
+            "trajectory.at_s",
+        ),
+        (
+            json!({"kind": "sine", "amplitude_deg": 20, "omega_rad_s": 1, "duration_s": 5e-324}),
+            "trajectory.duration_s",
+        ),
+        (
+            json!({"kind": "sine", "amplitude_deg": 20, "omega_rad_s": 1, "duration_s": 601}),
+            "trajectory.duration_s",
+        ),
+        (
+            json!({"kind": "sine", "amplitude_deg": 20, "omega_rad_s": 1, "duration_s": 86400}),
+            "trajectory.duration_s",
+        ),
+    ];
+    for (trajectory, field) in cases {
+        let body = json!({"profile": "multi-pma-4", "trajectory": trajectory});
+        let got = send(&f.app, post_json("/api/v1/runs", body.to_string())).await;
+        assert_error(&got, StatusCode::UNPROCESSABLE_ENTITY, "validation_failed");
+        assert_eq!(got.2["field"], field, "{body}");
+    }
+    let leak = json!({"profile": "multi-pma-4", "trajectory": sine(2.0)["trajectory"],
+        "faults": [{"at_s": 0, "fault": {"kind": "leaking_pma", "side": "a", "index": 0, "leak_orifice_mm": 1e300}}]});
+    let got = send(&f.app, post_json("/api/v1/runs", leak.to_string())).await;
+    assert_error(&got, StatusCode::UNPROCESSABLE_ENTITY, "validation_failed");
+    assert_eq!(got.2["field"], "faults[0].fault.leak_orifice_mm");
+    // A valid request is queued (the bench is not connected: it waits).
+    let got = send(&f.app, post_json("/api/v1/runs", sine(2.0).to_string())).await;
+    assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2);
+}
+
+#[tokio::test]
+async fn the_largest_point_table_fits_and_a_larger_body_is_a_json_413() {
+    let f = fixture();
+    let points: Vec<Value> = (0..100_000)
+        .map(|i| json!({"t_s": f64::from(i) * 0.001, "angle_deg": -12.345_678}))
+        .collect();
+    let body = json!({"profile": "multi-pma-4",
+        "trajectory": {"kind": "points", "points": points, "duration_s": 100.0}})
+    .to_string();
+    assert!(body.len() < MAX_BODY_BYTES, "{} bytes", body.len());
+    let got = send(&f.app, post_json("/api/v1/runs", body)).await;
+    assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2);
+    let too_big = format!("{{\"profile\":\"{}\"}}", "x".repeat(MAX_BODY_BYTES));
+    assert_error(
+        &send(&f.app, post_json("/api/v1/runs", too_big)).await,
+        StatusCode::PAYLOAD_TOO_LARGE,
+        "payload_too_large",
+    );
+}
+
+#[tokio::test]
+async fn ids_are_canonical_and_never_echoed() {
+    let f = fixture();
+    let long = "9".repeat(10_000);
+    for id in ["+1", "01", "1.0", "-1", long.as_str()] {
+        let got = send(
+            &f.app,
+            request("GET", &format!("/api/v1/runs/{id}"))
+                .body(Body::empty())
+                .expect("request"),
+        )
+        .await;
+        assert_error(&got, StatusCode::NOT_FOUND, "not_found");
+        assert!(
+            !got.2["message"]
+                .as_str()
+                .unwrap_or_default()
+                .contains("999")
+        );
+    }
+    for q in [
+        "page=0",
+        "per_page=0",
+        "per_page=201",
+        "page=%2B1",
+        "page=x",
+    ] {
+        let got = send(
+            &f.app,
+            request("GET", &format!("/api/v1/runs?{q}"))
+                .body(Body::empty())
+                .expect("request"),
+        )
+        .await;
+        assert_error(&got, StatusCode::BAD_REQUEST, "bad_query");
+    }
+}
+
+#[tokio::test]
+async fn other_statuses_are_json_too() {
+    let f = fixture();
+    let got = send(
+        &f.app,
+        request("DELETE", "/api/v1/estop")
+            .body(Body::empty())
+            .expect("request"),
+    )
+    .await;
+    assert_error(&got, StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed");
+    let got = send(
+        &f.app,
+        request("GET", "/api/v1/runs/1/recording.rrd")
+            .body(Body::empty())
+            .expect("request"),
+    )
+    .await;
+    assert_error(&got, StatusCode::NOT_FOUND, "not_found");
+}
+
+#[tokio::test]
+async fn the_token_guards_writes_and_with_protect_reads_everything_but_health() {
+    let f = fixture_with(Some("s3cret"), false, 0);
+    let estop = || {
+        request("POST", "/api/v1/estop")
+            .body(Body::empty())
+            .expect("request")
+    };
+    assert_error(
+        &send(&f.app, estop()).await,
+        StatusCode::UNAUTHORIZED,
+        "unauthorized",
+    );
+    let bench = || {
+        request("GET", "/api/v1/bench")
+            .body(Body::empty())
+            .expect("request")
+    };
+    assert_eq!(send(&f.app, bench()).await.0, StatusCode::OK);
+
+    let f = fixture_with(Some("s3cret"), true, 0);
+    assert_error(
+        &send(&f.app, bench()).await,
+        StatusCode::UNAUTHORIZED,
+        "unauthorized",
+    );
+    for path in ["/api/v1/runs", "/api/v1/events", "/api/v1/openapi.json"] {
+        let got = send(
+            &f.app,
+            request("GET", path).body(Body::empty()).expect("request"),
+        )
+        .await;
+        assert_error(&got, StatusCode::UNAUTHORIZED, "unauthorized");
+    }
+    let health = request("GET", "/api/v1/health")
+        .body(Body::empty())
+        .expect("request");
+    assert_eq!(send(&f.app, health).await.0, StatusCode::OK);
+    let with_token = request("GET", "/api/v1/bench")
+        .header(header::AUTHORIZATION, "Bearer s3cret")
+        .body(Body::empty())
+        .expect("request");
+    assert_eq!(send(&f.app, with_token).await.0, StatusCode::OK);
+}
+
+#[tokio::test]
+async fn a_full_disk_refuses_runs_with_507() {
+    let f = fixture_with(None, false, u64::MAX);
+    let got = send(&f.app, post_json("/api/v1/runs", sine(2.0).to_string())).await;
+    assert_error(&got, StatusCode::INSUFFICIENT_STORAGE, "disk_full");
+}
+
+#[tokio::test]
+async fn the_openapi_document_states_the_bounds_the_daemon_enforces() {
+    use crate::runs::model::bounds;
+    let f = fixture();
+    let (_, _, doc) = send(
+        &f.app,
+        request("GET", "/api/v1/openapi.json")
+            .body(Body::empty())
+            .expect("request"),
+    )
+    .await;
+    let schemas = &doc["components"]["schemas"];
+    let sine = schemas["TrajectoryRequest"]["oneOf"]
+        .as_array()
+        .and_then(|v| {
+            v.iter()
+                .find(|s| s["properties"]["kind"]["enum"][0] == "sine")
+        })
+        .expect("sine variant")
+        .clone();
+    let p = &sine["properties"];
+    assert_eq!(
+        p["amplitude_deg"]["minimum"].as_f64(),
+        Some(bounds::ANGLE_DEG.0)
+    );
+    assert_eq!(
+        p["amplitude_deg"]["maximum"].as_f64(),
+        Some(bounds::ANGLE_DEG.1)
+    );
+    assert_eq!(
+        p["omega_rad_s"]["maximum"].as_f64(),
+        Some(bounds::OMEGA_RAD_S.1)
+    );
+    assert_eq!(
+        p["duration_s"]["minimum"].as_f64(),
+        Some(bounds::DURATION_S.0)
+    );
+    assert_eq!(
+        p["duration_s"]["maximum"].as_f64(),
+        Some(bounds::DURATION_S.1)
+    );
+    assert_eq!(
+        schemas["RunRequest"]["properties"]["load_kg"]["maximum"].as_f64(),
+        Some(bounds::LOAD_KG.1)
+    );
+    let profiles = &schemas["RunRequest"]["properties"]["profile"]["enum"];
+    assert!(
+        profiles
+            .as_array()
+            .is_some_and(|p| p.contains(&json!("multi-pma-4"))),
+        "{profiles}"
+    );
+    let get_run = &doc["paths"]["/api/v1/runs/{id}"]["get"]["responses"];
+    for code in ["200", "401", "403", "404", "408", "421", "500"] {
+        assert!(
+            get_run.get(code).is_some(),
+            "GET /runs/{{id}} documents {code}"
+        );
+    }
+}

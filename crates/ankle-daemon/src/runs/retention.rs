@@ -1,0 +1,31 @@
+//! Retention (`--keep-runs N`): the newest N finished runs keep their
+//! records; older ones lose their files and rows together
+//! ([`Store::prune_finished`]), at start and every [`RETENTION_PERIOD`].
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use crate::store::Store;
+
+/// Time between two retention passes.
+pub const RETENTION_PERIOD: Duration = Duration::from_secs(10);
+
+/// Prune forever (a task of the daemon).
+pub async fn run(store: Arc<Store>, keep: u64) {
+    let mut tick = tokio::time::interval(RETENTION_PERIOD);
+    loop {
+        tick.tick().await;
+        let pass = {
+            let store = store.clone();
+            tokio::task::spawn_blocking(move || store.prune_finished(keep)).await
+        };
+        match pass {
+            Ok(Ok(deleted)) if !deleted.is_empty() => {
+                tracing::info!(?deleted, keep, "retention: deleted old runs");
+            }
+            Ok(Ok(_)) => {}
+            Ok(Err(e)) => tracing::warn!(error = %e, "retention pass failed"),
+            Err(e) => tracing::warn!(error = %e, "retention task failed"),
+        }
+    }
+}
