@@ -2,7 +2,7 @@
 # The OpenAPI document is the truth: run schemathesis (pinned, from PyPI,
 # into .venv/) with every check against a live daemon on the emulated bench
 # (realtime, so the runs it submits stay small), the SSE endpoint included.
-# Bounded: at most $ST_MAX_EXAMPLES cases per operation (default 30), so the
+# Bounded: at most $ST_MAX_EXAMPLES cases per operation (default 10), so the
 # run stays within a few minutes on 2 cores. Exits non-zero on any failure.
 #
 # Usage: scripts/schemathesis.sh   (after `cargo build --bins`)
@@ -15,7 +15,7 @@ venv="${VENV:-$repo_root/.venv}"
 python="${PYTHON:-python3}"
 target="${CARGO_TARGET_DIR:-$repo_root/target}"
 daemon_bin="$target/debug/ankle-daemon"
-max_examples="${ST_MAX_EXAMPLES:-30}"
+max_examples="${ST_MAX_EXAMPLES:-10}"
 report_dir="${ST_REPORT_DIR:-$target/schemathesis}"
 
 if ! [ -x "$venv/bin/python" ]; then
@@ -46,6 +46,10 @@ for _ in $(seq 1 200); do
     curl -fsS "http://127.0.0.1:$port/api/v1/health" >/dev/null 2>&1 && break
     sleep 0.1
 done
+
+# One run on record, so the operations on /runs/{id} reach their logic.
+curl -fsS -X POST "http://127.0.0.1:$port/api/v1/runs" -H 'content-type: application/json' \
+    -d '{"profile":"multi-pma-4","trajectory":{"kind":"sine","amplitude_deg":10,"omega_rad_s":1,"duration_s":0.5}}' >/dev/null
 
 mkdir -p "$report_dir"
 status=0

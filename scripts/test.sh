@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The one test command: installs what the tests need (the rerun viewer CLI
 # from PyPI, into .venv/), builds the binaries the end-to-end tests spawn,
-# checks the no_std crates, then runs every test of the workspace.
+# checks the no_std crates, then runs every test of the workspace and
+# schemathesis (pinned, from PyPI, into .venv/) against the live daemon.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,3 +19,6 @@ cargo build --workspace --bins --tests
 
 echo "== cargo test --workspace"
 cargo test --workspace
+
+echo "== schemathesis: the OpenAPI document against the live daemon"
+bash scripts/schemathesis.sh

@@ -436,7 +436,7 @@ fn the_run_client_waits_and_exits_with_the_verdict() {
                     "--trajectory",
                     "sine:20:1",
                 ])
-                .args(["--duration", "3600", "--wait"])
+                .args(["--duration", "600", "--wait"])
                 .env_remove("ANKLE_DAEMON_TOKEN")
                 .output()
                 .expect("run the client")

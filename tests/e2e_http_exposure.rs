@@ -84,7 +84,7 @@ fn idle_connections_cannot_starve_the_daemon() {
         .set_read_timeout(Some(Duration::from_secs(5)))
         .expect("timeout");
     let health = format!("GET /api/v1/health HTTP/1.1\r\nHost: {addr}\r\n\r\n");
-    let mut ask = |s: &mut TcpStream| -> bool {
+    let ask = |s: &mut TcpStream| -> bool {
         if s.write_all(health.as_bytes()).is_err() {
             return false;
         }

@@ -57,14 +57,14 @@ impl SiteGuard {
                     .listen
                     .is_some_and(|l| l.ip() == ip || l.ip().is_unspecified());
         }
-        self.allowed_hosts.iter().any(|h| *h == name)
+        self.allowed_hosts.contains(&name)
     }
 
     /// Whether a request from `origin` to `host` may proceed.
     pub fn origin_allowed(&self, origin: &str, host: &str) -> bool {
         let origin = origin.trim().trim_end_matches('/').to_ascii_lowercase();
         let own = format!("http://{}", host.to_ascii_lowercase());
-        origin == own || self.allowed_origins.iter().any(|o| *o == origin)
+        origin == own || self.allowed_origins.contains(&origin)
     }
 
     fn check(&self, method: &Method, headers: &HeaderMap) -> Result<(), ApiError> {
