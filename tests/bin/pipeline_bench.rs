@@ -1,4 +1,4 @@
-//! Benchmarks of the whole pipeline (issue 4, item 5), printing figures:
+//! Benchmarks of the whole pipeline (the pipeline's speed targets), printing figures:
 //!
 //! 1. An accelerated end-to-end run (multi-pma-4, θd = 20 sin t, 12 s, the
 //!    profile's telemetry rate) — POST over HTTP until the daemon reports it

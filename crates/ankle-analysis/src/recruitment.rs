@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Highest PMA count per side the statistics keep a bin for (the bench has up
-/// to 4 per side, BENCH-MODEL.md §1); larger reported counts go to the last bin.
+/// to 4 per side, docs/model.md §1); larger reported counts go to the last bin.
 pub const MAX_PMAS_PER_SIDE: usize = 4;
 
 /// Samples per recruited count, per side: `side_a[n]` = number of samples

@@ -1,10 +1,10 @@
 //! The model-based law (`ankle_firmware::model_law`) against the paper's
-//! law on the same plant (issue 6), through `reproduce`'s runs: both laws
+//! law on the same plant (docs/model.md §3.5, §4.3), through `reproduce`'s runs: both laws
 //! see the same profile, trajectory, seed and plant; both are told the
 //! nominal 3 kg load.
 //!
 //! The margins are the ones measured with `ankle-emulator reproduce` (seed 1,
-//! BENCH-MODEL parameters), less a tolerance for later calibration of the
+//! the parameters of docs/model.md §2.8), less a tolerance for later calibration of the
 //! plant; each test states the measured figures.
 
 use std::path::PathBuf;
@@ -80,7 +80,7 @@ fn model_law_beats_the_papers_in_every_experiment_case_with_less_air() {
     }
 }
 
-/// Issue 6's targets, N = 4: RMSE ≤ 0.6° at 20 sin t and ≤ 1.0° at
+/// The model-based law's targets (docs/model.md §4.3), N = 4: RMSE ≤ 0.6° at 20 sin t and ≤ 1.0° at
 /// 20 sin 2t. Measured 0.244° and 0.423°, error ranges [−0.66, 1.07]° and
 /// [−0.88, 2.21]° (the largest errors are the first 0.2 s, from rest); held
 /// here at 0.35° and 0.55°.

@@ -1,5 +1,5 @@
 //! The paper's simulation-section behaviours (section 3.3, Fig. 7–10;
-//! BENCH-MODEL.md §4) on the closed loop firmware core + plant:
+//! docs/model.md §4.1) on the closed loop firmware core + plant:
 //! Kp = 50 %/°, Kd = 5 %/(°/s), δ = 2°, θd = 20 sin t, 3 kg.
 
 mod common;
@@ -13,7 +13,7 @@ use ankle_profile::GainSet;
 
 /// One period of 20 sin t (the paper's stalls end by 5.4 s).
 const DURATION_S: f64 = 6.3;
-/// The paper's times are read off its figures: ±0.3 s (issue 3).
+/// The paper's times are read off its figures: ±0.3 s (docs/model.md §4.4).
 const TOLERANCE_S: f64 = 0.3;
 
 fn case(name: &'static str) -> &'static SimulationOutcome {

@@ -1,6 +1,6 @@
 //! The bench profiles' physics step (1 ms) against the 0.1 ms reference on
-//! the paper's seven cases (BENCH-MODEL.md §4, as `reproduce` runs them):
-//! the angle RMSE moves by < 0.03° (BENCH-MODEL's criterion for a step) and
+//! the paper's seven cases (docs/model.md §4, as `reproduce` runs them):
+//! the angle RMSE moves by < 0.03° (the criterion for a step, docs/model.md §2.9) and
 //! every stall interval by < 0.02 s. Measured when the step was chosen: the
 //! seven cases agree to 2e-5° RMSE and identical stall intervals.
 

@@ -1,5 +1,5 @@
 //! `pma-curve` against eq 13 with Table 1, computed here independently, and
-//! against the sanity values of BENCH-MODEL.md §2.
+//! against the sanity values of docs/model.md §2.2.
 
 use std::process::Command;
 
@@ -63,7 +63,7 @@ fn table_matches_eq_13_to_printing_precision() {
 
 #[test]
 fn sanity_values_of_bench_model() {
-    // BENCH-MODEL.md §2: F(0, 0.4) = 133.088 N, F(10, 0.4) = 88.605 N,
+    // docs/model.md §2.2: F(0, 0.4) = 133.088 N, F(10, 0.4) = 88.605 N,
     // F(20, 0.4) = 54.552 N, F(30, 0.4) = 23.369 N, F ≈ 0 near 37 mm.
     let text = pma_curve(&["--pressures", "0.4", "--step-mm", "10", "--max-mm", "30"]);
     let values: Vec<f64> = text

@@ -1,4 +1,4 @@
-//! Physical constants of the model (BENCH-MODEL.md §2). Everything else is a
+//! Physical constants of the model (docs/model.md §2.5–2.6). Everything else is a
 //! parameter in [`crate::PlantParams`].
 
 /// Adiabatic coefficient of air k (eq 20, 23), dimensionless.

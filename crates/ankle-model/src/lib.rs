@@ -1,7 +1,7 @@
 //! # ankle-model — the physics of the multi-PMA bionic ankle
 //!
 //! The plant of Fang et al., *A bionic robotic ankle driven by multiple
-//! pneumatic muscle actuators* (2024), as distilled in `BENCH-MODEL.md` §2.
+//! pneumatic muscle actuators* (2024), as the project reads it in `docs/model.md` §2.
 //! Equation numbers are the paper's. Units are in every name; inside the
 //! model angles are in rad, contractions in mm (eq 13, 17), pressures in Pa
 //! absolute for the gas dynamics (eq 20) and MPa gauge at the API.

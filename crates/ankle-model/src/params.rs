@@ -1,4 +1,4 @@
-//! Every parameter of the plant (BENCH-MODEL.md §2), with its unit in its
+//! Every parameter of the plant (docs/model.md §2.8), with its unit in its
 //! name. Built by the caller from a bench profile; [`PlantParams::validate`]
 //! checks ranges.
 
@@ -56,7 +56,7 @@ pub struct AnkleParams {
 }
 
 impl AnkleParams {
-    /// J1 = m1 d1² / 12, kg m²: the foot link as a slender rod (BENCH-MODEL §2).
+    /// J1 = m1 d1² / 12, kg m²: the foot link as a slender rod (docs/model.md §2.1).
     pub fn foot_inertia_kg_m2(&self) -> f64 {
         self.foot_mass_kg * self.sole_distance_m.powi(2) / 12.0
     }
@@ -122,7 +122,7 @@ pub struct SensorParams {
     pub force_noise_std_n: f64,
 }
 
-/// Every parameter of the plant (BENCH-MODEL.md §2) with its unit in its name.
+/// Every parameter of the plant (docs/model.md §2.8) with its unit in its name.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlantParams {
     /// PMAs mounted on each side, 1..=4.
@@ -186,7 +186,7 @@ fn non_negative(field: &'static str, value: f64) -> Result<(), ParamsError> {
 }
 
 impl PlantParams {
-    /// The reference set of BENCH-MODEL.md §2 (Table 1, Table 2 and the
+    /// The reference set of docs/model.md §2.8 (Table 1, Table 2 and the
     /// calibrated values), with all optional effects and faults off. The
     /// bench profiles in `bench-configs/` hold the same numbers; this is for
     /// tests, benches and documentation.

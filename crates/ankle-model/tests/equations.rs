@@ -1,4 +1,4 @@
-//! Each equation of BENCH-MODEL.md §2 against values computed by hand from
+//! Each equation of docs/model.md §2 against values computed by hand from
 //! the paper's numbers (the arithmetic is written out in each test).
 
 use ankle_model::ankle::{contraction_mm, end_stop_torque_nm, friction_torque_nm, pma_torque_nm};
@@ -19,7 +19,7 @@ fn assert_close(actual: f64, expected: f64, tolerance: f64) {
 /// Eq 13, Table 1. By hand: F(0, 0.4) = 355.3·0.4 − 9.032 = 133.088;
 /// F(10, 0.4): a = 355.3 − 72.47 − 5.7 = 277.13, b = −9.032 − 24.28 + 13.2
 /// − 2.31 + 0.175 = −22.247, F = 110.852 − 22.247 = 88.605; likewise
-/// F(20, 0.4) = 54.552 and F(30, 0.4) = 23.369 (BENCH-MODEL §2).
+/// F(20, 0.4) = 54.552 and F(30, 0.4) = 23.369 (docs/model.md §2.2).
 #[test]
 fn eq13_static_force_matches_hand_values() {
     assert_close(TABLE_1.force_n(0.0, 0.4), 133.088, 1e-9);

@@ -2,7 +2,7 @@
 //!
 //! A bench profile is a TOML file in `bench-configs/` (`s-pma.toml`,
 //! `d-pma.toml`, `multi-pma-2.toml`, `multi-pma-4.toml`) holding every
-//! parameter of `BENCH-MODEL.md` with its unit in its key: `[bench]`,
+//! parameter of `docs/model.md` (§2.8, §3) with its unit in its key: `[bench]`,
 //! `[pma]` + `[pma.force]` (eq 13, Table 1), `[valve]`, `[air]`, `[ankle]`,
 //! `[sensors]`, `[control]` + `[control.gains.experiment|simulation]`,
 //! `[limits]`, `[physics]`.

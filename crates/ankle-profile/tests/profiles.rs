@@ -55,7 +55,7 @@ fn list_dir_finds_the_four_profiles_sorted() {
     assert_eq!(names, ["d-pma", "multi-pma-2", "multi-pma-4", "s-pma"]);
 }
 
-/// The profile holds BENCH-MODEL.md's numbers, and `Configure` carries them
+/// The profile holds the numbers of docs/model.md §2.8 and §3.2, and `Configure` carries them
 /// with the selected gains: experiment Kp = 1000 %/rad = 17.453 %/deg,
 /// Kd = 50 %/(rad/s) = 0.8727 %/(deg/s), δ = 1°; simulation 50, 5, δ = 2°.
 #[test]

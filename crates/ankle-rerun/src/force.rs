@@ -57,7 +57,7 @@ mod tests {
 
     #[test]
     fn eq13_matches_the_sanity_values_of_the_bench_model() {
-        // BENCH-MODEL.md §2: F(0, 0.4) = 133.088 N, F(10, 0.4) = 88.605 N,
+        // docs/model.md §2.2: F(0, 0.4) = 133.088 N, F(10, 0.4) = 88.605 N,
         // F(20, 0.4) = 54.552 N, F(30, 0.4) = 23.369 N (f32 coefficients).
         for (eps, want) in [
             (0.0, 133.088),

@@ -1,6 +1,6 @@
 //! Geometry of the animated 2D ankle schematic.
 //!
-//! A side view of the bench (BENCH-MODEL.md §1–2): the shank stands above the
+//! A side view of the bench (docs/model.md §1–2): the shank stands above the
 //! joint, the driving wheel (pulley, radius r) sits on the joint, the foot link
 //! hangs from the joint to the sole (distance d1, eq 9–12: the load torque is
 //! ∝ sin θ, so θ = 0 is the foot straight below the shaft) and is rotated by the
@@ -36,7 +36,7 @@ pub struct SchematicGeometry {
 }
 
 impl Default for SchematicGeometry {
-    /// The paper's bench with BENCH-MODEL.md §2's calibrated geometry
+    /// The paper's bench with the calibrated geometry of docs/model.md §2.8
     /// (r = 0.045 m, ε0 = 2 mm, d1 = 0.172 m, d0 = 0.40 m, L0 = 200 mm).
     fn default() -> Self {
         Self {

@@ -1,5 +1,5 @@
 //! `reproduce`: the paper's cases run on the emulator, with the paper's
-//! published figures beside the emulator's (BENCH-MODEL.md §4).
+//! published figures beside the emulator's (docs/model.md §4).
 //!
 //! * **Simulation section** (section 3; Kp = 50 %/°, Kd = 5 %/(°/s), δ = 2°;
 //!   θd = 20 sin t; 3 kg): S-PMA and D-PMA stall intervals (Fig. 8–9), the
@@ -13,7 +13,7 @@
 //!   cases run with [`ReproduceOptions::experiment_effects`] on top of the
 //!   profile.
 //!
-//! * **Both controllers** (issue 6): every experiment-section case runs
+//! * **Both controllers** (docs/model.md §3.5, §4.3): every experiment-section case runs
 //!   with the paper's law (`controller` = `paper`) and with the model-based
 //!   law of `ankle_firmware::model_law` (`model`), beside the paper's
 //!   figures, with the air each used.
@@ -26,10 +26,11 @@
 //! Every comparison is listed in [`ReproduceReport::checks`] with the
 //! paper's figure, the emulator's, the tolerance and whether it holds; the
 //! controller comparisons say whether the model-based law has the lower RMSE
-//! and uses no more air, and whether it meets issue 6's targets.
+//! and uses no more air, and whether it meets its own targets (half the
+//! paper's Table 3 RMSE, docs/model.md §4.3).
 //!
 //! # Calibration notes (measured with `ankle-emulator reproduce`, seed 1)
-//! * Simulation section: every behaviour of BENCH-MODEL.md §4 holds with the
+//! * Simulation section: every behaviour of docs/model.md §4.1 holds with the
 //!   profiles as they are (S-PMA stalls 1.14–2.02 s and 4.29–5.17 s, D-PMA
 //!   1.28–1.79 s and 4.47–4.91 s, Multi-PMA N = 4 recruits 2 from 1.00 to
 //!   2.35 s with the antagonist at 1 and does not stall; RMSE 1.76°, 1.38°,
@@ -81,7 +82,7 @@ pub const SIMULATION_DURATION_S: f64 = 6.3;
 /// Run length of the experiment-section cases, s.
 pub const EXPERIMENT_DURATION_S: f64 = 12.0;
 /// Stall intervals match the paper when both ends lie within this, s
-/// (issue 3: "within about 0.3 s").
+/// (the paper's times are read off its figures; docs/model.md §4.4).
 pub const STALL_TOLERANCE_S: f64 = 0.3;
 /// Table 3's N = 2, 20 sin t RMSE must be matched within this fraction.
 pub const RMSE_TOLERANCE: f64 = 0.30;
@@ -96,7 +97,7 @@ pub const ROBUSTNESS_DEAD_TIME_MS: f64 = 10.0;
 /// Force-transducer noise of the robustness case (standard deviation), N:
 /// ≈ 5 % of the agonist's largest force at 20° with 3 kg.
 pub const ROBUSTNESS_FORCE_NOISE_STD_N: f64 = 5.0;
-/// Issue 6's targets for the model-based law, Multi-PMA N = 4: RMSE at
+/// The model-based law's targets (docs/model.md §4.3), Multi-PMA N = 4: RMSE at
 /// 20 sin t and 20 sin 2t, degrees (half the paper's Table 3).
 pub const MODEL_TARGET_RMSE_DEG: [(f64, f64); 2] = [(1.0, 0.6), (2.0, 1.0)];
 
@@ -109,7 +110,7 @@ pub enum Section {
     /// Section 4 (the prototype).
     Experiment,
     /// Beyond the paper: the experiment setting with a load the controller
-    /// is not told, valve dead time, force-sensor noise (issue 6).
+    /// is not told, valve dead time, force-sensor noise (docs/model.md §4.3).
     Robustness,
 }
 
@@ -148,7 +149,7 @@ pub struct PaperCase {
     pub paper: PaperFigures,
 }
 
-/// The paper's seven cases (BENCH-MODEL.md §4).
+/// The paper's seven cases (docs/model.md §4.1–4.2).
 pub fn paper_cases() -> Vec<PaperCase> {
     let sim = |profile, paper| PaperCase {
         section: Section::Simulation,
@@ -612,7 +613,7 @@ fn intervals_match(paper: &[[f64; 2]], emulator: &[[f64; 2]], tol: f64) -> bool 
             .all(|(p, e)| (p[0] - e[0]).abs() <= tol && (p[1] - e[1]).abs() <= tol)
 }
 
-/// The comparisons of BENCH-MODEL.md §4 and issue 3.
+/// The comparisons of docs/model.md §4, with the tolerances of §4.4.
 pub fn compare_with_paper(cases: &[CaseResult]) -> Vec<Check> {
     let mut checks = Vec::new();
     for c in cases
@@ -651,7 +652,7 @@ fn case_label(c: &CaseResult) -> String {
     label
 }
 
-/// Issue 6: the model-based law beats the paper's on RMSE with no more
+/// The model-based law's claim (docs/model.md §4.3): it beats the paper's on RMSE with no more
 /// air in every experiment and robustness case, and meets its targets.
 fn controller_checks(cases: &[CaseResult], checks: &mut Vec<Check>) {
     for model in cases
@@ -683,7 +684,7 @@ fn controller_checks(cases: &[CaseResult], checks: &mut Vec<Check>) {
             .filter(|_| model.section == Section::Experiment && model.profile == ROBUSTNESS_PROFILE)
         {
             checks.push(Check {
-                what: format!("{label}: model RMSE ≤ target (issue 6)"),
+                what: format!("{label}: model RMSE ≤ target (half the paper's)"),
                 paper: format!("≤ {target}°"),
                 emulator: format!("{:.4}°", model.rmse_deg),
                 matches: model.rmse_deg <= target,

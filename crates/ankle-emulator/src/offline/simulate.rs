@@ -19,7 +19,7 @@ pub const HEARTBEAT_PERIOD_US: u64 = 50_000;
 /// How long past the trajectory's end the run may take to finish, s.
 const FINISH_GRACE_S: f64 = 5.0;
 
-/// Plant effects that are not in the paper's equations (BENCH-MODEL.md §4),
+/// Plant effects that are not in the paper's equations (docs/model.md §2.10),
 /// set over the profile's values; `None` keeps the profile's value.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct PlantOverrides {
