@@ -1,0 +1,252 @@
+//! The architecture invariants of `ARCHITECTURE.md` ("Crates by layer",
+//! "Architecture invariants"), checked over `cargo metadata`: which crate of
+//! the workspace may depend on which, and which outside crates the
+//! `no_std` layers must never pull in. A new crate, or a new edge between
+//! our crates, fails here until the table and the rules below agree.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::Value;
+
+/// One workspace package as `cargo metadata --no-deps` describes it.
+#[derive(Debug)]
+struct Package {
+    name: String,
+    /// Manifest directory relative to the workspace root (`protocol`, `crates/x`, …).
+    dir: String,
+    /// Dependencies of kind normal or build: (name, optional).
+    deps: Vec<(String, bool)>,
+}
+
+fn workspace_packages() -> (Vec<Package>, String) {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ sits in the workspace");
+    let out = Command::new(cargo)
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
+        .current_dir(root)
+        .output()
+        .expect("cargo metadata runs");
+    assert!(
+        out.status.success(),
+        "cargo metadata failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: Value = serde_json::from_slice(&out.stdout).expect("cargo metadata prints JSON");
+    let root_dir = meta["workspace_root"]
+        .as_str()
+        .expect("workspace_root")
+        .to_owned();
+    let packages = meta["packages"]
+        .as_array()
+        .expect("packages")
+        .iter()
+        .map(|p| {
+            let manifest = p["manifest_path"].as_str().expect("manifest_path");
+            let dir = Path::new(manifest)
+                .parent()
+                .and_then(|d| d.strip_prefix(&root_dir).ok())
+                .map(|d| d.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let deps = p["dependencies"]
+                .as_array()
+                .expect("dependencies")
+                .iter()
+                .filter(|d| d["kind"].as_str() != Some("dev"))
+                .map(|d| {
+                    (
+                        d["name"].as_str().expect("dependency name").to_owned(),
+                        d["optional"].as_bool().unwrap_or(false),
+                    )
+                })
+                .collect();
+            Package {
+                name: p["name"].as_str().expect("name").to_owned(),
+                dir,
+                deps,
+            }
+        })
+        .collect();
+    (packages, root_dir)
+}
+
+/// The crates of ours each crate may depend on (normal and build
+/// dependencies), by layer. Everything not listed is forbidden.
+fn allowed_internal(pkg: &Package) -> Option<BTreeSet<&'static str>> {
+    let set = |names: &[&'static str]| Some(names.iter().copied().collect());
+    match pkg.name.as_str() {
+        // The ICD: both ends import it, it imports nothing of ours.
+        "ankle-protocol" => set(&[]),
+        // The control core: the protocol's value types (the ICD pattern), nothing else.
+        "ankle-firmware" => set(&["ankle-protocol"]),
+        // The plant knows no wire and no controller.
+        "ankle-model" => set(&[]),
+        "ankle-profile" => set(&["ankle-protocol"]),
+        "ankle-analysis" => set(&["ankle-protocol"]),
+        "ankle-rerun" => set(&["ankle-protocol"]),
+        "ankle-emulator" => set(&[
+            "ankle-protocol",
+            "ankle-firmware",
+            "ankle-model",
+            "ankle-profile",
+            "ankle-analysis",
+        ]),
+        // The host knows the bench only through the protocol; it spawns the
+        // emulator binary, never links it.
+        "ankle-daemon" => set(&[
+            "ankle-protocol",
+            "ankle-profile",
+            "ankle-analysis",
+            "ankle-rerun",
+        ]),
+        // End-to-end tests and their harness may use anything.
+        "ankle-e2e" => None,
+        // Board and processor-in-the-loop binaries: the core and the ICD only.
+        _ if pkg.dir.starts_with("firmware") => set(&["ankle-protocol", "ankle-firmware"]),
+        other => panic!(
+            "crate `{other}` ({}) has no row in ARCHITECTURE.md's crates table and no \
+             rule in tests/architecture.rs: add both",
+            pkg.dir
+        ),
+    }
+}
+
+/// Outside crates the `no_std` layers (the ICD and the control core, and
+/// what is built from them for the MCU) must never depend on: a runtime, a
+/// host I/O stack, an allocator-bound format or an error type that needs std.
+const HOST_ONLY: &[&str] = &[
+    "tokio",
+    "tokio-serial",
+    "serialport",
+    "axum",
+    "reqwest",
+    "rusqlite",
+    "rerun",
+    "serde_json",
+    "toml",
+    "anyhow",
+    "clap",
+    "tracing-subscriber",
+    "rand",
+];
+
+fn is_no_std_layer(pkg: &Package) -> bool {
+    matches!(pkg.name.as_str(), "ankle-protocol" | "ankle-firmware")
+        || pkg.dir.starts_with("firmware")
+}
+
+#[test]
+fn dependency_edges_follow_the_layers() {
+    let (packages, _) = workspace_packages();
+    let ours: BTreeSet<&str> = packages.iter().map(|p| p.name.as_str()).collect();
+    let mut violations = Vec::new();
+    for pkg in &packages {
+        let Some(allowed) = allowed_internal(pkg) else {
+            continue;
+        };
+        for (dep, _) in &pkg.deps {
+            if ours.contains(dep.as_str()) && !allowed.contains(dep.as_str()) {
+                violations.push(format!("{} → {dep}", pkg.name));
+            }
+        }
+    }
+    assert!(
+        violations.is_empty(),
+        "dependency edges the layers forbid (ARCHITECTURE.md, \"Architecture invariants\"): {violations:?}"
+    );
+}
+
+#[test]
+fn no_std_layers_pull_in_no_host_crate() {
+    let (packages, _) = workspace_packages();
+    let mut violations = Vec::new();
+    for pkg in packages.iter().filter(|p| is_no_std_layer(p)) {
+        for (dep, optional) in &pkg.deps {
+            // An optional dependency behind a `std` feature is the host's
+            // business; the MCU build never enables it.
+            if HOST_ONLY.contains(&dep.as_str()) && !optional {
+                violations.push(format!("{} → {dep}", pkg.name));
+            }
+        }
+    }
+    assert!(
+        violations.is_empty(),
+        "no_std crates depending on host-only crates: {violations:?}"
+    );
+}
+
+/// Every crate of the workspace has its row in ARCHITECTURE.md's "Crates by
+/// layer" table, and every row names a crate of the workspace (or a board
+/// binary under `firmware/`, which may live outside it).
+#[test]
+fn the_crates_table_lists_the_workspace() {
+    let (packages, root) = workspace_packages();
+    let text = std::fs::read_to_string(Path::new(&root).join("ARCHITECTURE.md"))
+        .expect("ARCHITECTURE.md at the workspace root");
+    let table: BTreeMap<String, String> = text
+        .split("## Crates by layer")
+        .nth(1)
+        .expect("a \"Crates by layer\" section")
+        .lines()
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'))
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            let name = cells.get(2)?.strip_prefix('`')?.strip_suffix('`')?;
+            let path = cells.get(3)?.trim_matches('`').trim_end_matches('/');
+            Some((name.to_owned(), path.to_owned()))
+        })
+        .collect();
+    for pkg in &packages {
+        match table.get(&pkg.name) {
+            Some(path) => assert_eq!(
+                path, &pkg.dir,
+                "ARCHITECTURE.md gives `{}` the path {path}, cargo says {}",
+                pkg.name, pkg.dir
+            ),
+            None => assert!(
+                pkg.dir.starts_with("firmware"),
+                "crate `{}` ({}) is missing from ARCHITECTURE.md's crates table",
+                pkg.name,
+                pkg.dir
+            ),
+        }
+    }
+    let names: BTreeSet<&str> = packages.iter().map(|p| p.name.as_str()).collect();
+    for (name, path) in &table {
+        assert!(
+            names.contains(name.as_str()) || path.starts_with("firmware"),
+            "ARCHITECTURE.md lists `{name}` ({path}), which is not a crate of the workspace"
+        );
+    }
+}
+
+/// The rules hold on a made-up violation (the checks can fail).
+#[test]
+fn the_rules_reject_a_forbidden_edge() {
+    let daemon = Package {
+        name: "ankle-daemon".to_owned(),
+        dir: "crates/ankle-daemon".to_owned(),
+        deps: vec![("ankle-firmware".to_owned(), false)],
+    };
+    let allowed = allowed_internal(&daemon).expect("the daemon has a rule");
+    assert!(!allowed.contains("ankle-firmware"));
+    let firmware = Package {
+        name: "ankle-firmware".to_owned(),
+        dir: "crates/ankle-firmware".to_owned(),
+        deps: vec![],
+    };
+    let allowed = allowed_internal(&firmware).expect("the firmware has a rule");
+    assert!(allowed.contains("ankle-protocol"));
+    assert!(!allowed.contains("ankle-model"));
+    assert!(is_no_std_layer(&firmware));
+}
