@@ -16,7 +16,8 @@ use ankle_emulator::offline::{
     PlantOverrides, ReproduceOptions, SampleCsv, SimulateRequest, plant_params, reproduce,
     simulate_with_truth,
 };
-use ankle_profile::{BenchProfile, Controller, GainSet, TrajectorySpec};
+use ankle_profile::{BenchProfile, GainSet, TrajectorySpec, parse_controller};
+use ankle_protocol::ControllerKind;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -89,8 +90,8 @@ struct SimulateArgs {
     #[arg(long)]
     told_load_kg: Option<f64>,
     /// Control law: paper or model (default: the profile's `[control] controller`).
-    #[arg(long, value_parser = parse_controller)]
-    controller: Option<Controller>,
+    #[arg(long, value_parser = controller_arg)]
+    controller: Option<ControllerKind>,
     /// Gain set: experiment or simulation (default: the profile's).
     #[arg(long, value_parser = parse_gain_set)]
     gains: Option<GainSet>,
@@ -143,8 +144,8 @@ fn parse_gain_set(s: &str) -> Result<GainSet, String> {
     s.parse::<GainSet>().map_err(|e| e.to_string())
 }
 
-fn parse_controller(s: &str) -> Result<Controller, String> {
-    s.parse::<Controller>().map_err(|e| e.to_string())
+fn controller_arg(s: &str) -> Result<ControllerKind, String> {
+    parse_controller(s).map_err(|e| e.to_string())
 }
 
 /// The JSON summary of `simulate`.
@@ -153,7 +154,8 @@ struct SimulateSummary<'a> {
     profile: &'a str,
     trajectory: &'a str,
     duration_s: f64,
-    controller: Controller,
+    #[serde(with = "ankle_profile::controller_serde")]
+    controller: ControllerKind,
     load_kg: f64,
     told_load_kg: f64,
     gains: GainSet,

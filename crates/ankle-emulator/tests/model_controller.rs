@@ -15,8 +15,8 @@ use ankle_emulator::offline::reproduce::{
     CaseResult, ReproduceOptions, Section, Variant, paper_cases, robustness_cases, run_case_with,
 };
 use ankle_firmware::Law;
-use ankle_profile::{BenchProfile, Controller, GainSet, TrajectorySpec};
-use ankle_protocol::{EmulatorCommand, HostToMcu, McuToHost};
+use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
+use ankle_protocol::{ControllerKind, EmulatorCommand, HostToMcu, McuToHost};
 
 fn options() -> ReproduceOptions {
     ReproduceOptions::new(PathBuf::from(concat!(
@@ -32,7 +32,7 @@ fn both(
 ) -> (CaseResult, CaseResult) {
     let o = options();
     let run = |c| run_case_with(case, c, variant, &o).expect("runs");
-    (run(Controller::Paper), run(Controller::ModelBased))
+    (run(ControllerKind::Paper), run(ControllerKind::ModelBased))
 }
 
 fn air(c: &CaseResult) -> f64 {
@@ -98,7 +98,7 @@ fn model_law_meets_the_n4_targets_with_room() {
             .expect("case");
         let model = run_case_with(
             &case,
-            Controller::ModelBased,
+            ControllerKind::ModelBased,
             &Variant::nominal(Section::Experiment, &o),
             &o,
         )
@@ -182,7 +182,7 @@ fn model_law_estimates_a_load_it_was_not_told() {
 fn estimated_load_after_run(profile: &BenchProfile, plant_kg: f64, told_kg: f64) -> f32 {
     let mut bench = VirtualBench::new(plant_params(profile), 1).expect("bench");
     let mut configure = profile.to_configure_with_load(GainSet::Experiment, told_kg);
-    configure.controller = Controller::ModelBased.into();
+    configure.controller = ControllerKind::ModelBased;
     configure.heartbeat_timeout_ms = 0;
     let trajectory = TrajectorySpec::parse("sine:20:1")
         .expect("spec")

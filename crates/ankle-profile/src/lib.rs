@@ -30,14 +30,19 @@
 //! `physics_step_s`).
 
 mod error;
+mod names;
 mod profile;
 mod trajectory;
 mod validate;
 
 pub use error::ProfileError;
+pub use names::{
+    CONTROLLER_NAMES, MODE_NAMES, controller_name, controller_serde, mode_from_name, mode_name,
+    mode_serde, parse_controller,
+};
 pub use profile::{
-    AirSection, AnkleSection, BenchMode, BenchProfile, BenchSection, ControlSection, Controller,
-    ForceCoefficients, GainSet, Gains, GainsSection, LimitsSection, PhysicsSection, PmaSection,
-    SensorsSection, ValveSection,
+    AirSection, AnkleSection, BenchProfile, BenchSection, ControlSection, ForceCoefficients,
+    GainSet, Gains, GainsSection, LimitsSection, PhysicsSection, PmaSection, SensorsSection,
+    ValveSection,
 };
 pub use trajectory::{MAX_DURATION_S, TrajectoryError, TrajectorySpec};

@@ -10,37 +10,15 @@ use serde::{Deserialize, Serialize};
 use crate::error::ProfileError;
 use crate::validate::Checker;
 
-/// Actuation mode of the bench (paper section 3, Fig. 6); TOML: `"s-pma"`,
-/// `"d-pma"`, `"multi-pma"`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum BenchMode {
-    /// One PMA per side, always recruited.
-    SPma,
-    /// Two PMAs per side, always both recruited.
-    DPma,
-    /// 2..=4 PMAs per side, recruited by force matching (Fig. 5).
-    MultiPma,
-}
-
-impl From<BenchMode> for Mode {
-    fn from(mode: BenchMode) -> Self {
-        match mode {
-            BenchMode::SPma => Mode::SPma,
-            BenchMode::DPma => Mode::DPma,
-            BenchMode::MultiPma => Mode::MultiPma,
-        }
-    }
-}
-
 /// `[bench]`: what this bench is.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BenchSection {
     /// One line for operators.
     pub description: String,
-    /// Actuation mode.
-    pub mode: BenchMode,
+    /// Actuation mode (TOML: `"s-pma"`, `"d-pma"` or `"multi-pma"`).
+    #[serde(with = "crate::names::mode_serde")]
+    pub mode: Mode,
     /// PMAs mounted per side (S-PMA 1, D-PMA 2, Multi-PMA 2..=4).
     pub pmas_per_side: u8,
 }
@@ -164,55 +142,6 @@ pub struct SensorsSection {
     pub force_noise_std_n: f64,
 }
 
-/// Control law in the firmware; TOML: `"paper"` or `"model"`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Controller {
-    /// PID + 20 Hz PWM + force-matching recruitment (section 3.1).
-    Paper,
-    /// Model-based feed-forward with pressure feedback, look-ahead
-    /// recruitment and an online load estimate (`ankle_firmware::model_law`).
-    #[serde(rename = "model")]
-    ModelBased,
-}
-
-impl Controller {
-    /// `"paper"` or `"model"` (the TOML and command-line names).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Controller::Paper => "paper",
-            Controller::ModelBased => "model",
-        }
-    }
-}
-
-impl From<Controller> for ControllerKind {
-    fn from(c: Controller) -> Self {
-        match c {
-            Controller::Paper => ControllerKind::Paper,
-            Controller::ModelBased => ControllerKind::ModelBased,
-        }
-    }
-}
-
-impl std::fmt::Display for Controller {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl std::str::FromStr for Controller {
-    type Err = ProfileError;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "paper" => Ok(Controller::Paper),
-            "model" => Ok(Controller::ModelBased),
-            other => Err(ProfileError::UnknownController(other.to_owned())),
-        }
-    }
-}
-
 /// The paper's two gain sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -279,8 +208,9 @@ pub struct GainsSection {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlSection {
-    /// Control law.
-    pub controller: Controller,
+    /// Control law (TOML: `"paper"` or `"model"`).
+    #[serde(with = "crate::names::controller_serde")]
+    pub controller: ControllerKind,
     /// Control period, µs.
     pub control_period_us: u32,
     /// PWM carrier (and recruitment) period, µs; a multiple of the control period.
@@ -421,9 +351,9 @@ impl BenchProfile {
         let gains = self.gains(set);
         let f = &self.pma.force;
         Configure {
-            mode: self.bench.mode.into(),
+            mode: self.bench.mode,
             pmas_per_side: self.bench.pmas_per_side,
-            controller: self.control.controller.into(),
+            controller: self.control.controller,
             gains: PidGains {
                 kp_pct_per_deg: gains.kp_pct_per_deg as f32,
                 ki_pct_per_deg_s: gains.ki_pct_per_deg_s as f32,
@@ -479,9 +409,9 @@ impl BenchProfile {
     fn validate_bench(&self, c: &Checker) -> Result<(), ProfileError> {
         let n = self.bench.pmas_per_side;
         let (ok, reason) = match self.bench.mode {
-            BenchMode::SPma => (n == 1, "mode s-pma needs exactly 1 PMA per side"),
-            BenchMode::DPma => (n == 2, "mode d-pma needs exactly 2 PMAs per side"),
-            BenchMode::MultiPma => (
+            Mode::SPma => (n == 1, "mode s-pma needs exactly 1 PMA per side"),
+            Mode::DPma => (n == 2, "mode d-pma needs exactly 2 PMAs per side"),
+            Mode::MultiPma => (
                 (2..=4).contains(&n),
                 "mode multi-pma needs 2..=4 PMAs per side",
             ),

@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use ankle_profile::{BenchMode, BenchProfile, Controller, GainSet, ProfileError};
+use ankle_profile::{BenchProfile, GainSet, ProfileError, controller_name, parse_controller};
+use ankle_protocol::ControllerKind;
 use ankle_protocol::Mode;
 
 fn configs_dir() -> PathBuf {
@@ -24,10 +25,10 @@ fn invalid(result: Result<BenchProfile, ProfileError>) -> (String, String, Strin
 #[test]
 fn every_profile_loads_with_its_mode() {
     let cases = [
-        ("s-pma", BenchMode::SPma, 1),
-        ("d-pma", BenchMode::DPma, 2),
-        ("multi-pma-2", BenchMode::MultiPma, 2),
-        ("multi-pma-4", BenchMode::MultiPma, 4),
+        ("s-pma", Mode::SPma, 1),
+        ("d-pma", Mode::DPma, 2),
+        ("multi-pma-2", Mode::MultiPma, 2),
+        ("multi-pma-4", Mode::MultiPma, 4),
     ];
     for (name, mode, n) in cases {
         let profile = BenchProfile::load(configs_dir().join(format!("{name}.toml")))
@@ -190,17 +191,17 @@ fn gain_set_names_parse() {
 #[test]
 fn controller_key_chooses_the_control_law() {
     assert_eq!(
-        "paper".parse::<Controller>().expect("known"),
-        Controller::Paper
+        parse_controller("paper").expect("known"),
+        ControllerKind::Paper
     );
     assert_eq!(
-        "model".parse::<Controller>().expect("known"),
-        Controller::ModelBased
+        parse_controller("model").expect("known"),
+        ControllerKind::ModelBased
     );
-    assert_eq!(Controller::ModelBased.to_string(), "model");
-    assert!("pid".parse::<Controller>().is_err());
+    assert_eq!(controller_name(ControllerKind::ModelBased), "model");
+    assert!(parse_controller("pid").is_err());
     let profile = BenchProfile::load(configs_dir().join("multi-pma-4.toml")).expect("loads");
-    assert_eq!(profile.control.controller, Controller::Paper);
+    assert_eq!(profile.control.controller, ControllerKind::Paper);
     let text = reference_text().replace("controller = \"paper\"", "controller = \"model\"");
     let path = std::env::temp_dir().join(format!("model-law-{}.toml", std::process::id()));
     std::fs::write(&path, text).expect("temp profile");
@@ -208,6 +209,23 @@ fn controller_key_chooses_the_control_law() {
     let _ = std::fs::remove_file(&path);
     assert_eq!(
         model.to_configure(GainSet::Experiment).controller,
-        ankle_protocol::ControllerKind::ModelBased
+        ControllerKind::ModelBased
     );
+}
+
+/// The profile holds the protocol's `Mode` and `ControllerKind`; their TOML
+/// names stay `"multi-pma"` and `"paper"`, both ways, and a wire spelling is
+/// refused with the key.
+#[test]
+fn mode_and_controller_keep_their_toml_names() {
+    let profile = BenchProfile::load(configs_dir().join("multi-pma-4.toml")).expect("loads");
+    assert_eq!(profile.bench.mode, Mode::MultiPma);
+    let bench = toml::to_string(&profile.bench).expect("serialises");
+    assert!(bench.contains("mode = \"multi-pma\""), "{bench}");
+    let control = toml::to_string(&profile.control).expect("serialises");
+    assert!(control.contains("controller = \"paper\""), "{control}");
+    let text = reference_text().replace("mode = \"multi-pma\"", "mode = \"MultiPma\"");
+    let (_, key, reason) = invalid(BenchProfile::from_toml_str("bad-mode", &text));
+    assert_eq!(key, "bench.mode");
+    assert!(reason.contains("multi-pma"), "{reason}");
 }

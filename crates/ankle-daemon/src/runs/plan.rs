@@ -5,7 +5,10 @@ use std::collections::BTreeMap;
 use ankle_protocol::{Configure, EmulatorCommand, FaultInjection, Side, TrajPoint, Trajectory};
 
 use super::model::{FaultKind, MeasurementLimit, SideName};
-use ankle_profile::{BenchProfile, Controller, GainSet, MAX_DURATION_S, TrajectorySpec};
+use ankle_profile::{
+    BenchProfile, GainSet, MAX_DURATION_S, TrajectorySpec, controller_name, mode_name,
+    parse_controller,
+};
 use serde::Serialize;
 use utoipa::ToSchema;
 
@@ -162,10 +165,7 @@ impl ProfileCatalog {
             .map(|p| ProfileSummary {
                 name: p.name().to_owned(),
                 description: p.bench.description.clone(),
-                mode: serde_json::to_value(p.bench.mode)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_owned))
-                    .unwrap_or_default(),
+                mode: mode_name(p.bench.mode).to_owned(),
                 pmas_per_side: p.bench.pmas_per_side,
                 default_gains: p.default_gain_set().to_string(),
                 load_mass_kg: p.ankle.load_mass_kg,
@@ -236,9 +236,7 @@ pub fn build_plan(
     };
     let controller = match &request.controller {
         None => profile.control.controller,
-        Some(name) => name
-            .parse::<Controller>()
-            .map_err(|e| invalid("controller", e.to_string()))?,
+        Some(name) => parse_controller(name).map_err(|e| invalid("controller", e.to_string()))?,
     };
     let load_kg = finite(
         "load_kg",
@@ -257,14 +255,14 @@ pub fn build_plan(
     let (faults_before_arm, faults_after_start, faults_timed) =
         plan_faults(profile, &request.faults, duration_s)?;
     let mut configure = profile.to_configure_with_load(gains, load_kg);
-    configure.controller = controller.into();
+    configure.controller = controller;
     if let Some(ms) = options.heartbeat_timeout_ms {
         configure.heartbeat_timeout_ms = ms;
     }
     request.load_kg = Some(load_kg);
     request.seed = Some(seed);
     request.gains = Some(gains.to_string());
-    request.controller = Some(controller.to_string());
+    request.controller = Some(controller_name(controller).to_owned());
     let plan = RunPlan {
         configure,
         set_plant: EmulatorCommand::SetPlant {

@@ -5,9 +5,9 @@
 use ankle_analysis::{MetricsAccumulator, RunMetrics, StallCriteria};
 use ankle_firmware::StateFlags;
 use ankle_model::PlantParams;
-use ankle_profile::{BenchProfile, Controller, GainSet, TrajectorySpec};
+use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
 use ankle_protocol as proto;
-use ankle_protocol::{EmulatorCommand, HostToMcu, McuToHost, Telemetry};
+use ankle_protocol::{ControllerKind, EmulatorCommand, HostToMcu, McuToHost, Telemetry};
 use serde::Serialize;
 
 use crate::offline::plant_params::plant_params;
@@ -72,7 +72,7 @@ pub struct SimulateRequest<'a> {
     /// profile's load while the plant carries another.
     pub told_load_kg: Option<f64>,
     /// Control law (`None`: the profile's `[control] controller`).
-    pub controller: Option<Controller>,
+    pub controller: Option<ControllerKind>,
     /// Gain set.
     pub gains: GainSet,
     /// Seed of the plant's noise.
@@ -118,7 +118,7 @@ impl<'a> SimulateRequest<'a> {
     }
 
     /// The control law of the run.
-    pub fn controller(&self) -> Controller {
+    pub fn controller(&self) -> ControllerKind {
         self.controller.unwrap_or(self.profile.control.controller)
     }
 }
@@ -293,7 +293,7 @@ pub fn simulate_with_truth(
     let mut configure = req
         .profile
         .to_configure_with_load(req.gains, req.told_load_kg());
-    configure.controller = req.controller().into();
+    configure.controller = req.controller();
     host.send("Configure", &HostToMcu::Configure(configure))?;
     host.send(
         "SetPlant",

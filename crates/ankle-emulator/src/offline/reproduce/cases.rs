@@ -5,7 +5,8 @@
 use std::path::PathBuf;
 
 use ankle_analysis::StallCriteria;
-use ankle_profile::{Controller, GainSet};
+use ankle_profile::GainSet;
+use ankle_protocol::ControllerKind;
 use serde::Serialize;
 
 use crate::offline::simulate::PlantOverrides;
@@ -247,20 +248,20 @@ pub fn robustness_cases(options: &ReproduceOptions) -> Vec<(PaperCase, Variant)>
 /// Every run of `reproduce`: each paper case with the paper's controller,
 /// each experiment case also with the model-based one, then each robustness
 /// case with both.
-pub fn all_runs(options: &ReproduceOptions) -> Vec<(PaperCase, Controller, Variant)> {
+pub fn all_runs(options: &ReproduceOptions) -> Vec<(PaperCase, ControllerKind, Variant)> {
     let mut runs = Vec::new();
     for case in paper_cases() {
         let variant = Variant::nominal(case.section, options);
         if case.section == Section::Experiment {
-            runs.push((case.clone(), Controller::Paper, variant.clone()));
-            runs.push((case, Controller::ModelBased, variant));
+            runs.push((case.clone(), ControllerKind::Paper, variant.clone()));
+            runs.push((case, ControllerKind::ModelBased, variant));
         } else {
-            runs.push((case, Controller::Paper, variant));
+            runs.push((case, ControllerKind::Paper, variant));
         }
     }
     for (case, variant) in robustness_cases(options) {
-        runs.push((case.clone(), Controller::Paper, variant.clone()));
-        runs.push((case, Controller::ModelBased, variant));
+        runs.push((case.clone(), ControllerKind::Paper, variant.clone()));
+        runs.push((case, ControllerKind::ModelBased, variant));
     }
     runs
 }

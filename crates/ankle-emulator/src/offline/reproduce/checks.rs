@@ -1,7 +1,7 @@
 //! The comparisons with the paper (docs/model.md §4) and the tolerances
 //! they are judged with (§4.4).
 
-use ankle_profile::Controller;
+use ankle_protocol::ControllerKind;
 use serde::Serialize;
 
 use super::cases::{ROBUSTNESS_PROFILE, Section, section_name};
@@ -35,7 +35,14 @@ fn find<'a>(
     profile: &str,
     omega: f64,
 ) -> Option<&'a CaseResult> {
-    find_run(cases, section, profile, omega, Controller::Paper, "nominal")
+    find_run(
+        cases,
+        section,
+        profile,
+        omega,
+        ControllerKind::Paper,
+        "nominal",
+    )
 }
 
 /// The run of `controller` in `variant` of a case.
@@ -44,7 +51,7 @@ pub fn find_run<'a>(
     section: Section,
     profile: &str,
     omega: f64,
-    controller: Controller,
+    controller: ControllerKind,
     variant: &str,
 ) -> Option<&'a CaseResult> {
     cases.iter().find(|c| {
@@ -81,7 +88,7 @@ pub fn compare_with_paper(cases: &[CaseResult]) -> Vec<Check> {
     let mut checks = Vec::new();
     for c in cases
         .iter()
-        .filter(|c| c.controller == Controller::Paper && c.section != Section::Robustness)
+        .filter(|c| c.controller == ControllerKind::Paper && c.section != Section::Robustness)
     {
         case_checks(c, &mut checks);
     }
@@ -100,7 +107,7 @@ pub(super) fn paper_twin<'a>(
         model.section,
         &model.profile,
         model.omega_rad_s,
-        Controller::Paper,
+        ControllerKind::Paper,
         &model.variant,
     )
 }
@@ -123,7 +130,7 @@ fn case_label(c: &CaseResult) -> String {
 fn controller_checks(cases: &[CaseResult], checks: &mut Vec<Check>) {
     for model in cases
         .iter()
-        .filter(|c| c.controller == Controller::ModelBased)
+        .filter(|c| c.controller == ControllerKind::ModelBased)
     {
         let Some(paper) = paper_twin(cases, model) else {
             continue;

@@ -1,6 +1,7 @@
 //! The report as text (the `--json` form is the report's `Serialize`).
 
-use ankle_profile::Controller;
+use ankle_profile::controller_name;
+use ankle_protocol::ControllerKind;
 
 use super::ReproduceReport;
 use super::cases::{Section, section_name};
@@ -27,7 +28,7 @@ fn render_paper_cases(report: &ReproduceReport) -> String {
     for c in report
         .cases
         .iter()
-        .filter(|c| c.controller == Controller::Paper && c.section != Section::Robustness)
+        .filter(|c| c.controller == ControllerKind::Paper && c.section != Section::Robustness)
     {
         let paper_range = match (c.paper_err_min_deg, c.paper_err_max_deg) {
             (Some(lo), Some(hi)) => format!("[{lo:.1}, {hi:.1}]"),
@@ -92,7 +93,7 @@ fn render_controller_comparison(report: &ReproduceReport) -> String {
     for model in report
         .cases
         .iter()
-        .filter(|c| c.controller == Controller::ModelBased)
+        .filter(|c| c.controller == ControllerKind::ModelBased)
     {
         let Some(paper) = paper_twin(&report.cases, model) else {
             continue;
@@ -143,7 +144,7 @@ fn render_recruitment_and_checks(report: &ReproduceReport) -> String {
             section_name(c.section),
             c.profile,
             c.omega_rad_s,
-            c.controller,
+            controller_name(c.controller),
             c.recruitment_changes,
             line.join(", ")
         );

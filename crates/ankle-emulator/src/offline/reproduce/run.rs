@@ -2,7 +2,8 @@
 //! paper's figures.
 
 use ankle_analysis::{RecruitmentSegment, summarize_timeline};
-use ankle_profile::{BenchProfile, Controller, GainSet, TrajectorySpec};
+use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
+use ankle_protocol::ControllerKind;
 use serde::Serialize;
 
 use super::cases::{AMPLITUDE_DEG, PaperCase, ReproduceOptions, Section, Variant};
@@ -17,7 +18,8 @@ pub struct CaseResult {
     /// `simulation`, `experiment` or `robustness`.
     pub section: Section,
     /// Control law: `paper` or `model`.
-    pub controller: Controller,
+    #[serde(with = "ankle_profile::controller_serde")]
+    pub controller: ControllerKind,
     /// What the case changes from its section's setting (`nominal` if nothing).
     pub variant: String,
     /// Profile file stem.
@@ -106,14 +108,14 @@ pub fn run_case(
     options: &ReproduceOptions,
 ) -> Result<CaseResult, ReproduceError> {
     let variant = Variant::nominal(case.section, options);
-    run_case_with(case, Controller::Paper, &variant, options)
+    run_case_with(case, ControllerKind::Paper, &variant, options)
 }
 
 /// Run one case with `controller` in `variant` of its setting (the
 /// controller is told the options' load, whatever the plant carries).
 pub fn run_case_with(
     case: &PaperCase,
-    controller: Controller,
+    controller: ControllerKind,
     variant: &Variant,
     options: &ReproduceOptions,
 ) -> Result<CaseResult, ReproduceError> {
