@@ -15,11 +15,13 @@
 //! features of serde and postcard. Byte-level specification:
 //! `protocol/SPEC.md`.
 
+pub mod fault_detail;
 pub mod framing;
 pub mod messages;
 pub mod samples;
 pub mod version;
 
+pub use fault_detail::FaultText;
 pub use framing::*;
 pub use messages::*;
 pub use version::*;

@@ -52,7 +52,7 @@ pub struct Envelope<M> {
 // ---------------------------------------------------------------------------
 
 /// One side of the antagonistic drive.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema, MaxSize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Schema, MaxSize)]
 pub enum Side {
     /// Side A: the agonist for positive (counterclockwise) rotation; contracts as θ grows.
     A,
@@ -60,11 +60,29 @@ pub enum Side {
     B,
 }
 
+impl Side {
+    /// +1 for side A, −1 for side B: the sign of the rotation this side drives.
+    pub const fn direction(self) -> f32 {
+        match self {
+            Side::A => 1.0,
+            Side::B => -1.0,
+        }
+    }
+
+    /// The opposite side.
+    pub const fn other(self) -> Side {
+        match self {
+            Side::A => Side::B,
+            Side::B => Side::A,
+        }
+    }
+}
+
 /// Why something happened: the reason of a state change, fault or end of run.
 ///
 /// On the wire this is the variant index as a one-byte varint; the explicit
 /// discriminants equal those indices.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema, MaxSize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Schema, MaxSize)]
 #[repr(u8)]
 pub enum Reason {
     /// No particular reason (e.g. initial state).
@@ -129,10 +147,13 @@ pub enum ErrorCode {
     TableFull = 11,
     /// Refused because the e-stop is latched.
     EStopLatched = 12,
+    /// Refused because the last `Hello` failed (version or fingerprint
+    /// mismatch): nothing but a matching `Hello` is accepted until then.
+    NoHandshake = 13,
 }
 
 /// State of the bench's safety supervisor.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema, MaxSize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Schema, MaxSize)]
 #[repr(u8)]
 pub enum BenchState {
     /// Valves closed (PMAs vented), waiting for configure / trajectory / arm.
@@ -147,6 +168,37 @@ pub enum BenchState {
     SafeState = 4,
     /// Emergency stop latched: safe state until `EStopReset`.
     EStopLatched = 5,
+}
+
+impl BenchState {
+    /// Whether the supervisor watches limits and heartbeat in this state
+    /// (Armed, Running, Stopping).
+    pub const fn is_active(self) -> bool {
+        matches!(
+            self,
+            BenchState::Armed | BenchState::Running | BenchState::Stopping
+        )
+    }
+
+    /// Whether the control law drives the valves in this state (Running, Stopping).
+    pub const fn is_controlling(self) -> bool {
+        matches!(self, BenchState::Running | BenchState::Stopping)
+    }
+}
+
+impl Reason {
+    /// Whether a safe state with this reason counts as a fault (flag `FAULT`).
+    pub const fn is_fault(self) -> bool {
+        matches!(
+            self,
+            Reason::HeartbeatLost
+                | Reason::AngleLimit
+                | Reason::PressureLimit
+                | Reason::ForceLimit
+                | Reason::SensorFault
+                | Reason::InternalFault
+        )
+    }
 }
 
 /// Severity of a [`McuToHost::Log`] line.
@@ -168,7 +220,7 @@ pub enum LogLevel {
 // ---------------------------------------------------------------------------
 
 /// Actuation mode (paper section 3, Fig. 6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema, MaxSize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Schema, MaxSize)]
 pub enum Mode {
     /// One PMA per side, always recruited.
     SPma,
@@ -179,7 +231,7 @@ pub enum Mode {
 }
 
 /// Which control law the firmware runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Schema, MaxSize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Schema, MaxSize)]
 pub enum ControllerKind {
     /// The paper's PID + PWM + force-matching recruitment (section 3.1).
     Paper,
@@ -197,6 +249,23 @@ pub struct PidGains {
     pub ki_pct_per_deg_s: f32,
     /// Derivative gain, % duty per (degree / second) of error rate.
     pub kd_pct_s_per_deg: f32,
+}
+
+impl PidGains {
+    /// The paper's simulation-section gains: Kp = 50 %/°, Ki = 0,
+    /// Kd = 5 %/(°/s) (docs/model.md §5).
+    pub const SIMULATION: Self = Self {
+        kp_pct_per_deg: 50.0,
+        ki_pct_per_deg_s: 0.0,
+        kd_pct_s_per_deg: 5.0,
+    };
+    /// The paper's experiment-section gains: Kp = 1000 %/rad = 17.453 %/°,
+    /// Ki = 0, Kd = 50 %/(rad/s) = 0.87266 %/(°/s) (docs/model.md §5).
+    pub const EXPERIMENT: Self = Self {
+        kp_pct_per_deg: 1000.0 * core::f32::consts::PI / 180.0,
+        ki_pct_per_deg_s: 0.0,
+        kd_pct_s_per_deg: 50.0 * core::f32::consts::PI / 180.0,
+    };
 }
 
 /// Limits whose violation sends the bench to the safe state.
@@ -258,6 +327,28 @@ pub struct LoadModel {
     pub damping_nms_per_rad: f32,
 }
 
+impl LoadModel {
+    /// The paper's bench (docs/model.md §2) with load mass `load_mass_kg`:
+    /// m1 = 0.5 kg, d1 = 0.172 m, c = 1.5 N·m·s/rad, and
+    /// J = J1 + (m1 d1² + 4 m2 d1²) / 4 + J_wheel (eq 10) with
+    /// J1 = m1 d1² / 12 and the 0.2 kg, r = 0.045 m driving wheel as a disc
+    /// (J_wheel = ½ · 0.2 kg · r²).
+    pub fn paper(load_mass_kg: f32) -> Self {
+        let m1 = 0.5_f32;
+        let d1 = 0.172_f32;
+        let r = 0.045_f32;
+        let j1 = m1 * d1 * d1 / 12.0;
+        let j_wheel = 0.5 * 0.2 * r * r;
+        Self {
+            foot_mass_kg: m1,
+            load_mass_kg,
+            sole_distance_m: d1,
+            inertia_kgm2: j1 + (m1 * d1 * d1 + 4.0 * load_mass_kg * d1 * d1) / 4.0 + j_wheel,
+            damping_nms_per_rad: 1.5,
+        }
+    }
+}
+
 /// Everything the control core needs to run: mode, gains, timing, limits, model.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Schema, MaxSize)]
 pub struct Configure {
@@ -292,60 +383,129 @@ pub struct Configure {
 }
 
 impl Configure {
-    /// Check the configuration for values the control core cannot run with.
+    /// The one validator of a `Configure` (the MCU runs it before taking the
+    /// configuration; the host may run it before sending): every value the
+    /// control core relies on, with the offending field named.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_pma_count()?;
+        self.validate_timing()?;
+        self.validate_control()?;
+        self.validate_limits()?;
+        self.validate_models()
+    }
+
+    /// Number of control periods in one PWM period.
+    pub fn ticks_per_pwm_period(&self) -> u32 {
+        self.pwm_period_us / self.control_period_us.max(1)
+    }
+
+    /// Control period, seconds.
+    pub fn control_period_s(&self) -> f32 {
+        self.control_period_us as f32 * 1e-6
+    }
+
+    fn validate_pma_count(&self) -> Result<(), ConfigError> {
         let n = self.pmas_per_side;
-        let n_ok = match self.mode {
+        let ok = match self.mode {
             Mode::SPma => n == 1,
             Mode::DPma => n == 2,
             Mode::MultiPma => (2..=MAX_PMAS_PER_SIDE).contains(&n),
         };
-        if !n_ok {
-            return Err(ConfigError::PmaCount {
+        if ok {
+            Ok(())
+        } else {
+            Err(ConfigError::PmaCount {
                 mode: self.mode,
                 pmas_per_side: n,
-            });
+            })
         }
-        if self.control_period_us == 0
-            || self.pwm_period_us == 0
-            || !self.pwm_period_us.is_multiple_of(self.control_period_us)
-        {
-            return Err(ConfigError::Periods);
+    }
+
+    fn validate_timing(&self) -> Result<(), ConfigError> {
+        let ctrl = self.control_period_us;
+        let pwm = self.pwm_period_us;
+        if ctrl == 0 || pwm == 0 || !pwm.is_multiple_of(ctrl) || pwm / ctrl < 2 {
+            return Err(ConfigError::Periods {
+                control_period_us: ctrl,
+                pwm_period_us: pwm,
+            });
         }
         if self.telemetry_divider == 0 {
             return Err(ConfigError::TelemetryDivider);
         }
-        let l = &self.limits;
-        let finite = [
-            self.gains.kp_pct_per_deg,
-            self.gains.ki_pct_per_deg_s,
-            self.gains.kd_pct_s_per_deg,
-            self.error_band_deg,
-            self.recruitment_margin,
-            l.angle_min_deg,
-            l.angle_max_deg,
-            l.pressure_max_mpa,
-            l.force_max_n,
-            self.actuator.supply_mpa,
-            self.actuator.pulley_radius_m,
-        ];
-        if finite.iter().any(|v| !v.is_finite()) {
-            return Err(ConfigError::NotFinite);
-        }
-        if l.angle_min_deg >= l.angle_max_deg || l.pressure_max_mpa <= 0.0 || l.force_max_n <= 0.0 {
-            return Err(ConfigError::Limits);
-        }
-        if self.actuator.pulley_radius_m <= 0.0 || self.actuator.supply_mpa <= 0.0 {
-            return Err(ConfigError::Actuator);
-        }
         Ok(())
+    }
+
+    fn validate_control(&self) -> Result<(), ConfigError> {
+        let g = &self.gains;
+        check_non_negative("gains.kp_pct_per_deg", g.kp_pct_per_deg)?;
+        check_non_negative("gains.ki_pct_per_deg_s", g.ki_pct_per_deg_s)?;
+        check_non_negative("gains.kd_pct_s_per_deg", g.kd_pct_s_per_deg)?;
+        check_non_negative("error_band_deg", self.error_band_deg)?;
+        check_non_negative("recruitment_margin", self.recruitment_margin)
+    }
+
+    fn validate_limits(&self) -> Result<(), ConfigError> {
+        let l = &self.limits;
+        check_finite("limits.angle_min_deg", l.angle_min_deg)?;
+        check_finite("limits.angle_max_deg", l.angle_max_deg)?;
+        if l.angle_min_deg >= l.angle_max_deg {
+            return Err(ConfigError::AngleLimits);
+        }
+        check_positive("limits.pressure_max_mpa", l.pressure_max_mpa)?;
+        check_positive("limits.force_max_n", l.force_max_n)
+    }
+
+    fn validate_models(&self) -> Result<(), ConfigError> {
+        let act = &self.actuator;
+        for c in act.a.iter() {
+            check_finite("actuator.a", *c)?;
+        }
+        for c in act.b.iter() {
+            check_finite("actuator.b", *c)?;
+        }
+        check_positive("actuator.supply_mpa", act.supply_mpa)?;
+        check_positive("actuator.pulley_radius_m", act.pulley_radius_m)?;
+        check_finite("actuator.pretension_mm", act.pretension_mm)?;
+        let load = &self.load_model;
+        check_non_negative("load_model.foot_mass_kg", load.foot_mass_kg)?;
+        check_non_negative("load_model.load_mass_kg", load.load_mass_kg)?;
+        check_non_negative("load_model.sole_distance_m", load.sole_distance_m)?;
+        check_positive("load_model.inertia_kgm2", load.inertia_kgm2)?;
+        check_non_negative("load_model.damping_nms_per_rad", load.damping_nms_per_rad)
+    }
+}
+
+fn check_finite(field: &'static str, value: f32) -> Result<(), ConfigError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError::NotFinite { field })
+    }
+}
+
+fn check_non_negative(field: &'static str, value: f32) -> Result<(), ConfigError> {
+    check_finite(field, value)?;
+    if value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::OutOfRange { field })
+    }
+}
+
+fn check_positive(field: &'static str, value: f32) -> Result<(), ConfigError> {
+    check_finite(field, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::OutOfRange { field })
     }
 }
 
 /// Why [`Configure::validate`] refused a configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum ConfigError {
-    /// `pmas_per_side` does not fit the mode.
+    /// `pmas_per_side` does not fit the mode (S-PMA 1, D-PMA 2, Multi-PMA 2..=4).
     #[error("{pmas_per_side} PMAs per side is not valid for mode {mode:?}")]
     PmaCount {
         /// The configured mode.
@@ -353,23 +513,34 @@ pub enum ConfigError {
         /// The configured count.
         pmas_per_side: u8,
     },
-    /// Zero periods, or the PWM period is not a multiple of the control period.
+    /// A zero period, or the PWM period is not a multiple (≥ 2) of the control period.
     #[error(
-        "control and PWM periods must be non-zero and pwm_period_us a multiple of control_period_us"
+        "pwm_period_us ({pwm_period_us}) must be a multiple ≥ 2 of a non-zero control_period_us ({control_period_us})"
     )]
-    Periods,
+    Periods {
+        /// Configured control period, µs.
+        control_period_us: u32,
+        /// Configured PWM period, µs.
+        pwm_period_us: u32,
+    },
     /// `telemetry_divider` is 0.
     #[error("telemetry_divider must be at least 1")]
     TelemetryDivider,
-    /// A gain, band, margin or limit is NaN or infinite.
-    #[error("a gain, band, margin or limit is not finite")]
-    NotFinite,
-    /// Limits are empty or not positive.
-    #[error("angle_min_deg must be below angle_max_deg and pressure/force limits positive")]
-    Limits,
-    /// Pulley radius or supply pressure not positive.
-    #[error("pulley_radius_m and supply_mpa must be positive")]
-    Actuator,
+    /// A value is NaN or infinite.
+    #[error("{field} is not finite")]
+    NotFinite {
+        /// The offending field (dotted path in `Configure`).
+        field: &'static str,
+    },
+    /// A value is negative (or zero where it must be positive).
+    #[error("{field} is out of range")]
+    OutOfRange {
+        /// The offending field (dotted path in `Configure`).
+        field: &'static str,
+    },
+    /// `limits.angle_min_deg` is not below `limits.angle_max_deg`.
+    #[error("limits.angle_min_deg must be below limits.angle_max_deg")]
+    AngleLimits,
 }
 
 // ---------------------------------------------------------------------------
@@ -795,8 +966,11 @@ pub enum McuToHost {
         /// Why.
         code: ErrorCode,
     },
-    /// Point table flow control.
+    /// Point table flow control: the answer to the `BeginPoints` or
+    /// `PointsChunk` with this envelope `seq` when it was accepted.
     ChunkAck {
+        /// `seq` of the accepted `BeginPoints` / `PointsChunk` envelope.
+        seq: u32,
         /// Index of the next point the MCU expects (= points received so far).
         next_offset: u32,
         /// Points the host may send beyond `next_offset` before the next `ChunkAck`.

@@ -249,7 +249,7 @@ pub fn host_to_mcu_samples() -> [(&'static str, HostToMcu); 28] {
 }
 
 /// MCU → host samples: every variant.
-pub fn mcu_to_host_samples() -> [(&'static str, McuToHost); 14] {
+pub fn mcu_to_host_samples() -> [(&'static str, McuToHost); 27] {
     [
         (
             "hello_reply_virtual",
@@ -302,6 +302,7 @@ pub fn mcu_to_host_samples() -> [(&'static str, McuToHost); 14] {
         (
             "chunk_ack",
             McuToHost::ChunkAck {
+                seq: 9,
                 next_offset: 32,
                 window: 64,
             },
@@ -340,6 +341,98 @@ pub fn mcu_to_host_samples() -> [(&'static str, McuToHost); 14] {
                 reason: Reason::HeartbeatLost,
                 detail: 512,
             }),
+        ),
+        // One Nack per error code (`nack_not_virtual` above is the 14th).
+        (
+            "nack_bad_state",
+            McuToHost::Nack {
+                seq: 20,
+                code: ErrorCode::BadState,
+            },
+        ),
+        (
+            "nack_bad_config",
+            McuToHost::Nack {
+                seq: 21,
+                code: ErrorCode::BadConfig,
+            },
+        ),
+        (
+            "nack_bad_trajectory",
+            McuToHost::Nack {
+                seq: 22,
+                code: ErrorCode::BadTrajectory,
+            },
+        ),
+        (
+            "nack_unsupported",
+            McuToHost::Nack {
+                seq: 23,
+                code: ErrorCode::Unsupported,
+            },
+        ),
+        (
+            "nack_busy",
+            McuToHost::Nack {
+                seq: 24,
+                code: ErrorCode::Busy,
+            },
+        ),
+        (
+            "nack_version_mismatch",
+            McuToHost::Nack {
+                seq: 25,
+                code: ErrorCode::VersionMismatch,
+            },
+        ),
+        (
+            "nack_fingerprint_mismatch",
+            McuToHost::Nack {
+                seq: 26,
+                code: ErrorCode::FingerprintMismatch,
+            },
+        ),
+        (
+            "nack_not_configured",
+            McuToHost::Nack {
+                seq: 27,
+                code: ErrorCode::NotConfigured,
+            },
+        ),
+        (
+            "nack_no_trajectory",
+            McuToHost::Nack {
+                seq: 28,
+                code: ErrorCode::NoTrajectory,
+            },
+        ),
+        (
+            "nack_chunk_out_of_order",
+            McuToHost::Nack {
+                seq: 29,
+                code: ErrorCode::ChunkOutOfOrder,
+            },
+        ),
+        (
+            "nack_table_full",
+            McuToHost::Nack {
+                seq: 30,
+                code: ErrorCode::TableFull,
+            },
+        ),
+        (
+            "nack_e_stop_latched",
+            McuToHost::Nack {
+                seq: 31,
+                code: ErrorCode::EStopLatched,
+            },
+        ),
+        (
+            "nack_no_handshake",
+            McuToHost::Nack {
+                seq: 32,
+                code: ErrorCode::NoHandshake,
+            },
         ),
     ]
 }

@@ -230,13 +230,48 @@ fn configure_validation() {
         pwm_period_us: 50_500,
         ..paper_experiment_configure(4)
     };
-    assert_eq!(odd_pwm.validate(), Err(ConfigError::Periods));
+    assert!(matches!(
+        odd_pwm.validate(),
+        Err(ConfigError::Periods {
+            pwm_period_us: 50_500,
+            ..
+        })
+    ));
+    let ratio_one = Configure {
+        pwm_period_us: 1_000,
+        ..paper_experiment_configure(4)
+    };
+    assert!(
+        matches!(ratio_one.validate(), Err(ConfigError::Periods { .. })),
+        "a PWM period of one control period has no duty resolution"
+    );
     let mut nan_gain = paper_experiment_configure(4);
     nan_gain.gains.kp_pct_per_deg = f32::NAN;
-    assert_eq!(nan_gain.validate(), Err(ConfigError::NotFinite));
+    assert_eq!(
+        nan_gain.validate(),
+        Err(ConfigError::NotFinite {
+            field: "gains.kp_pct_per_deg"
+        })
+    );
+    let mut negative_gain = paper_experiment_configure(4);
+    negative_gain.gains.kd_pct_s_per_deg = -1.0;
+    assert_eq!(
+        negative_gain.validate(),
+        Err(ConfigError::OutOfRange {
+            field: "gains.kd_pct_s_per_deg"
+        })
+    );
     let mut empty = paper_experiment_configure(4);
     empty.limits.angle_min_deg = empty.limits.angle_max_deg;
-    assert_eq!(empty.validate(), Err(ConfigError::Limits));
+    assert_eq!(empty.validate(), Err(ConfigError::AngleLimits));
+    let mut no_inertia = paper_experiment_configure(4);
+    no_inertia.load_model.inertia_kgm2 = 0.0;
+    assert_eq!(
+        no_inertia.validate(),
+        Err(ConfigError::OutOfRange {
+            field: "load_model.inertia_kgm2"
+        })
+    );
     let no_telemetry = Configure {
         telemetry_divider: 0,
         ..paper_experiment_configure(4)

@@ -47,6 +47,7 @@ fn error_code() -> impl Strategy<Value = ErrorCode> {
         ChunkOutOfOrder,
         TableFull,
         EStopLatched,
+        NoHandshake,
     ])
 }
 
@@ -326,9 +327,12 @@ fn mcu_to_host() -> impl Strategy<Value = McuToHost> {
             .prop_map(|(reason, detail)| McuToHost::Fault(Fault { reason, detail })),
         any::<u32>().prop_map(|seq| McuToHost::Ack { seq }),
         (any::<u32>(), error_code()).prop_map(|(seq, code)| McuToHost::Nack { seq, code }),
-        (any::<u32>(), any::<u16>()).prop_map(|(next_offset, window)| McuToHost::ChunkAck {
-            next_offset,
-            window
+        (any::<u32>(), any::<u32>(), any::<u16>()).prop_map(|(seq, next_offset, window)| {
+            McuToHost::ChunkAck {
+                seq,
+                next_offset,
+                window,
+            }
         }),
         (any::<u32>(), reason())
             .prop_map(|(samples, reason)| McuToHost::RunFinished { samples, reason }),

@@ -27,6 +27,7 @@ fn running_bench(profile_name: &str, gains: GainSet) -> VirtualBench {
         .expect("trajectory");
     let mut out = Vec::new();
     let msgs = [
+        HostToMcu::hello(),
         HostToMcu::Configure(configure),
         HostToMcu::Emulator(EmulatorCommand::SetPlant {
             load_kg: 3.0,
@@ -41,7 +42,7 @@ fn running_bench(profile_name: &str, gains: GainSet) -> VirtualBench {
         out.clear();
         bench.handle(seq as u32, msg, &mut out);
         assert!(
-            out.iter().any(|m| matches!(m, McuToHost::Ack { .. })),
+            !out.iter().any(|m| matches!(m.msg, McuToHost::Nack { .. })),
             "refused: {msg:?} → {out:?}"
         );
     }

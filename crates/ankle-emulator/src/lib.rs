@@ -13,4 +13,4 @@ pub mod offline;
 pub mod serve;
 pub mod virtual_bench;
 
-pub use virtual_bench::{BenchError, LinkFaults, VirtualBench};
+pub use virtual_bench::{BenchError, LinkFaults, Outgoing, VirtualBench};

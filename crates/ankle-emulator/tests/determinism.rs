@@ -5,7 +5,7 @@
 mod common;
 
 use ankle_analysis::MetricsAccumulator;
-use ankle_emulator::VirtualBench;
+use ankle_emulator::{Outgoing, VirtualBench};
 use ankle_emulator::offline::{SampleCsv, SimulateRequest, plant_params, simulate_with_truth};
 use ankle_firmware::StateFlags;
 use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
@@ -53,6 +53,7 @@ fn run_with_idle_periods(
         .and_then(|t| t.to_trajectory(2.0))
         .expect("trajectory");
     let commands = [
+        HostToMcu::hello(),
         HostToMcu::Configure(profile.to_configure(GainSet::Experiment)),
         HostToMcu::Emulator(EmulatorCommand::SetPlant {
             load_kg: 3.0,
@@ -65,10 +66,10 @@ fn run_with_idle_periods(
     ];
     let mut out = Vec::new();
     let mut samples = Vec::new();
-    let collect = |out: &mut Vec<McuToHost>, samples: &mut Vec<Telemetry>| -> bool {
+    let collect = |out: &mut Outgoing, samples: &mut Vec<Telemetry>| -> bool {
         let mut finished = false;
-        for m in out.drain(..) {
-            match m {
+        for env in out.drain(..) {
+            match env.msg {
                 McuToHost::Telemetry(t) if t.flags & StateFlags::RUNNING != 0 => samples.push(t),
                 McuToHost::RunFinished { .. } => finished = true,
                 McuToHost::Nack { code, .. } => panic!("refused: {code:?}"),

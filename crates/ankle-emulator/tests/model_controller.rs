@@ -1,4 +1,4 @@
-//! The model-based law (`ankle_firmware::model_law`) against the paper's
+//! The model-based law (`ankle_firmware::law::model_based`) against the paper's
 //! law on the same plant (issue 6), through `reproduce`'s runs: both laws
 //! see the same profile, trajectory, seed and plant; both are told the
 //! nominal 3 kg load.
@@ -190,6 +190,7 @@ fn estimated_load_after_run(profile: &BenchProfile, plant_kg: f64, told_kg: f64)
         .expect("trajectory");
     let mut out = Vec::new();
     let messages = [
+        HostToMcu::hello(),
         HostToMcu::Configure(configure),
         HostToMcu::Emulator(EmulatorCommand::SetPlant {
             load_kg: plant_kg as f32,
@@ -203,7 +204,7 @@ fn estimated_load_after_run(profile: &BenchProfile, plant_kg: f64, told_kg: f64)
     for (seq, msg) in messages.iter().enumerate() {
         bench.handle(seq as u32, msg, &mut out);
         assert!(
-            !out.iter().any(|m| matches!(m, McuToHost::Nack { .. })),
+            !out.iter().any(|m| matches!(m.msg, McuToHost::Nack { .. })),
             "{msg:?} refused: {out:?}"
         );
         out.clear();

@@ -3,7 +3,7 @@
 
 mod common;
 
-use ankle_emulator::VirtualBench;
+use ankle_emulator::{Outgoing, VirtualBench};
 use ankle_emulator::offline::plant_params;
 use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
 use ankle_protocol::{
@@ -18,7 +18,8 @@ struct Rig {
 }
 
 impl Rig {
-    fn new() -> Self {
+    /// A virtual MCU after power-up, before any `Hello`.
+    fn unconnected() -> Self {
         let profile = common::profile("multi-pma-4");
         let bench = VirtualBench::new(plant_params(&profile), 1).expect("bench");
         Self {
@@ -28,11 +29,23 @@ impl Rig {
         }
     }
 
-    fn send(&mut self, msg: HostToMcu) -> Vec<McuToHost> {
+    /// A virtual MCU the host has shaken hands with (`Hello` was seq 0).
+    fn new() -> Self {
+        let mut rig = Self::unconnected();
+        let out = rig.send(HostToMcu::hello());
+        assert!(matches!(out.as_slice(), [McuToHost::HelloReply(_)]), "{out:?}");
+        rig
+    }
+
+    fn send_enveloped(&mut self, msg: HostToMcu) -> Outgoing {
         let mut out = Vec::new();
         self.bench.handle(self.seq, &msg, &mut out);
         self.seq += 1;
         out
+    }
+
+    fn send(&mut self, msg: HostToMcu) -> Vec<McuToHost> {
+        self.send_enveloped(msg).into_iter().map(|e| e.msg).collect()
     }
 
     /// Send and expect `Ack` as the first reply.
@@ -52,7 +65,7 @@ impl Rig {
         for _ in 0..n {
             self.bench.step(&mut out);
         }
-        out
+        out.into_iter().map(|e| e.msg).collect()
     }
 
     /// Configured, plant reset, trajectory loaded, armed and started.
@@ -95,7 +108,7 @@ fn run_finished(out: &[McuToHost]) -> Option<(u32, Reason)> {
 
 #[test]
 fn hello_is_answered_as_a_virtual_mcu_and_a_wrong_fingerprint_is_refused() {
-    let mut rig = Rig::new();
+    let mut rig = Rig::unconnected();
     let out = rig.send(HostToMcu::Hello {
         protocol_version: PROTOCOL_VERSION,
         schema_fingerprint: SCHEMA_FINGERPRINT,
@@ -347,9 +360,20 @@ fn mcu_reset_comes_back_disarmed_with_its_clock_from_zero() {
     );
     assert_eq!(rig.bench.mcu_time_us(), 0);
     assert!(rig.bench.bench_time_us() > 0);
+    assert!(
+        rig.send(HostToMcu::Arm).is_empty(),
+        "a reset MCU waits for a new handshake"
+    );
+    rig.send(HostToMcu::hello());
     let out = rig.send(HostToMcu::Arm);
     assert!(
-        matches!(out.as_slice(), [McuToHost::Nack { .. }]),
+        matches!(
+            out.as_slice(),
+            [McuToHost::Nack {
+                code: ErrorCode::NotConfigured,
+                ..
+            }]
+        ),
         "not configured after reset: {out:?}"
     );
 }
@@ -436,4 +460,63 @@ fn a_frozen_force_sensor_repeats_its_reading_while_the_plant_moves() {
         (true_force - f64::from(forces[0]) / 100.0).abs() > 0.5,
         "plant force {true_force} N"
     );
+}
+
+#[test]
+fn nothing_is_answered_before_the_handshake_and_everything_is_refused_after_a_bad_one() {
+    let mut rig = Rig::unconnected();
+    let configure = rig.profile.to_configure(GainSet::Experiment);
+    assert!(rig.send(HostToMcu::Configure(configure)).is_empty());
+    assert!(rig.send(HostToMcu::Arm).is_empty());
+    assert!(rig.steps(20).is_empty(), "no telemetry before the handshake");
+    assert_eq!(rig.bench.mcu().ignored_before_handshake(), 2);
+    let out = rig.send(HostToMcu::Hello {
+        protocol_version: PROTOCOL_VERSION,
+        schema_fingerprint: SCHEMA_FINGERPRINT ^ 1,
+    });
+    assert!(matches!(
+        out.as_slice(),
+        [McuToHost::Nack {
+            code: ErrorCode::FingerprintMismatch,
+            ..
+        }]
+    ));
+    let out = rig.send(HostToMcu::Configure(configure));
+    assert_eq!(
+        out,
+        vec![McuToHost::Nack {
+            seq: 3,
+            code: ErrorCode::NoHandshake
+        }]
+    );
+    assert!(matches!(
+        rig.send(HostToMcu::hello()).as_slice(),
+        [McuToHost::HelloReply(_)]
+    ));
+    assert_eq!(
+        rig.send(HostToMcu::Configure(configure)),
+        vec![McuToHost::Ack { seq: 5 }]
+    );
+}
+
+#[test]
+fn an_mcu_reset_restarts_the_envelope_sequence_and_needs_a_new_handshake() {
+    let mut rig = Rig::new();
+    rig.steps(5);
+    let out = rig.send_enveloped(HostToMcu::Emulator(EmulatorCommand::InjectFault(
+        FaultInjection::McuReset,
+    )));
+    let last = out.last().expect("reset announced");
+    assert_eq!(last.seq, 0, "{out:?}");
+    assert_eq!(
+        last.msg,
+        McuToHost::State(StateChange {
+            state: BenchState::Disarmed,
+            reason: Reason::McuReset
+        })
+    );
+    assert!(rig.steps(5).is_empty(), "silent until a new Hello");
+    assert!(rig.send(HostToMcu::Arm).is_empty());
+    let out = rig.send_enveloped(HostToMcu::hello());
+    assert_eq!(out.first().map(|e| e.seq), Some(1));
 }

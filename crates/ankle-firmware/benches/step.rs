@@ -7,14 +7,15 @@
 //! law with both load-force sources, and the model-based law
 //! (`ControllerKind::ModelBased`, named `model_law`). The estimated
 //! Cortex-M3 cost is in the crate docs (`src/lib.rs`, "Cycle budget") and
-//! `src/model_law.rs` ("Cost").
+//! `src/law/model_based.rs` ("Cost").
 //!
 //! Run: `cargo bench -p ankle-firmware --bench step`.
 
 use std::hint::black_box;
 
 use ankle_firmware::{
-    Board, ControlConfig, Controller, ControllerKind, LoadForceSource, Mode, Side, Trajectory,
+    Board, ControlConfig, Controller, ControllerKind, LoadForceSource, Mode, Parametric, Side,
+    Trajectory,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -56,12 +57,12 @@ fn running_controller(
     cfg.controller = kind;
     cfg.heartbeat_timeout_ms = 0;
     let mut ctl = Controller::with_config(cfg).expect("valid paper config");
-    ctl.set_trajectory(Trajectory::Sine {
+    ctl.set_trajectory(Trajectory::Parametric(Parametric::Sine {
         amplitude_deg: 20.0,
         omega_rad_s: 1.0,
         offset_deg: 0.0,
         duration_s: 1.0e6,
-    })
+    }))
     .expect("valid trajectory");
     ctl.arm().expect("arm");
     ctl.start().expect("start");

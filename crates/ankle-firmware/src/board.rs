@@ -4,43 +4,12 @@
 //! A board crate (STM32F103 timers, GPIO, ADC) or the emulator's virtual
 //! bench implements [`Board`]; the control core never touches anything else.
 
-/// Encoder counts per revolution of the ankle shaft (GTH08, 2500 lines in
-/// quadrature). Count 0 is θ = 0; positive counts are counterclockwise.
-pub const COUNTS_PER_REV: i32 = 10_000;
+pub use ankle_protocol::{MAX_PMAS_PER_SIDE, Side};
 
-/// Degrees per encoder count (360 / 10 000 = 0.036°).
-pub const DEG_PER_COUNT: f32 = 360.0 / COUNTS_PER_REV as f32;
-
-/// Most PMAs per side the drive has (and the valve mask can describe).
-pub const MAX_PMAS_PER_SIDE: u8 = 4;
-
-/// One side of the antagonistic drive.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Side {
-    /// Side A: agonist for positive (counterclockwise) rotation, contracts as θ grows
-    /// (ε_A = ε0 + r θ, eq 17).
-    A,
-    /// Side B: agonist for negative (clockwise) rotation (ε_B = ε0 − r θ, eq 17).
-    B,
-}
-
-impl Side {
-    /// +1 for side A, −1 for side B: the sign of the rotation this side drives.
-    pub const fn direction(self) -> f32 {
-        match self {
-            Side::A => 1.0,
-            Side::B => -1.0,
-        }
-    }
-
-    /// The opposite side.
-    pub const fn other(self) -> Side {
-        match self {
-            Side::A => Side::B,
-            Side::B => Side::A,
-        }
-    }
-}
+/// Degrees per encoder count (360 / 10 000 = 0.036°; the protocol's
+/// `COUNTS_PER_REV`: 2500 lines in quadrature, count 0 = θ 0, positive
+/// counterclockwise).
+pub const DEG_PER_COUNT: f32 = 360.0 / ankle_protocol::COUNTS_PER_REV as f32;
 
 /// Hardware access of the control core.
 ///
@@ -57,13 +26,13 @@ pub trait Board {
     /// The PMAs recruited this period: the first `n_a` of side A and the
     /// first `n_b` of side B (called just before [`Board::set_valves`]).
     /// A recruited PMA whose valve is closed is vented but engaged, so it
-    /// still resists when stretched (BENCH-MODEL.md §2); a virtual plant needs
+    /// still resists when stretched (docs/model.md §2); a virtual plant needs
     /// this, a board without a mechanical engagement keeps the default no-op.
     fn set_recruited(&mut self, n_a: u8, n_b: u8) {
         let _ = (n_a, n_b);
     }
 
-    /// Quadrature encoder position, counts ([`COUNTS_PER_REV`] per revolution,
+    /// Quadrature encoder position, counts (`ankle_protocol::COUNTS_PER_REV` per revolution,
     /// 0 = θ 0, positive = counterclockwise).
     fn encoder_counts(&mut self) -> i32;
 

@@ -15,26 +15,8 @@ use crate::trajectory::{PointTable, Progress, Reference, TablePoint, Trajectory}
 /// Rate at which a controlled stop ramps the reference to 0°, degrees per second.
 pub const STOP_RAMP_RATE_DEG_S: f32 = 20.0;
 
-/// Bits of [`ControlSample::flags`] (same bits as the protocol's `StateFlags`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StateFlags;
-
-impl StateFlags {
-    /// Armed, running or stopping.
-    pub const ARMED: u8 = 1 << 0;
-    /// Following the trajectory.
-    pub const RUNNING: u8 = 1 << 1;
-    /// In the safe state (PMAs vented): SafeState or EStopLatched.
-    pub const SAFE_STATE: u8 = 1 << 2;
-    /// E-stop latched.
-    pub const ESTOP_LATCHED: u8 = 1 << 3;
-    /// The safe state was entered because of a fault.
-    pub const FAULT: u8 = 1 << 4;
-    /// The last run's trajectory ended (cleared by the next `start`).
-    pub const TRAJECTORY_DONE: u8 = 1 << 5;
-    /// A sensor reading of this period is invalid or implausible.
-    pub const SENSOR_FAULT: u8 = 1 << 6;
-}
+/// Bits of [`ControlSample::flags`]: the protocol's own (`Telemetry::flags`).
+pub use ankle_protocol::StateFlags;
 
 /// Everything one control period measured and commanded: what the edge turns
 /// into the protocol's `Telemetry` (and the emulator into a CSV row).
@@ -282,8 +264,9 @@ impl Controller {
         Ok(status)
     }
 
-    /// Append a chunk of vertices starting at table index `offset` (Disarmed,
-    /// Armed, Running or Stopping — a table may be streamed during the run).
+    /// Append a chunk of vertices starting at table index `offset` (Disarmed
+    /// while loading; Running or Stopping while streaming the rest of a table
+    /// larger than the buffer; refused while Armed, where nothing consumes).
     pub fn push_points(
         &mut self,
         offset: u32,
@@ -293,7 +276,6 @@ impl Controller {
             Command::PushPoints,
             &[
                 BenchState::Disarmed,
-                BenchState::Armed,
                 BenchState::Running,
                 BenchState::Stopping,
             ],
@@ -316,10 +298,12 @@ impl Controller {
         self.require(Command::Arm, &[BenchState::Disarmed])?;
         let cfg = self.config.as_ref().ok_or(CommandError::NotConfigured)?;
         let trajectory = self.trajectory.as_ref().ok_or(CommandError::NoTrajectory)?;
-        if let Trajectory::Table(table) = trajectory
-            && table.buffered() == 0
-        {
-            return Err(CommandError::NoTrajectory);
+        if let Trajectory::Table(table) = trajectory {
+            // A table is armed complete, or with as many vertices as the
+            // buffer holds (the rest streams during the run).
+            if table.buffered() == 0 || !(table.is_complete() || table.window() == 0) {
+                return Err(CommandError::NoTrajectory);
+            }
         }
         trajectory.validate(&cfg.limits)?;
         self.rebase_watchdog = true;
@@ -412,7 +396,6 @@ impl Controller {
 
     fn transition(&mut self, to: BenchState, reason: Reason) -> StateChange {
         let change = StateChange {
-            from: self.state,
             state: to,
             reason,
         };

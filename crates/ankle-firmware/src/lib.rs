@@ -6,15 +6,20 @@
 //! # Pieces
 //! * [`Board`]: the only hardware access — valves, encoder, force
 //!   transducer, side pressures, MCU clock.
-//! * [`ControlConfig`]: mirror of the protocol's `Configure` (mode, N, gains
+//! * [`ControlConfig`]: the protocol's `Configure` as it is (mode, N, gains
 //!   in % duty per degree, periods, error band, margin, limits, heartbeat,
-//!   PMA model eq 13, load model eq 9–12); [`ControlConfig::validate`].
+//!   PMA model eq 13, load model eq 9–12) plus the core-only load-force
+//!   source and model-law tuning; [`ControlConfig::validate`].
+//! * [`wire`]: the MCU side of the protocol — [`wire::Mcu`] answers host
+//!   messages and turns control periods into telemetry, for every platform
+//!   (the emulator, the processor-in-the-loop binary, the STM32F103 board);
+//!   [`wire::state_machine`] is the table of what each state accepts.
 //! * [`Trajectory`]: the reference generator (sine, step, ramp, chirp, and a
 //!   streamed piecewise-linear [`PointTable`]) giving θd, θ̇d, θ̈d.
 //! * [`law`]: the [`ControlLaw`] trait and the [`Law`] enum; [`PaperLaw`] is
 //!   the paper's PID → signed duty → side choice, with the force-matching
 //!   recruitment of Fig. 5 ([`recruitment`]). [`ModelLaw`]
-//!   ([`ControllerKind::ModelBased`], [`model_law`]) is the second law:
+//!   ([`ControllerKind::ModelBased`], [`law::model_based`]) is the second law:
 //!   model-based feed-forward (eq 9–13) with pressure feedback and the valve
 //!   model of eq 20–23 ([`pneumatics`]), recruitment by the coming force
 //!   demand, and an online load estimate ([`load_estimator`]).
@@ -61,7 +66,7 @@
 //! (< 17 %) in the worst period (recruitment decision, model source, chirp
 //! reference). The model-based law costs more: ≈ 12 000–17 000 cycles per
 //! period, under 37 000 (52 %) in a recruitment period (table in
-//! [`model_law`], "Cost"). RAM: the [`Controller`] is 2 672 bytes (the law enum
+//! [`law::model_based`], "Cost"). RAM: the [`Controller`] is 2 672 bytes (the law enum
 //! sized for the model-based law), 2 KiB of it the point
 //! table ([`TABLE_CAPACITY`] vertices); the stack of `step` is a few hundred
 //! bytes (no recursion, no heap).
@@ -77,7 +82,6 @@ pub mod config;
 pub mod controller;
 pub mod law;
 pub mod load_estimator;
-pub mod model_law;
 pub mod pid;
 pub mod pma;
 pub mod pneumatics;
@@ -85,25 +89,30 @@ pub mod pwm;
 pub mod recruitment;
 pub mod safety;
 pub mod trajectory;
+pub mod wire;
 
-pub use board::{Board, COUNTS_PER_REV, DEG_PER_COUNT, MAX_PMAS_PER_SIDE, Side, counts_to_deg};
+#[cfg(any(test, feature = "test-double"))]
+pub mod scripted_board;
+
+pub use board::{Board, DEG_PER_COUNT, MAX_PMAS_PER_SIDE, Side, counts_to_deg};
 pub use config::{
     ActuatorModel, ConfigError, ControlConfig, ControllerKind, LoadForceSource, LoadModel, Mode,
-    PidGains, SafetyLimits,
+    ModelTuning, PidGains, SafetyLimits,
 };
 pub use controller::{
     ControlSample, Controller, STOP_RAMP_RATE_DEG_S, StateFlags, StepOutput, TableStatus,
 };
-pub use law::{ControlLaw, Law, LawInput, LawOutput, PaperLaw};
+pub use law::{ControlLaw, Law, LawInput, LawOutput, ModelLaw, PaperLaw};
 pub use load_estimator::LoadEstimator;
-pub use model_law::{ModelLaw, ModelTuning};
 pub use pid::{Pid, RateEstimator};
+pub use pma::{LoadTorque, PmaForce};
 pub use pneumatics::HoldingDutyTable;
 pub use pwm::PwmGenerator;
 pub use recruitment::{Recruiter, Recruitment};
 pub use safety::{BenchState, Command, CommandError, Fault, Readings, Reason, StateChange};
 pub use trajectory::{
-    PointTable, Progress, Reference, TABLE_CAPACITY, TablePoint, Trajectory, TrajectoryError,
+    Parametric, PointTable, Progress, Reference, TABLE_CAPACITY, TablePoint, Trajectory,
+    TrajectoryError,
 };
 
 #[cfg(test)]

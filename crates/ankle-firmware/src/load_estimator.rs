@@ -1,5 +1,5 @@
 //! Online estimate of the load (eq 9–12) from the force transducer, for the
-//! model-based law ([`crate::model_law`]).
+//! model-based law ([`crate::law::model_based`]).
 //!
 //! # Model
 //! Eq 9 with the drive torque T = r (F_A − F_B) (eq 18) read by the force
@@ -142,6 +142,7 @@ pub fn gravity_coefficient_nm(load: &LoadModel) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pma::LoadTorque;
 
     /// G for 3 kg: (0.5 + 6) / 2 · 9.81 · 0.172 = 5.4839 N·m (eq 11 by hand).
     #[test]

@@ -1,4 +1,4 @@
-//! The valve relations the model-based law ([`crate::model_law`]) needs to
+//! The valve relations the model-based law ([`crate::law::model_based`]) needs to
 //! turn a pressure target into a PWM duty (eq 20, 22–23).
 //!
 //! # Holding duty

@@ -35,6 +35,7 @@
 //! closed loop against `ankle-model` at 1 kHz; this crate's own tests check
 //! the rules, the closed loop belongs to `ankle-emulator`'s tests.
 
+use crate::pma::{LoadTorque, PmaForce};
 use crate::board::Side;
 use crate::config::{ControlConfig, LoadForceSource, Mode};
 use crate::trajectory::Reference;

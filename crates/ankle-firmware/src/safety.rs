@@ -1,9 +1,10 @@
 //! The safety supervisor's vocabulary: states, reason codes, faults, command
 //! errors, and the per-period checks (limits, sensor plausibility).
 //!
-//! `BenchState` and `Reason` mirror the protocol's enums variant for variant
-//! with the same discriminants, so the edge maps them with a `match` (or
-//! `as u8`).
+//! States, reasons, state changes and faults are the protocol's own types
+//! ([`BenchState`], [`Reason`], [`StateChange`], [`Fault`], the detail codes
+//! of `ankle_protocol::fault_detail`): the supervisor reports in the wire's
+//! vocabulary, nothing to map.
 //!
 //! ```text
 //!             arm                start             trajectory done
@@ -17,136 +18,20 @@
 //! In every state but Running and Stopping all valves are closed (supply
 //! shut, PMAs vented). Faults are looked for in Armed, Running and Stopping.
 
+pub use ankle_protocol::fault_detail::{
+    INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, SENSOR_ENCODER_JUMP, SENSOR_FORCE_INVALID,
+    SENSOR_PRESSURE_A_INVALID, SENSOR_PRESSURE_B_INVALID,
+};
+pub use ankle_protocol::{BenchState, Fault, Reason, StateChange};
+use ankle_protocol::{ConfigError, ErrorCode, SafetyLimits};
+
 use crate::board::{DEG_PER_COUNT, Side};
-use crate::config::SafetyLimits;
 use crate::trajectory::TrajectoryError;
-
-/// State of the safety supervisor (mirror of the protocol's `BenchState`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[repr(u8)]
-pub enum BenchState {
-    /// Valves closed (PMAs vented); configure, set the trajectory, arm.
-    Disarmed = 0,
-    /// Configured, trajectory loaded, watchdog running; valves closed; ready for `start`.
-    Armed = 1,
-    /// Following the trajectory.
-    Running = 2,
-    /// Controlled stop: the reference ramps to 0° under control, then → Armed.
-    Stopping = 3,
-    /// Safe state after a fault or abort: valves closed; `stop` acknowledges → Disarmed.
-    SafeState = 4,
-    /// Emergency stop latched: valves closed until `estop_reset`.
-    EStopLatched = 5,
-}
-
-impl BenchState {
-    /// Whether the supervisor watches limits and heartbeat in this state.
-    pub const fn is_active(self) -> bool {
-        matches!(
-            self,
-            BenchState::Armed | BenchState::Running | BenchState::Stopping
-        )
-    }
-
-    /// Whether the control law drives the valves in this state.
-    pub const fn is_controlling(self) -> bool {
-        matches!(self, BenchState::Running | BenchState::Stopping)
-    }
-}
-
-/// Why something happened (mirror of the protocol's `Reason`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[repr(u8)]
-pub enum Reason {
-    /// No particular reason (initial state).
-    None = 0,
-    /// A host command (arm, start).
-    HostCommand = 1,
-    /// The trajectory reached its end.
-    TrajectoryDone = 2,
-    /// `stop` (controlled stop, or acknowledging a safe state).
-    HostStop = 3,
-    /// `abort` (immediate safe state).
-    HostAbort = 4,
-    /// Emergency stop.
-    EStop = 5,
-    /// The e-stop latch was released.
-    EStopReset = 6,
-    /// No heartbeat within `heartbeat_timeout_ms` (MCU time).
-    HeartbeatLost = 7,
-    /// The angle left `[angle_min_deg, angle_max_deg]`.
-    AngleLimit = 8,
-    /// A side pressure exceeded `pressure_max_mpa`.
-    PressureLimit = 9,
-    /// |F_A − F_B| exceeded `force_max_n`.
-    ForceLimit = 10,
-    /// A sensor reading is invalid or implausible (see `SENSOR_*` detail codes).
-    SensorFault = 11,
-    /// Firmware internal error (see `INTERNAL_*` detail codes).
-    InternalFault = 12,
-    /// The MCU (re)started.
-    McuReset = 13,
-    /// The configuration was rejected or is missing.
-    ConfigInvalid = 14,
-}
-
-impl Reason {
-    /// Whether a safe state with this reason counts as a fault (flag `FAULT`).
-    pub const fn is_fault(self) -> bool {
-        matches!(
-            self,
-            Reason::HeartbeatLost
-                | Reason::AngleLimit
-                | Reason::PressureLimit
-                | Reason::ForceLimit
-                | Reason::SensorFault
-                | Reason::InternalFault
-        )
-    }
-}
-
-/// `Fault::detail` of a [`Reason::SensorFault`]: the force reading is NaN or infinite.
-pub const SENSOR_FORCE_INVALID: i32 = 1;
-/// `Fault::detail` of a [`Reason::SensorFault`]: side A pressure NaN, infinite or below −0.1 MPa.
-pub const SENSOR_PRESSURE_A_INVALID: i32 = 2;
-/// `Fault::detail` of a [`Reason::SensorFault`]: side B pressure NaN, infinite or below −0.1 MPa.
-pub const SENSOR_PRESSURE_B_INVALID: i32 = 3;
-/// `Fault::detail` of a [`Reason::SensorFault`]: the encoder moved faster than
-/// [`MAX_PLAUSIBLE_SPEED_DEG_S`] between two periods.
-pub const SENSOR_ENCODER_JUMP: i32 = 4;
-/// `Fault::detail` of a [`Reason::InternalFault`]: `now_us` went backwards.
-pub const INTERNAL_CLOCK_BACKWARDS: i32 = 1;
-/// `Fault::detail` of a [`Reason::InternalFault`]: the point table ran dry
-/// (the host did not stream vertices in time).
-pub const INTERNAL_TABLE_UNDERRUN: i32 = 2;
 
 /// Fastest the ankle can plausibly turn; a faster encoder change is a sensor fault, °/s.
 pub const MAX_PLAUSIBLE_SPEED_DEG_S: f32 = 2_000.0;
 /// Lowest plausible gauge pressure (a gauge cannot read far below 0), MPa.
 pub const MIN_PLAUSIBLE_PRESSURE_MPA: f32 = -0.1;
-
-/// A transition of the supervisor.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StateChange {
-    /// State before.
-    pub from: BenchState,
-    /// State after.
-    pub state: BenchState,
-    /// Why.
-    pub reason: Reason,
-}
-
-/// A fault that sent the bench to the safe state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Fault {
-    /// Which fault.
-    pub reason: Reason,
-    /// Detail, as the protocol's `Fault::detail`: the angle in millidegrees
-    /// (`AngleLimit`), pressure in kPa (`PressureLimit`), force in centinewtons
-    /// (`ForceLimit`), ms since the last heartbeat (`HeartbeatLost`), a
-    /// `SENSOR_*` / `INTERNAL_*` code otherwise.
-    pub detail: i32,
-}
 
 /// Sensor readings of one control period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -285,9 +170,29 @@ pub enum CommandError {
     NoTrajectory,
     /// The configuration failed validation (protocol `BadConfig`).
     #[error("bad configuration: {0}")]
-    BadConfig(#[from] crate::config::ConfigError),
+    BadConfig(#[from] ConfigError),
     /// The trajectory or chunk was refused (protocol `BadTrajectory`,
     /// `ChunkOutOfOrder`, `TableFull`).
     #[error("bad trajectory: {0}")]
     BadTrajectory(#[from] TrajectoryError),
+}
+
+impl CommandError {
+    /// The protocol's error code for this refusal (what the `Nack` carries).
+    pub const fn code(&self) -> ErrorCode {
+        match self {
+            CommandError::BadState { .. } => ErrorCode::BadState,
+            CommandError::EStopLatched { .. } => ErrorCode::EStopLatched,
+            CommandError::NotConfigured => ErrorCode::NotConfigured,
+            CommandError::NoTrajectory => ErrorCode::NoTrajectory,
+            CommandError::BadConfig(_) => ErrorCode::BadConfig,
+            CommandError::BadTrajectory(t) => match t {
+                TrajectoryError::ChunkOutOfOrder { .. } => ErrorCode::ChunkOutOfOrder,
+                TrajectoryError::TableFull { .. } | TrajectoryError::TooManyPoints { .. } => {
+                    ErrorCode::TableFull
+                }
+                _ => ErrorCode::BadTrajectory,
+            },
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! The core's own reference generator: θd(t) and its first two derivatives.
 //!
-//! Parametric shapes mirror the protocol's `Trajectory` (sine, step, ramp,
-//! chirp); [`PointTable`] is a fixed-capacity ring buffer of piecewise-linear
+//! Parametric shapes are the protocol's own `Trajectory` (sine, step, ramp,
+//! chirp), evaluated here; [`PointTable`] is a fixed-capacity ring buffer of piecewise-linear
 //! vertices filled in chunks (the protocol's `BeginPoints` / `PointsChunk`),
 //! consumed as time passes, so a table longer than [`TABLE_CAPACITY`] can be
 //! streamed during the run under the flow-control window [`PointTable::window`].
@@ -10,7 +10,10 @@ use core::f32::consts::PI;
 
 use heapless::Deque;
 
-use crate::config::SafetyLimits;
+use ankle_protocol::{SafetyLimits, TrajPoint};
+
+/// A table vertex: the protocol's `TrajPoint` (t in ms, angle in mdeg).
+pub type TablePoint = TrajPoint;
 
 /// Vertices a [`PointTable`] buffers at once (8 bytes each: 2 KiB of RAM).
 pub const TABLE_CAPACITY: usize = 256;
@@ -48,22 +51,12 @@ pub enum Progress {
     Underrun,
 }
 
-/// One vertex of a piecewise-linear table (the protocol's `TrajPoint`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TablePoint {
-    /// Time since start, milliseconds (strictly increasing along the table).
-    pub t_ms: u32,
-    /// Desired angle, millidegrees.
-    pub angle_mdeg: i32,
+fn t_s(p: &TablePoint) -> f32 {
+    p.t_ms as f32 * 1e-3
 }
 
-impl TablePoint {
-    fn t_s(&self) -> f32 {
-        self.t_ms as f32 * 1e-3
-    }
-    fn angle_deg(&self) -> f32 {
-        self.angle_mdeg as f32 * 1e-3
-    }
+fn angle_deg(p: &TablePoint) -> f32 {
+    p.angle_mdeg as f32 * 1e-3
 }
 
 /// A piecewise-linear trajectory table streamed in chunks.
@@ -140,7 +133,7 @@ impl PointTable {
             if last.is_some_and(|t| p.t_ms <= t) {
                 return Err(TrajectoryError::TableNotIncreasing { index });
             }
-            check_angle(p.angle_deg(), limits)?;
+            check_angle(angle_deg(p), limits)?;
             last = Some(p.t_ms);
         }
         Ok(())
@@ -180,20 +173,20 @@ impl PointTable {
         let Some(mut prev) = iter.next() else {
             return Reference::hold(0.0);
         };
-        if t_s <= prev.t_s() {
-            return Reference::hold(prev.angle_deg());
+        if t_s <= self::t_s(prev) {
+            return Reference::hold(angle_deg(prev));
         }
         for next in iter {
-            if t_s < next.t_s() {
+            if t_s < self::t_s(next) {
                 return interpolate(prev, next, t_s);
             }
             prev = next;
         }
-        Reference::hold(prev.angle_deg())
+        Reference::hold(angle_deg(prev))
     }
 
     fn last_buffered_t_s(&self) -> Option<f32> {
-        self.points.back().map(TablePoint::t_s)
+        self.points.back().map(t_s)
     }
 
     /// Drop vertices wholly in the past: keep the one at or before `t_s`.
@@ -203,7 +196,7 @@ impl PointTable {
                 .points
                 .iter()
                 .nth(1)
-                .map_or(f32::INFINITY, TablePoint::t_s);
+                .map_or(f32::INFINITY, self::t_s);
             if second_t > t_s {
                 break;
             }
@@ -213,78 +206,48 @@ impl PointTable {
 }
 
 fn interpolate(p0: &TablePoint, p1: &TablePoint, t_s: f32) -> Reference {
-    let dt = p1.t_s() - p0.t_s();
-    let slope = (p1.angle_deg() - p0.angle_deg()) / dt;
+    let dt = self::t_s(p1) - self::t_s(p0);
+    let slope = (angle_deg(p1) - angle_deg(p0)) / dt;
     Reference {
-        angle_deg: p0.angle_deg() + slope * (t_s - p0.t_s()),
+        angle_deg: angle_deg(p0) + slope * (t_s - self::t_s(p0)),
         velocity_deg_s: slope,
         accel_deg_s2: 0.0,
     }
 }
 
-/// A reference trajectory θd(t), t = 0 at the first control period of the run.
+/// A reference trajectory θd(t), t = 0 at the first control period of the run:
+/// a parametric shape as the protocol carries it, or a streamed table.
 ///
 /// The `Table` variant is large (the 2 KiB ring buffer lives inline): there
 /// is no heap to box it on, and the controller holds exactly one trajectory.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Trajectory {
-    /// θd = offset + amplitude · sin(ω t).
-    Sine {
-        /// Amplitude, degrees.
-        amplitude_deg: f32,
-        /// Angular frequency ω, rad/s.
-        omega_rad_s: f32,
-        /// Offset, degrees.
-        offset_deg: f32,
-        /// Run length, seconds.
-        duration_s: f32,
-    },
-    /// θd = from for t < at, to afterwards.
-    Step {
-        /// Angle before the step, degrees.
-        from_deg: f32,
-        /// Angle after the step, degrees.
-        to_deg: f32,
-        /// Time of the step, seconds.
-        at_s: f32,
-        /// Run length, seconds.
-        duration_s: f32,
-    },
-    /// θd moves from `from` towards `to` at `rate`, then holds.
-    Ramp {
-        /// Start angle, degrees.
-        from_deg: f32,
-        /// End angle, degrees.
-        to_deg: f32,
-        /// Rate magnitude, degrees per second.
-        rate_deg_s: f32,
-        /// Run length, seconds.
-        duration_s: f32,
-    },
-    /// Linear chirp θd = amplitude · sin(2π (f0 t + (f1 − f0) t² / (2 T))).
-    Chirp {
-        /// Amplitude, degrees.
-        amplitude_deg: f32,
-        /// Start frequency, hertz.
-        f0_hz: f32,
-        /// End frequency (at t = T = duration), hertz.
-        f1_hz: f32,
-        /// Run length T, seconds.
-        duration_s: f32,
-    },
+    /// Sine, step, ramp or chirp (`HostToMcu::SetTrajectory`).
+    Parametric(Parametric),
     /// Piecewise-linear vertices streamed in chunks.
     Table(PointTable),
+}
+
+/// The protocol's parametric trajectory (sine, step, ramp, chirp).
+pub use ankle_protocol::Trajectory as Parametric;
+
+impl From<Parametric> for Trajectory {
+    fn from(p: Parametric) -> Self {
+        Trajectory::Parametric(p)
+    }
 }
 
 impl Trajectory {
     /// Run length, seconds.
     pub fn duration_s(&self) -> f32 {
         match self {
-            Trajectory::Sine { duration_s, .. }
-            | Trajectory::Step { duration_s, .. }
-            | Trajectory::Ramp { duration_s, .. }
-            | Trajectory::Chirp { duration_s, .. } => *duration_s,
+            Trajectory::Parametric(
+                Parametric::Sine { duration_s, .. }
+                | Parametric::Step { duration_s, .. }
+                | Parametric::Ramp { duration_s, .. }
+                | Parametric::Chirp { duration_s, .. },
+            ) => *duration_s,
             Trajectory::Table(table) => table.duration_s,
         }
     }
@@ -294,31 +257,31 @@ impl Trajectory {
     pub fn validate(&self, limits: &SafetyLimits) -> Result<(), TrajectoryError> {
         check_duration(self.duration_s())?;
         match self {
-            Trajectory::Sine {
+            Trajectory::Parametric(Parametric::Sine {
                 amplitude_deg,
                 omega_rad_s,
                 offset_deg,
                 ..
-            } => {
+            }) => {
                 check_finite("omega_rad_s", *omega_rad_s)?;
                 check_swing(*offset_deg, *amplitude_deg, limits)
             }
-            Trajectory::Step {
+            Trajectory::Parametric(Parametric::Step {
                 from_deg,
                 to_deg,
                 at_s,
                 ..
-            } => {
+            }) => {
                 check_finite("at_s", *at_s)?;
                 check_angle(*from_deg, limits)?;
                 check_angle(*to_deg, limits)
             }
-            Trajectory::Ramp {
+            Trajectory::Parametric(Parametric::Ramp {
                 from_deg,
                 to_deg,
                 rate_deg_s,
                 ..
-            } => {
+            }) => {
                 check_angle(*from_deg, limits)?;
                 check_angle(*to_deg, limits)?;
                 check_finite("rate_deg_s", *rate_deg_s)?;
@@ -330,19 +293,19 @@ impl Trajectory {
                     })
                 }
             }
-            Trajectory::Chirp {
+            Trajectory::Parametric(Parametric::Chirp {
                 amplitude_deg,
                 f0_hz,
                 f1_hz,
                 ..
-            } => {
+            }) => {
                 check_non_negative("f0_hz", *f0_hz)?;
                 check_non_negative("f1_hz", *f1_hz)?;
                 check_swing(0.0, *amplitude_deg, limits)
             }
             Trajectory::Table(table) => {
                 for p in table.points.iter() {
-                    check_angle(p.angle_deg(), limits)?;
+                    check_angle(angle_deg(p), limits)?;
                 }
                 Ok(())
             }
@@ -355,30 +318,30 @@ impl Trajectory {
     pub fn reference(&self, t_s: f32) -> Reference {
         let t = t_s.clamp(0.0, self.duration_s());
         match self {
-            Trajectory::Sine {
+            Trajectory::Parametric(Parametric::Sine {
                 amplitude_deg,
                 omega_rad_s,
                 offset_deg,
                 ..
-            } => sine(*amplitude_deg, *omega_rad_s, *offset_deg, t),
-            Trajectory::Step {
+            }) => sine(*amplitude_deg, *omega_rad_s, *offset_deg, t),
+            Trajectory::Parametric(Parametric::Step {
                 from_deg,
                 to_deg,
                 at_s,
                 ..
-            } => Reference::hold(if t < *at_s { *from_deg } else { *to_deg }),
-            Trajectory::Ramp {
+            }) => Reference::hold(if t < *at_s { *from_deg } else { *to_deg }),
+            Trajectory::Parametric(Parametric::Ramp {
                 from_deg,
                 to_deg,
                 rate_deg_s,
                 ..
-            } => ramp(*from_deg, *to_deg, *rate_deg_s, t),
-            Trajectory::Chirp {
+            }) => ramp(*from_deg, *to_deg, *rate_deg_s, t),
+            Trajectory::Parametric(Parametric::Chirp {
                 amplitude_deg,
                 f0_hz,
                 f1_hz,
                 duration_s,
-            } => chirp(*amplitude_deg, *f0_hz, *f1_hz, *duration_s, t),
+            }) => chirp(*amplitude_deg, *f0_hz, *f1_hz, *duration_s, t),
             Trajectory::Table(table) => table.reference(t),
         }
     }

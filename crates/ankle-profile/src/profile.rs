@@ -171,7 +171,7 @@ pub enum Controller {
     /// PID + 20 Hz PWM + force-matching recruitment (section 3.1).
     Paper,
     /// Model-based feed-forward with pressure feedback, look-ahead
-    /// recruitment and an online load estimate (`ankle_firmware::model_law`).
+    /// recruitment and an online load estimate (`ankle_firmware::law::model_based`).
     #[serde(rename = "model")]
     ModelBased,
 }

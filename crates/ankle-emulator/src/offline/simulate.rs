@@ -11,7 +11,7 @@ use ankle_protocol::{EmulatorCommand, HostToMcu, McuToHost, Telemetry};
 use serde::Serialize;
 
 use crate::offline::plant_params::plant_params;
-use crate::virtual_bench::{BenchError, VirtualBench};
+use crate::virtual_bench::{BenchError, Outgoing, VirtualBench};
 
 /// Bench time between two host heartbeats, µs (the daemon's 50 ms).
 pub const HEARTBEAT_PERIOD_US: u64 = 50_000;
@@ -170,7 +170,7 @@ struct Host {
     bench: VirtualBench,
     seq: u32,
     newest_mcu_time_us: u64,
-    out: Vec<McuToHost>,
+    out: Outgoing,
 }
 
 impl Host {
@@ -182,10 +182,12 @@ impl Host {
         self.out.clear();
         self.bench.handle(seq, msg, &mut self.out);
         let mut answered = false;
-        for m in &self.out {
-            match m {
-                McuToHost::Ack { seq: s } if *s == seq => answered = true,
-                McuToHost::HelloReply(_) | McuToHost::ChunkAck { .. } => answered = true,
+        for env in &self.out {
+            match &env.msg {
+                McuToHost::Ack { seq: s } | McuToHost::ChunkAck { seq: s, .. } if *s == seq => {
+                    answered = true;
+                }
+                McuToHost::HelloReply(_) => answered = true,
                 McuToHost::Nack { seq: s, code } if *s == seq => {
                     return Err(SimulateError::Refused {
                         command,
@@ -328,8 +330,8 @@ fn run_to_end(
         let before = PlantAtSample::of(host.bench.plant());
         let sample = host.bench.step(&mut out);
         let truth = before.truth(host.bench.plant(), [sample.recruited_a, sample.recruited_b]);
-        for m in &out {
-            match m {
+        for env in &out {
+            match &env.msg {
                 McuToHost::Telemetry(t) => {
                     host.newest_mcu_time_us = t.mcu_time_us;
                     if t.flags & StateFlags::RUNNING != 0 {

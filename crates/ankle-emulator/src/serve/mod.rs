@@ -29,7 +29,7 @@ use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 
 use ankle_profile::BenchProfile;
-use ankle_protocol::{HostToMcu, McuToHost, SeqCounter, encode_frame};
+use ankle_protocol::{Envelope, HostToMcu, McuToHost, encode_frame};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use rand::{Rng, SeedableRng};
@@ -37,7 +37,7 @@ use rand_pcg::Pcg64;
 use serde_json::json;
 
 use crate::offline::plant_params;
-use crate::{LinkFaults, VirtualBench};
+use crate::{LinkFaults, Outgoing, VirtualBench};
 use link::{Endpoint, Inbound, Link, open_link};
 use pacing::{Pace, Pacer, Speed};
 
@@ -168,9 +168,8 @@ struct Server {
     bench: VirtualBench,
     link: Link,
     pacer: Pacer,
-    seq: SeqCounter,
     rng: Pcg64,
-    out: Vec<McuToHost>,
+    out: Outgoing,
     last_heartbeat_bench_us: Option<u64>,
     stats: Stats,
     host_pacing: bool,
@@ -183,7 +182,6 @@ impl Server {
             bench,
             link,
             pacer,
-            seq: SeqCounter::new(),
             rng: Pcg64::seed_from_u64(seed ^ 0x6c69_6e6b_6661_756c),
             out: Vec::new(),
             last_heartbeat_bench_us: None,
@@ -274,17 +272,18 @@ impl Server {
 
     /// Frame and send `msgs`; telemetry is dropped (and counted) when the
     /// transmit queue is full and the step was not host-paced.
-    fn emit(&mut self, msgs: &[McuToHost], lossless: bool) {
-        for msg in msgs {
-            self.log_message(msg);
-            let telemetry = matches!(msg, McuToHost::Telemetry(_));
+    /// The envelopes carry the MCU's own sequence numbers, so a dropped
+    /// frame is a gap the host sees.
+    fn emit(&mut self, msgs: &[Envelope<McuToHost>], lossless: bool) {
+        for env in msgs {
+            self.log_message(&env.msg);
+            let telemetry = matches!(env.msg, McuToHost::Telemetry(_));
             if telemetry && !lossless && self.link.in_flight() >= TX_QUEUE_FRAMES {
                 self.stats.telemetry_dropped_link_full += 1;
                 continue;
             }
-            let env = self.seq.envelope(msg.clone());
             let mut buf = [0u8; ankle_protocol::MAX_FRAME_LEN];
-            let Ok(frame) = encode_frame(&env, &mut buf) else {
+            let Ok(frame) = encode_frame(env, &mut buf) else {
                 // Every message fits a frame (checked at compile time by the protocol).
                 continue;
             };

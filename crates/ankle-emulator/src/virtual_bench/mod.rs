@@ -19,14 +19,13 @@
 //! on how much bench time passed between the commands.
 
 mod board;
-pub mod mapping;
 
-use ankle_firmware::{BenchState, CommandError, ControlSample, Controller, StateFlags};
+use ankle_firmware::wire::{Dispatch, Identity, Mcu, Outbox};
+use ankle_firmware::{BenchState, ControlSample, Controller};
 use ankle_model::{Plant, PlantParams, Sensors, ValveFault, ValveInputs};
 use ankle_protocol as proto;
 use ankle_protocol::{
-    Capabilities, EmulatorCommand, ErrorCode, FaultInjection, HelloReply, HostToMcu, McuToHost,
-    PlantReport,
+    EmulatorCommand, Envelope, ErrorCode, FaultInjection, HostToMcu, McuToHost, PlantReport,
 };
 
 use board::PlantBoard;
@@ -34,15 +33,20 @@ use board::PlantBoard;
 /// Firmware name reported in `HelloReply`.
 pub const FIRMWARE_NAME: &str = "ankle-emulator";
 
-/// Most trajectory points the core buffers (its point table capacity).
-const MAX_TRAJECTORY_POINTS: u32 = ankle_firmware::TABLE_CAPACITY as u32;
+/// The virtual MCU's identity.
+const IDENTITY: Identity = Identity {
+    firmware_name: FIRMWARE_NAME,
+    firmware_version: env!("CARGO_PKG_VERSION"),
+    is_virtual: true,
+};
 
 /// Idle control periods run after `ResetPlant`: longer than the core's
 /// encoder rate window, so its history is the rest position.
 pub const SETTLE_PERIODS: usize = ankle_firmware::pid::RATE_WINDOW_SAMPLES + 4;
 
-/// Control period before any `Configure`, µs (the paper's 1 ms).
-const DEFAULT_CONTROL_PERIOD_US: u32 = 1_000;
+/// What the virtual MCU sends: messages in their envelopes, numbered by the
+/// MCU ([`Mcu`]), in order.
+pub type Outgoing = Vec<Envelope<McuToHost>>;
 
 /// Link-level faults requested by the host (`CorruptFrames`, `DropFrames`):
 /// the virtual bench only stores them; the link layer (`serve`) applies them
@@ -55,12 +59,35 @@ pub struct LinkFaults {
     pub drop_per_million: u32,
 }
 
-/// Book-keeping of the run in progress.
+/// The plant's figures at the start of the run in progress.
 #[derive(Debug, Clone, Copy)]
 struct RunBook {
-    samples: u32,
     air_at_start_g: f64,
     switches_at_start: u64,
+}
+
+/// The emulator's [`Outbox`]: collects the envelopes and knows the plant's
+/// figures for the `PlantReport` of a run that ends.
+struct BenchOutbox<'a> {
+    out: &'a mut Outgoing,
+    plant: &'a Plant,
+    run: &'a mut Option<RunBook>,
+}
+
+impl Outbox for BenchOutbox<'_> {
+    fn send(&mut self, envelope: Envelope<McuToHost>) {
+        self.out.push(envelope);
+    }
+
+    fn plant_report(&mut self) -> Option<PlantReport> {
+        let run = self.run.take()?;
+        let air_mg = (self.plant.supply_air_used_g() - run.air_at_start_g) * 1e3;
+        let switchings = self.plant.valve_switch_count() - run.switches_at_start;
+        Some(PlantReport {
+            air_used_mg: saturating_u32(air_mg.round()),
+            valve_switchings: u32::try_from(switchings).unwrap_or(u32::MAX),
+        })
+    }
 }
 
 /// Why a [`VirtualBench`] could not be built.
@@ -74,7 +101,7 @@ pub enum BenchError {
 /// The virtual MCU: firmware core + plant + sensors on a virtual clock.
 #[derive(Debug, Clone)]
 pub struct VirtualBench {
-    controller: Controller,
+    mcu: Mcu,
     plant: Plant,
     /// The plant parameters without injected faults (load and disturbance
     /// as last set by `SetPlant`).
@@ -86,7 +113,6 @@ pub struct VirtualBench {
     mcu_epoch_us: u64,
     link_faults: LinkFaults,
     run: Option<RunBook>,
-    last_ack_mcu_time_us: u64,
     last_sample: Option<ControlSample>,
 }
 
@@ -97,7 +123,7 @@ impl VirtualBench {
         let plant = Plant::new(params)?;
         let sensors = Sensors::new(&params.sensors, seed)?;
         Ok(Self {
-            controller: Controller::new(),
+            mcu: Mcu::new(IDENTITY),
             plant,
             base_params: params,
             sensors,
@@ -106,7 +132,6 @@ impl VirtualBench {
             mcu_epoch_us: 0,
             link_faults: LinkFaults::default(),
             run: None,
-            last_ack_mcu_time_us: 0,
             last_sample: None,
         })
     }
@@ -127,14 +152,12 @@ impl VirtualBench {
     /// The newest MCU time the host acknowledged in a `Heartbeat`, µs (flow
     /// control for `--speed max`).
     pub fn last_ack_mcu_time_us(&self) -> u64 {
-        self.last_ack_mcu_time_us
+        self.mcu.last_ack_mcu_time_us()
     }
 
     /// Control period in force, µs (1000 before `Configure`).
     pub fn control_period_us(&self) -> u32 {
-        self.controller
-            .config()
-            .map_or(DEFAULT_CONTROL_PERIOD_US, |c| c.control_period_us)
+        self.mcu.control_period_us()
     }
 
     /// Link faults requested by the host, for the link layer to apply.
@@ -144,17 +167,22 @@ impl VirtualBench {
 
     /// The supervisor's state.
     pub fn state(&self) -> BenchState {
-        self.controller.state()
+        self.mcu.state()
     }
 
     /// Whether a run is in progress (between `Start` and `RunFinished`).
     pub fn run_in_progress(&self) -> bool {
-        self.run.is_some()
+        self.mcu.run_in_progress()
     }
 
     /// The control core.
     pub fn controller(&self) -> &Controller {
-        &self.controller
+        self.mcu.controller()
+    }
+
+    /// The MCU (control core, handshake, envelope numbering).
+    pub fn mcu(&self) -> &Mcu {
+        &self.mcu
     }
 
     /// The plant.
@@ -171,7 +199,7 @@ impl VirtualBench {
 
     /// One control period of bench time; messages for the host (telemetry,
     /// state changes, faults, end of run) are appended to `out`.
-    pub fn step(&mut self, out: &mut Vec<McuToHost>) -> ControlSample {
+    pub fn step(&mut self, out: &mut Outgoing) -> ControlSample {
         let period_us = self.control_period_us();
         let mut board = PlantBoard {
             plant: &self.plant,
@@ -180,208 +208,83 @@ impl VirtualBench {
             valves: (0, 0),
             recruited: (0, 0),
         };
-        let output = self.controller.step(&mut board);
+        let mut outbox = BenchOutbox {
+            out,
+            plant: &self.plant,
+            run: &mut self.run,
+        };
+        let output = self.mcu.step(&mut board, &mut outbox);
         let (mask_a, mask_b) = board.valves;
         let (n_a, n_b) = board.recruited;
         let sample = output.sample;
         let inputs = ValveInputs::new(mask_a | (mask_b << 4), first_n(n_a) | (first_n(n_b) << 4));
         self.plant.advance(f64::from(period_us) * 1e-6, &inputs);
         self.bench_time_us += u64::from(period_us);
-
-        if sample.telemetry_due {
-            out.push(McuToHost::Telemetry(mapping::telemetry(&sample)));
-            if let Some(run) = self.run.as_mut()
-                && sample.flags & StateFlags::RUNNING != 0
-            {
-                run.samples += 1;
-            }
-        }
-        if let Some(fault) = &output.fault {
-            out.push(McuToHost::Fault(mapping::fault(fault)));
-        }
-        if let Some(change) = &output.state_change {
-            out.push(McuToHost::State(mapping::state_change(change)));
-        }
-        if self.run.is_some() && !self.controller.state().is_controlling() {
-            self.finish_run(mapping::reason(self.controller.reason()), out);
-        }
         self.last_sample = Some(sample);
         sample
-    }
-
-    /// End the run in progress: `PlantReport` (air, valve switchings) and
-    /// `RunFinished`.
-    fn finish_run(&mut self, reason: proto::Reason, out: &mut Vec<McuToHost>) {
-        let Some(run) = self.run.take() else { return };
-        let air_mg = (self.plant.supply_air_used_g() - run.air_at_start_g) * 1e3;
-        let switchings = self.plant.valve_switch_count() - run.switches_at_start;
-        out.push(McuToHost::PlantReport(PlantReport {
-            air_used_mg: saturating_u32(air_mg.round()),
-            valve_switchings: u32::try_from(switchings).unwrap_or(u32::MAX),
-        }));
-        out.push(McuToHost::RunFinished {
-            samples: run.samples,
-            reason,
-        });
     }
 
     // ---------------------------------------------------------------- commands
 
     /// Answer one host message carried in the envelope numbered `seq`.
-    /// Replies and events are appended to `out`.
-    ///
-    /// Commands answer `Ack { seq }` or `Nack { seq, code }` (before the
-    /// events they cause, e.g. the `State` of `Arm`); `Hello` answers
-    /// `HelloReply`, `BeginPoints` and `PointsChunk` answer `ChunkAck`.
-    /// Heartbeats are acknowledged too (the host can time the round trip).
-    pub fn handle(&mut self, seq: u32, msg: &HostToMcu, out: &mut Vec<McuToHost>) {
-        let mark = out.len();
-        let result = match msg {
-            HostToMcu::Hello {
-                protocol_version,
-                schema_fingerprint,
-            } => return self.hello(seq, *protocol_version, *schema_fingerprint, out),
-            HostToMcu::Configure(c) => self.configure(c),
-            HostToMcu::SetTrajectory(t) => self
-                .controller
-                .set_trajectory(mapping::trajectory(t))
-                .map_err(|e| mapping::error_code(&e)),
-            HostToMcu::BeginPoints {
-                total_points,
-                duration_s,
-            } => return self.begin_points(seq, *total_points, *duration_s, out),
-            HostToMcu::PointsChunk { offset, points } => {
-                return self.points_chunk(seq, *offset, points, out);
-            }
-            HostToMcu::Arm => self.command(out, |c| c.arm()),
-            HostToMcu::Start => self.start(out),
-            HostToMcu::Stop => self.command(out, |c| c.stop()),
-            HostToMcu::Abort => self.command(out, |c| c.abort()),
-            HostToMcu::EStop => {
-                let change = self.controller.estop();
-                out.push(McuToHost::State(mapping::state_change(&change)));
-                Ok(())
-            }
-            HostToMcu::EStopReset => self.command(out, |c| c.estop_reset()),
-            HostToMcu::Heartbeat {
-                ack_mcu_time_us, ..
-            } => {
-                self.controller.heartbeat(self.mcu_time_us());
-                self.last_ack_mcu_time_us = self.last_ack_mcu_time_us.max(*ack_mcu_time_us);
-                Ok(())
-            }
-            HostToMcu::Emulator(cmd) => self.emulator(cmd, out),
+    /// Replies and events are appended to `out`: the firmware's
+    /// [`Mcu::handle`] answers everything but the emulator commands, which
+    /// the virtual bench carries out on its plant.
+    pub fn handle(&mut self, seq: u32, msg: &HostToMcu, out: &mut Outgoing) {
+        let was_running = self.mcu.run_in_progress();
+        let now_us = self.mcu_time_us();
+        let mut outbox = BenchOutbox {
+            out: &mut *out,
+            plant: &self.plant,
+            run: &mut self.run,
         };
-        match result {
-            Ok(()) => out.insert(mark, McuToHost::Ack { seq }),
-            Err(code) => out.insert(mark, McuToHost::Nack { seq, code }),
+        let dispatch = self.mcu.handle(seq, msg, now_us, &mut outbox);
+        if !was_running && self.mcu.run_in_progress() {
+            // `Start`: the force noise restarts from the seed so the run does
+            // not depend on the idle time before it.
+            self.sensors.force.reseed(self.seed);
+            self.run = Some(RunBook {
+                air_at_start_g: self.plant.supply_air_used_g(),
+                switches_at_start: self.plant.valve_switch_count(),
+            });
         }
-        if self.run.is_some() && !self.controller.state().is_controlling() {
-            self.finish_run(mapping::reason(self.controller.reason()), out);
-        }
-    }
-
-    fn hello(&mut self, seq: u32, version: u16, fingerprint: u64, out: &mut Vec<McuToHost>) {
-        if let Err(e) = proto::check_handshake(version, fingerprint) {
-            let code = if e.version_differs() {
-                ErrorCode::VersionMismatch
-            } else {
-                ErrorCode::FingerprintMismatch
+        if let Dispatch::Emulator { seq, command } = dispatch {
+            if command == EmulatorCommand::InjectFault(FaultInjection::McuReset) {
+                // Acknowledged by the MCU that is about to restart; the new
+                // one announces itself with envelope seq 0.
+                let mut outbox = BenchOutbox {
+                    out: &mut *out,
+                    plant: &self.plant,
+                    run: &mut self.run,
+                };
+                self.mcu.answer(seq, Ok(()), &mut outbox);
+                self.mcu_reset(out);
+                return;
+            }
+            if let EmulatorCommand::ResetPlant { seed } = command {
+                self.reset_plant(seq, seed, out);
+                return;
+            }
+            let result = self.emulator(&command, out);
+            let mut outbox = BenchOutbox {
+                out,
+                plant: &self.plant,
+                run: &mut self.run,
             };
-            out.push(McuToHost::Nack { seq, code });
-            return;
+            self.mcu.answer(seq, result, &mut outbox);
         }
-        out.push(McuToHost::HelloReply(hello_reply(self.control_period_us())));
-    }
-
-    fn configure(&mut self, c: &proto::Configure) -> Result<(), ErrorCode> {
-        c.validate().map_err(|_| ErrorCode::BadConfig)?;
-        self.controller
-            .configure(mapping::control_config(c))
-            .map_err(|e| mapping::error_code(&e))
-    }
-
-    fn begin_points(
-        &mut self,
-        seq: u32,
-        total_points: u32,
-        duration_s: f32,
-        out: &mut Vec<McuToHost>,
-    ) {
-        match self.controller.begin_points(total_points, duration_s) {
-            Ok(status) => out.push(McuToHost::ChunkAck {
-                next_offset: status.next_offset,
-                window: status.window,
-            }),
-            Err(e) => out.push(McuToHost::Nack {
-                seq,
-                code: mapping::error_code(&e),
-            }),
-        }
-    }
-
-    fn points_chunk(
-        &mut self,
-        seq: u32,
-        offset: u32,
-        points: &[proto::TrajPoint],
-        out: &mut Vec<McuToHost>,
-    ) {
-        let mut converted =
-            heapless::Vec::<ankle_firmware::TablePoint, { proto::POINTS_PER_CHUNK }>::new();
-        for p in points {
-            // A chunk never holds more than POINTS_PER_CHUNK points (its type's capacity).
-            let _ = converted.push(mapping::table_point(p));
-        }
-        match self.controller.push_points(offset, &converted) {
-            Ok(status) => out.push(McuToHost::ChunkAck {
-                next_offset: status.next_offset,
-                window: status.window,
-            }),
-            Err(e) => out.push(McuToHost::Nack {
-                seq,
-                code: mapping::error_code(&e),
-            }),
-        }
-    }
-
-    /// A supervisor command whose state change is reported as a `State` event.
-    fn command(
-        &mut self,
-        out: &mut Vec<McuToHost>,
-        f: impl FnOnce(&mut Controller) -> Result<ankle_firmware::StateChange, CommandError>,
-    ) -> Result<(), ErrorCode> {
-        let change = f(&mut self.controller).map_err(|e| mapping::error_code(&e))?;
-        out.push(McuToHost::State(mapping::state_change(&change)));
-        Ok(())
-    }
-
-    /// `Start`: the run begins at the next step; the force noise restarts
-    /// from the seed so the run does not depend on the idle time before it.
-    fn start(&mut self, out: &mut Vec<McuToHost>) -> Result<(), ErrorCode> {
-        self.command(out, |c| c.start())?;
-        self.sensors.force.reseed(self.seed);
-        self.run = Some(RunBook {
-            samples: 0,
-            air_at_start_g: self.plant.supply_air_used_g(),
-            switches_at_start: self.plant.valve_switch_count(),
-        });
-        Ok(())
     }
 
     // ---------------------------------------------------------------- emulator
 
-    fn emulator(
-        &mut self,
-        cmd: &EmulatorCommand,
-        out: &mut Vec<McuToHost>,
-    ) -> Result<(), ErrorCode> {
+    fn emulator(&mut self, cmd: &EmulatorCommand, out: &mut Outgoing) -> Result<(), ErrorCode> {
         match *cmd {
             EmulatorCommand::SetPlant {
                 load_kg,
                 disturbance_nm,
             } => self.set_plant(f64::from(load_kg), f64::from(disturbance_nm)),
-            EmulatorCommand::ResetPlant { seed } => self.reset_plant(seed, out),
+            // Answered by `handle` through `reset_plant`.
+            EmulatorCommand::ResetPlant { .. } => Ok(()),
             EmulatorCommand::InjectFault(fault) => self.inject(fault, out),
         }
     }
@@ -406,23 +309,32 @@ impl VirtualBench {
     /// [`SETTLE_PERIODS`] idle control periods so that the core's encoder
     /// history (rate estimate, jump check) holds the rest position and not
     /// where the previous run left the ankle. Refused while armed or running.
-    fn reset_plant(&mut self, seed: u64, out: &mut Vec<McuToHost>) -> Result<(), ErrorCode> {
-        if self.controller.state().is_active() {
-            return Err(ErrorCode::BadState);
-        }
-        let plant = Plant::new(self.base_params).map_err(|_| ErrorCode::BadConfig)?;
-        let sensors =
-            Sensors::new(&self.base_params.sensors, seed).map_err(|_| ErrorCode::BadConfig)?;
+    /// `ResetPlant`, answered before its settle periods run (their
+    /// telemetry follows the `Ack`, in envelope order).
+    fn reset_plant(&mut self, seq: u32, seed: u64, out: &mut Outgoing) {
+        let fresh = if self.mcu.state().is_active() {
+            Err(ErrorCode::BadState)
+        } else {
+            Plant::new(self.base_params)
+                .and_then(|plant| Ok((plant, Sensors::new(&self.base_params.sensors, seed)?)))
+                .map_err(|_| ErrorCode::BadConfig)
+        };
+        let mut outbox = BenchOutbox {
+            out: &mut *out,
+            plant: &self.plant,
+            run: &mut self.run,
+        };
+        self.mcu.answer(seq, fresh.as_ref().map(|_| ()).map_err(|e| *e), &mut outbox);
+        let Ok((plant, sensors)) = fresh else { return };
         self.plant = plant;
         self.sensors = sensors;
         self.seed = seed;
         for _ in 0..SETTLE_PERIODS {
             self.step(out);
         }
-        Ok(())
     }
 
-    fn inject(&mut self, fault: FaultInjection, out: &mut Vec<McuToHost>) -> Result<(), ErrorCode> {
+    fn inject(&mut self, fault: FaultInjection, out: &mut Outgoing) -> Result<(), ErrorCode> {
         match fault {
             FaultInjection::CorruptFrames { per_million } => {
                 self.link_faults.corrupt_per_million = per_million.min(1_000_000);
@@ -430,7 +342,7 @@ impl VirtualBench {
             FaultInjection::DropFrames { per_million } => {
                 self.link_faults.drop_per_million = per_million.min(1_000_000);
             }
-            FaultInjection::McuReset => self.mcu_reset(out),
+            FaultInjection::McuReset => self.mcu_reset(out), // (handled in `handle`)
             FaultInjection::StuckValve { side, index, open } => {
                 let slot = self.pma_slot(side, index)?;
                 let mut params = *self.plant.params();
@@ -494,19 +406,16 @@ impl VirtualBench {
         Ok(())
     }
 
-    /// The MCU restarts: a fresh control core (Disarmed, not configured,
-    /// valves closed from the next period), the MCU clock from 0. The plant
-    /// and its faults are physical and stay. A run in progress just stops
-    /// (a reset MCU sends no `RunFinished`; the host sees the `McuReset` state).
-    fn mcu_reset(&mut self, out: &mut Vec<McuToHost>) {
-        self.controller = Controller::new();
+    /// The MCU restarts: a fresh MCU (Disarmed, not configured, handshake
+    /// required again, envelope sequence from 0; valves closed from the next
+    /// period), the MCU clock from 0. The plant and its faults are physical
+    /// and stay. A run in progress just stops (a reset MCU sends no
+    /// `RunFinished`): the host sees `State { Disarmed, McuReset }` as the
+    /// first frame (seq 0) of the new MCU.
+    fn mcu_reset(&mut self, out: &mut Outgoing) {
         self.mcu_epoch_us = self.bench_time_us;
         self.run = None;
-        self.last_ack_mcu_time_us = 0;
-        out.push(McuToHost::State(proto::StateChange {
-            state: proto::BenchState::Disarmed,
-            reason: proto::Reason::McuReset,
-        }));
+        self.mcu.reset(&mut |env| out.push(env));
     }
 }
 
@@ -518,25 +427,4 @@ fn first_n(n: u8) -> u8 {
 fn saturating_u32(x: f64) -> u32 {
     // `as` saturates and maps NaN to 0.
     x.max(0.0) as u32
-}
-
-fn hello_reply(control_period_us: u32) -> HelloReply {
-    let mut firmware_name = heapless::String::new();
-    let _ = firmware_name.push_str(FIRMWARE_NAME);
-    let mut firmware_version = heapless::String::new();
-    let _ = firmware_version.push_str(env!("CARGO_PKG_VERSION"));
-    HelloReply {
-        protocol_version: proto::PROTOCOL_VERSION,
-        schema_fingerprint: proto::SCHEMA_FINGERPRINT,
-        firmware_name,
-        firmware_version,
-        capabilities: Capabilities {
-            pmas_per_side_max: proto::MAX_PMAS_PER_SIDE,
-            encoder_counts_per_rev: proto::COUNTS_PER_REV,
-            control_period_us,
-            max_telemetry_hz: 1_000_000 / control_period_us.max(1),
-            max_trajectory_points: MAX_TRAJECTORY_POINTS,
-            is_virtual: true,
-        },
-    }
 }

@@ -82,69 +82,14 @@
 //! (the paper's law: ≈ 113 ns), a recruitment period ≈ 453 ns (≈ 221 ns) —
 //! the same ≈ 2× ratio as the cycle counts above.
 
+use crate::pma::{LoadTorque, PmaForce};
 use crate::board::{MAX_PMAS_PER_SIDE, Side};
-use crate::config::{ActuatorModel, ControlConfig, LoadModel};
+use crate::config::{ActuatorModel, ControlConfig, LoadModel, ModelTuning};
 use crate::law::{ControlLaw, LawInput, LawOutput};
 use crate::load_estimator::LoadEstimator;
 use crate::pneumatics::HoldingDutyTable;
 use crate::recruitment::fixed_count;
 use crate::trajectory::Reference;
-
-/// The model-based law's own parameters (module docs; units in the names).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ModelTuning {
-    /// Proportional gain of the torque feedback, N·m per degree of error.
-    pub kp_nm_per_deg: f32,
-    /// Integral gain, N·m per (degree · second).
-    pub ki_nm_per_deg_s: f32,
-    /// Derivative gain, N·m per (degree / second).
-    pub kd_nm_s_per_deg: f32,
-    /// Limit of the integral term, N·m.
-    pub integral_limit_nm: f32,
-    /// Pressure feedback: duty (0..1) per MPa of pressure error.
-    pub pressure_gain_per_mpa: f32,
-    /// How far ahead the feed-forward takes the trajectory, s (the pressure
-    /// build-up time).
-    pub pressure_lead_s: f32,
-    /// Look-ahead window of the recruitment, s.
-    pub recruit_horizon_s: f32,
-    /// Intervals the recruitment window is sampled at (points = this + 1).
-    pub recruit_samples: u8,
-    /// Recruit until n F ≥ (1 + margin) · demand.
-    pub recruit_margin: f32,
-    /// Fraction of the supply pressure recruitment plans with (the rest is
-    /// headroom for the feedback).
-    pub usable_supply_fraction: f32,
-    /// Memory of the load estimator, s.
-    pub estimator_memory_s: f32,
-    /// Weight of the configured load in the estimate, samples of sin²θ = 1.
-    pub estimator_prior_weight: f32,
-}
-
-impl ModelTuning {
-    /// The tuning measured on the BENCH-MODEL plant (see the emulator's
-    /// controller comparison tests for the figures it gives).
-    pub const DEFAULT: Self = Self {
-        kp_nm_per_deg: 0.5,
-        ki_nm_per_deg_s: 2.0,
-        kd_nm_s_per_deg: 0.02,
-        integral_limit_nm: 1.0,
-        pressure_gain_per_mpa: 8.0,
-        pressure_lead_s: 0.03,
-        recruit_horizon_s: 0.1,
-        recruit_samples: 2,
-        recruit_margin: 0.15,
-        usable_supply_fraction: 0.95,
-        estimator_memory_s: 2.0,
-        estimator_prior_weight: 5.0,
-    };
-}
-
-impl Default for ModelTuning {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
 
 /// Pressure targets of both sides for one period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -496,12 +441,12 @@ mod tests {
         let mut cfg = ControlConfig::paper(Mode::MultiPma, 4);
         cfg.controller = crate::ControllerKind::ModelBased;
         let mut law = ModelLaw::new(&cfg);
-        let trajectory = crate::Trajectory::Sine {
+        let trajectory = crate::Trajectory::Parametric(crate::Parametric::Sine {
             amplitude_deg: 20.0,
             omega_rad_s: 1.0,
             offset_deg: 0.0,
             duration_s: 10.0,
-        };
+        });
         let input = |t_s: f32, angle_deg: f32, period_start: bool| LawInput {
             config: &cfg,
             trajectory: &trajectory,
