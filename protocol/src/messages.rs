@@ -253,14 +253,14 @@ pub struct PidGains {
 
 impl PidGains {
     /// The paper's simulation-section gains: Kp = 50 %/°, Ki = 0,
-    /// Kd = 5 %/(°/s) (docs/model.md §5).
+    /// Kd = 5 %/(°/s) (docs/model.md §3.2).
     pub const SIMULATION: Self = Self {
         kp_pct_per_deg: 50.0,
         ki_pct_per_deg_s: 0.0,
         kd_pct_s_per_deg: 5.0,
     };
     /// The paper's experiment-section gains: Kp = 1000 %/rad = 17.453 %/°,
-    /// Ki = 0, Kd = 50 %/(rad/s) = 0.87266 %/(°/s) (docs/model.md §5).
+    /// Ki = 0, Kd = 50 %/(rad/s) = 0.87266 %/(°/s) (docs/model.md §3.2).
     pub const EXPERIMENT: Self = Self {
         kp_pct_per_deg: 1000.0 * core::f32::consts::PI / 180.0,
         ki_pct_per_deg_s: 0.0,
@@ -302,7 +302,7 @@ pub struct ActuatorModel {
 
 impl ActuatorModel {
     /// The paper's Table 1 coefficients with the calibrated geometry of
-    /// BENCH-MODEL.md §2 (r = 0.045 m, ε0 = 2 mm, supply 0.4 MPa).
+    /// docs/model.md §2.8 (r = 0.045 m, ε0 = 2 mm, supply 0.4 MPa).
     pub const PAPER: Self = Self {
         a: [-0.057, -7.247, 355.3],
         b: [1.75e-5, -0.00231, 0.132, -2.428, -9.032],
@@ -328,7 +328,7 @@ pub struct LoadModel {
 }
 
 impl LoadModel {
-    /// The paper's bench (docs/model.md §2) with load mass `load_mass_kg`:
+    /// The paper's bench (docs/model.md §2.1 and §2.8) with load mass `load_mass_kg`:
     /// m1 = 0.5 kg, d1 = 0.172 m, c = 1.5 N·m·s/rad, and
     /// J = J1 + (m1 d1² + 4 m2 d1²) / 4 + J_wheel (eq 10) with
     /// J1 = m1 d1² / 12 and the 0.2 kg, r = 0.045 m driving wheel as a disc

@@ -27,7 +27,7 @@ pub struct RunRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gains: Option<String>,
     /// Control law: `paper` (the paper's PID + force matching) or `model`
-    /// (model-based feed-forward, issue 6) (default: the profile's
+    /// (model-based feed-forward, docs/model.md §3.5) (default: the profile's
     /// `[control] controller`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = "model")]

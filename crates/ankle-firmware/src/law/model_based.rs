@@ -391,7 +391,7 @@ mod tests {
             let p = pressure_for_force_mpa(&ACT, eps, f);
             assert!((ACT.force_n(eps, p) - f).abs() < 1e-3, "ε {eps}: p {p}");
         }
-        // F(0, 0.4) = 133.088 N (BENCH-MODEL sanity value).
+        // F(0, 0.4) = 133.088 N (sanity value of docs/model.md §2.2).
         assert!((pressure_for_force_mpa(&ACT, 0.0, 133.088) - 0.4).abs() < 1e-5);
         assert_eq!(pressure_for_force_mpa(&ACT, 45.0, 10.0), f32::INFINITY);
     }

@@ -59,7 +59,7 @@ fn experiment_gains_are_the_papers_per_radian_values_in_degrees() {
 
 #[test]
 fn eq13_matches_bench_model_sanity_values() {
-    // BENCH-MODEL.md §2: F(0, 0.4) = 133.088 N, F(10, 0.4) = 88.605 N,
+    // docs/model.md §2.2: F(0, 0.4) = 133.088 N, F(10, 0.4) = 88.605 N,
     // F(20, 0.4) = 54.552 N, F(30, 0.4) = 23.369 N.
     let act = crate::config::ActuatorModel::PAPER;
     for (eps, f) in [
