@@ -10,10 +10,10 @@ use postcard_schema::key::hash::fnv1a64::hash_ty_path;
 /// changed, update this literal and SPEC.md, and regenerate the vectors.
 #[test]
 fn schema_fingerprint_is_the_documented_value() {
-    assert_eq!(SCHEMA_FINGERPRINT, 0xf54d_49cc_f95b_2885);
+    assert_eq!(SCHEMA_FINGERPRINT, 0x6e12_8d72_c7d6_8024);
     let spec = include_str!("../SPEC.md");
     assert!(
-        spec.contains("0xf54d49ccf95b2885"),
+        spec.contains("0x6e128d72c7d68024"),
         "SPEC.md must quote the fingerprint"
     );
 }

@@ -60,18 +60,19 @@ fn run(case: &Case, kind: ControllerKind, tuning: ModelTuning) -> (f64, f64, f64
     params.sensors.force_noise_std_n = case.noise_n;
     let mut plant = Plant::new(params).expect("plant");
     let mut sensors = Sensors::new(&params.sensors, 1).expect("sensors");
-    let mut cfg =
-        ControlConfig::from(profile.to_configure_with_load(GainSet::Experiment, 3.0));
+    let mut cfg = ControlConfig::from(profile.to_configure_with_load(GainSet::Experiment, 3.0));
     cfg.controller = kind;
     cfg.model_tuning = tuning;
     cfg.heartbeat_timeout_ms = 0;
     let mut ctl = Controller::with_config(cfg).expect("config");
-    ctl.set_trajectory(ankle_firmware::Trajectory::Parametric(ankle_firmware::Parametric::Sine {
-        amplitude_deg: 20.0,
-        omega_rad_s: case.omega,
-        offset_deg: 0.0,
-        duration_s: 12.0,
-    }))
+    ctl.set_trajectory(ankle_firmware::Trajectory::Parametric(
+        ankle_firmware::Parametric::Sine {
+            amplitude_deg: 20.0,
+            omega_rad_s: case.omega,
+            offset_deg: 0.0,
+            duration_s: 12.0,
+        },
+    ))
     .expect("traj");
     let mut now_us = 0u64;
     let mut step = |ctl: &mut Controller, plant: &mut Plant, sensors: &mut Sensors| {

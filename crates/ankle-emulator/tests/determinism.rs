@@ -5,8 +5,8 @@
 mod common;
 
 use ankle_analysis::MetricsAccumulator;
-use ankle_emulator::{Outgoing, VirtualBench};
 use ankle_emulator::offline::{SampleCsv, SimulateRequest, plant_params, simulate_with_truth};
+use ankle_emulator::{Outgoing, VirtualBench};
 use ankle_firmware::StateFlags;
 use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
 use ankle_protocol::{EmulatorCommand, HostToMcu, McuToHost, Telemetry};

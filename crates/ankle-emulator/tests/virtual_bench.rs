@@ -3,8 +3,8 @@
 
 mod common;
 
-use ankle_emulator::{Outgoing, VirtualBench};
 use ankle_emulator::offline::plant_params;
+use ankle_emulator::{Outgoing, VirtualBench};
 use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
 use ankle_protocol::{
     BenchState, EmulatorCommand, ErrorCode, FaultInjection, HostToMcu, McuToHost, PROTOCOL_VERSION,
@@ -33,7 +33,10 @@ impl Rig {
     fn new() -> Self {
         let mut rig = Self::unconnected();
         let out = rig.send(HostToMcu::hello());
-        assert!(matches!(out.as_slice(), [McuToHost::HelloReply(_)]), "{out:?}");
+        assert!(
+            matches!(out.as_slice(), [McuToHost::HelloReply(_)]),
+            "{out:?}"
+        );
         rig
     }
 
@@ -45,7 +48,10 @@ impl Rig {
     }
 
     fn send(&mut self, msg: HostToMcu) -> Vec<McuToHost> {
-        self.send_enveloped(msg).into_iter().map(|e| e.msg).collect()
+        self.send_enveloped(msg)
+            .into_iter()
+            .map(|e| e.msg)
+            .collect()
     }
 
     /// Send and expect `Ack` as the first reply.
@@ -468,7 +474,10 @@ fn nothing_is_answered_before_the_handshake_and_everything_is_refused_after_a_ba
     let configure = rig.profile.to_configure(GainSet::Experiment);
     assert!(rig.send(HostToMcu::Configure(configure)).is_empty());
     assert!(rig.send(HostToMcu::Arm).is_empty());
-    assert!(rig.steps(20).is_empty(), "no telemetry before the handshake");
+    assert!(
+        rig.steps(20).is_empty(),
+        "no telemetry before the handshake"
+    );
     assert_eq!(rig.bench.mcu().ignored_before_handshake(), 2);
     let out = rig.send(HostToMcu::Hello {
         protocol_version: PROTOCOL_VERSION,

@@ -395,10 +395,7 @@ impl Controller {
     }
 
     fn transition(&mut self, to: BenchState, reason: Reason) -> StateChange {
-        let change = StateChange {
-            state: to,
-            reason,
-        };
+        let change = StateChange { state: to, reason };
         self.state = to;
         self.reason = reason;
         change

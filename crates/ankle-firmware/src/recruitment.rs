@@ -35,9 +35,9 @@
 //! closed loop against `ankle-model` at 1 kHz; this crate's own tests check
 //! the rules, the closed loop belongs to `ankle-emulator`'s tests.
 
-use crate::pma::{LoadTorque, PmaForce};
 use crate::board::Side;
 use crate::config::{ControlConfig, LoadForceSource, Mode};
+use crate::pma::{LoadTorque, PmaForce};
 use crate::trajectory::Reference;
 
 /// PMAs recruited on each side and which side is the agonist.

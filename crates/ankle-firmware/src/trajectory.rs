@@ -192,11 +192,7 @@ impl PointTable {
     /// Drop vertices wholly in the past: keep the one at or before `t_s`.
     fn consume(&mut self, t_s: f32) {
         while self.points.len() >= 2 {
-            let second_t = self
-                .points
-                .iter()
-                .nth(1)
-                .map_or(f32::INFINITY, self::t_s);
+            let second_t = self.points.iter().nth(1).map_or(f32::INFINITY, self::t_s);
             if second_t > t_s {
                 break;
             }

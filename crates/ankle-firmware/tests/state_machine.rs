@@ -245,8 +245,11 @@ fn check_sequence(ops: &[Op]) -> Result<(), TestCaseError> {
             let handshake = mcu.handshake();
             let dispatch = mcu.handle(seq, &msg, board.now_us, &mut |e| out.push(e));
             prop_assert_eq!(dispatch, Dispatch::Done);
-            let answers: Vec<&McuToHost> =
-                out.iter().map(|e| &e.msg).filter(|m| is_answer(m)).collect();
+            let answers: Vec<&McuToHost> = out
+                .iter()
+                .map(|e| &e.msg)
+                .filter(|m| is_answer(m))
+                .collect();
             match cmd {
                 None => prop_assert_eq!(answers.len(), 1, "Hello: {:?}", out),
                 Some(cmd) => {
@@ -274,8 +277,17 @@ fn check_sequence(ops: &[Op]) -> Result<(), TestCaseError> {
                 board.now_us += 1_000;
                 mcu.step(&mut board, &mut |e| out.push(e));
             }
-            if mcu.handshake() != Handshake::Done {
-                prop_assert!(out.is_empty(), "sent before the handshake: {:?}", out);
+            match mcu.handshake() {
+                Handshake::Pending => {
+                    prop_assert!(out.is_empty(), "sent before the handshake: {:?}", out);
+                }
+                // After a refused Hello: events of a run still in progress
+                // (its end, faults), no telemetry.
+                Handshake::Refused => prop_assert!(
+                    !out.iter().any(|e| matches!(e.msg, McuToHost::Telemetry(_))),
+                    "telemetry after a refused Hello"
+                ),
+                Handshake::Done => {}
             }
         }
         // Envelope numbers are consecutive from 0.

@@ -343,8 +343,6 @@ struct Session<R, W> {
     /// Frames waiting for their `Ack`/`Nack`/`ChunkAck` (heartbeats too,
     /// without a requester, for the round-trip time).
     pending: VecDeque<(u32, Instant, Option<oneshot::Sender<Reply>>)>,
-    /// Sequence numbers of point-table frames, answered by `ChunkAck` in order.
-    pending_chunk: VecDeque<u32>,
     newest_mcu_time_us: u64,
     acked_mcu_time_us: u64,
     epoch: Instant,
@@ -361,7 +359,6 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             decoder: HostDecoder::new(),
             seq: SeqCounter::new(),
             pending: VecDeque::new(),
-            pending_chunk: VecDeque::new(),
             newest_mcu_time_us: 0,
             acked_mcu_time_us: 0,
             epoch: Instant::now(),
@@ -411,14 +408,7 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
     }
 
     async fn command(&mut self, cmd: Command) -> Result<(), String> {
-        let chunked = matches!(
-            cmd.msg,
-            HostToMcu::BeginPoints { .. } | HostToMcu::PointsChunk { .. }
-        );
         let seq = self.write(cmd.msg).await?;
-        if chunked {
-            self.pending_chunk.push_back(seq);
-        }
         self.expect_answer(seq, cmd.reply);
         Ok(())
     }
@@ -427,23 +417,18 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
     fn settle_reply(&mut self, msg: &McuToHost) {
         let (seq, reply) = match *msg {
             McuToHost::Ack { seq } => (seq, Reply::Ack),
-            McuToHost::Nack { seq, code } => {
-                self.pending_chunk.retain(|s| *s != seq);
-                (seq, Reply::Nack(code))
-            }
+            McuToHost::Nack { seq, code } => (seq, Reply::Nack(code)),
             McuToHost::ChunkAck {
+                seq,
                 next_offset,
                 window,
-            } => match self.pending_chunk.pop_front() {
-                Some(seq) => (
-                    seq,
-                    Reply::ChunkAck {
-                        next_offset,
-                        window,
-                    },
-                ),
-                None => return,
-            },
+            } => (
+                seq,
+                Reply::ChunkAck {
+                    next_offset,
+                    window,
+                },
+            ),
             _ => return,
         };
         if let Some(pos) = self.pending.iter().position(|(s, ..)| *s == seq)

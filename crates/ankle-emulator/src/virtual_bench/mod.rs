@@ -324,7 +324,8 @@ impl VirtualBench {
             plant: &self.plant,
             run: &mut self.run,
         };
-        self.mcu.answer(seq, fresh.as_ref().map(|_| ()).map_err(|e| *e), &mut outbox);
+        self.mcu
+            .answer(seq, fresh.as_ref().map(|_| ()).map_err(|e| *e), &mut outbox);
         let Ok((plant, sensors)) = fresh else { return };
         self.plant = plant;
         self.sensors = sensors;

@@ -82,11 +82,11 @@
 //! (the paper's law: ≈ 113 ns), a recruitment period ≈ 453 ns (≈ 221 ns) —
 //! the same ≈ 2× ratio as the cycle counts above.
 
-use crate::pma::{LoadTorque, PmaForce};
 use crate::board::{MAX_PMAS_PER_SIDE, Side};
 use crate::config::{ActuatorModel, ControlConfig, LoadModel, ModelTuning};
 use crate::law::{ControlLaw, LawInput, LawOutput};
 use crate::load_estimator::LoadEstimator;
+use crate::pma::{LoadTorque, PmaForce};
 use crate::pneumatics::HoldingDutyTable;
 use crate::recruitment::fixed_count;
 use crate::trajectory::Reference;

@@ -77,4 +77,3 @@ fn eq13_matches_bench_model_sanity_values() {
     assert!((act.contraction_mm(Side::A, 10.0) - 9.854).abs() < 1e-3);
     assert!((act.contraction_mm(Side::B, 10.0) + 5.854).abs() < 1e-3);
 }
-

@@ -7,7 +7,6 @@ extern crate std;
 use std::vec::Vec;
 
 use crate::board::{Side, first_n_mask};
-use crate::scripted_board::ScriptedBoard;
 use crate::config::{ConfigError, ControlConfig, LoadForceSource, Mode, PidGains};
 use crate::controller::{Controller, StateFlags, StepOutput};
 use crate::pid::{Pid, RateEstimator};
@@ -22,15 +21,16 @@ use crate::safety::{
     SENSOR_ENCODER_JUMP, SENSOR_FORCE_INVALID, SENSOR_PRESSURE_A_INVALID,
     SENSOR_PRESSURE_B_INVALID,
 };
+use crate::scripted_board::ScriptedBoard;
 use crate::trajectory::{Parametric, Progress, Reference, TablePoint, Trajectory, TrajectoryError};
 
 mod config;
 mod pid_pwm;
 mod recruitment;
-mod safety;
-mod run_flow;
-mod trajectory;
 mod resources;
+mod run_flow;
+mod safety;
+mod trajectory;
 
 // ----------------------------------------------------------------- test board
 
@@ -78,4 +78,3 @@ pub(super) fn assert_safe(out: &StepOutput, board: &TestBoard, reason: Reason) {
     assert_ne!(out.sample.flags & StateFlags::SAFE_STATE, 0);
     assert_ne!(out.sample.flags & StateFlags::FAULT, 0);
 }
-

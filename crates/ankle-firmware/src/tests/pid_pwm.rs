@@ -140,4 +140,3 @@ fn controller_pwm_opens_the_recruited_valves_of_the_commanded_side() {
     assert!(out.sample.duty_b_permille > 0);
     assert_eq!(board.last_valves(), (0, 0b11));
 }
-

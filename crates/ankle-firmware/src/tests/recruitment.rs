@@ -223,4 +223,3 @@ fn recruiter_decides_only_at_pwm_period_starts_from_the_period_means() {
         antagonist_count(swapped.agonist_count)
     );
 }
-

@@ -94,4 +94,3 @@ fn multi_pma_run_reports_recruitment_and_masks_match_it() {
     );
     assert_eq!(s.recruited_b, 2);
 }
-

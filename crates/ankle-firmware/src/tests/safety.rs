@@ -54,10 +54,7 @@ fn lost_heartbeat_enters_the_safe_state_in_mcu_time() {
         let out = board.tick(&mut ctl);
         assert_eq!(out.sample.state, BenchState::Running, "step {k}");
     }
-    assert!(
-        board.any_valve_opened,
-        "side A was driven"
-    );
+    assert!(board.any_valve_opened, "side A was driven");
     // Then silence: the last heartbeat was at 900 ms; the fault comes after 1400 ms.
     let mut fault_at = None;
     for _ in 0..1000 {
@@ -272,4 +269,3 @@ fn commands_out_of_state_are_refused_with_typed_errors() {
         Err(bad(Command::BeginPoints, BenchState::Running))
     );
 }
-

@@ -138,11 +138,13 @@ fn point_table_window_is_enforced() {
 fn arm_needs_a_complete_table_or_a_full_buffer() {
     let mut ctl = Controller::with_config(config(Mode::SPma, 1)).expect("config");
     ctl.begin_points(40, 1.0).expect("begin");
-    ctl.push_points(0, &pts(&[(0, 0), (20, 1000)])).expect("chunk");
+    ctl.push_points(0, &pts(&[(0, 0), (20, 1000)]))
+        .expect("chunk");
     assert_eq!(ctl.arm(), Err(CommandError::NoTrajectory), "2 of 40 points");
     // A complete table arms.
     ctl.begin_points(2, 1.0).expect("begin");
-    ctl.push_points(0, &pts(&[(0, 0), (20, 1000)])).expect("chunk");
+    ctl.push_points(0, &pts(&[(0, 0), (20, 1000)]))
+        .expect("chunk");
     ctl.arm().expect("complete table");
     // Chunks are refused while armed (nothing consumes them).
     assert!(matches!(
@@ -179,4 +181,3 @@ fn streamed_table_run_underruns_into_the_safe_state() {
     assert_safe(&out, &board, Reason::InternalFault);
     assert_eq!(out.fault.expect("fault").detail, INTERNAL_TABLE_UNDERRUN);
 }
-

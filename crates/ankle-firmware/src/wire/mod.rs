@@ -64,8 +64,10 @@ pub enum Handshake {
     Pending,
     /// The last `Hello` matched.
     Done,
-    /// The last `Hello` did not match: everything but `Hello` is refused
-    /// `Nack(NoHandshake)`.
+    /// The last `Hello` did not match: everything but `Hello` (and `EStop`)
+    /// is refused `Nack(NoHandshake)` and no telemetry flows; the events of
+    /// a run still in progress (faults, its end) are still reported — its
+    /// heartbeats are refused too, so the watchdog ends it.
     Refused,
 }
 

@@ -132,17 +132,89 @@ use Rule::{BadState, Go, Latched, Stay};
 pub const TABLE: [[Rule; 11]; 6] = [
     // Configure SetTraj  BeginPts PtsChunk Arm        Start        Stop           Abort          Heartbeat EStop              EStopReset
     /* Disarmed */
-    [Stay, Stay, Stay, Stay, Go(Armed), BadState, BadState, BadState, Stay, Go(EStopLatched), BadState],
+    [
+        Stay,
+        Stay,
+        Stay,
+        Stay,
+        Go(Armed),
+        BadState,
+        BadState,
+        BadState,
+        Stay,
+        Go(EStopLatched),
+        BadState,
+    ],
     /* Armed */
-    [BadState, BadState, BadState, BadState, BadState, Go(Running), Go(Disarmed), Go(SafeState), Stay, Go(EStopLatched), BadState],
+    [
+        BadState,
+        BadState,
+        BadState,
+        BadState,
+        BadState,
+        Go(Running),
+        Go(Disarmed),
+        Go(SafeState),
+        Stay,
+        Go(EStopLatched),
+        BadState,
+    ],
     /* Running */
-    [BadState, BadState, BadState, Stay, BadState, BadState, Go(Stopping), Go(SafeState), Stay, Go(EStopLatched), BadState],
+    [
+        BadState,
+        BadState,
+        BadState,
+        Stay,
+        BadState,
+        BadState,
+        Go(Stopping),
+        Go(SafeState),
+        Stay,
+        Go(EStopLatched),
+        BadState,
+    ],
     /* Stopping */
-    [BadState, BadState, BadState, Stay, BadState, BadState, BadState, Go(SafeState), Stay, Go(EStopLatched), BadState],
+    [
+        BadState,
+        BadState,
+        BadState,
+        Stay,
+        BadState,
+        BadState,
+        BadState,
+        Go(SafeState),
+        Stay,
+        Go(EStopLatched),
+        BadState,
+    ],
     /* SafeState */
-    [BadState, BadState, BadState, BadState, BadState, BadState, Go(Disarmed), BadState, Stay, Go(EStopLatched), BadState],
+    [
+        BadState,
+        BadState,
+        BadState,
+        BadState,
+        BadState,
+        BadState,
+        Go(Disarmed),
+        BadState,
+        Stay,
+        Go(EStopLatched),
+        BadState,
+    ],
     /* EStopLatched */
-    [Latched, Latched, Latched, Latched, Latched, Latched, Latched, Latched, Stay, Stay, Go(Disarmed)],
+    [
+        Latched,
+        Latched,
+        Latched,
+        Latched,
+        Latched,
+        Latched,
+        Latched,
+        Latched,
+        Stay,
+        Stay,
+        Go(Disarmed),
+    ],
 ];
 
 /// The rule for `cmd` in `state`.
@@ -181,11 +253,7 @@ pub const SPONTANEOUS: [(&str, &str, &str); 4] = [
         "SafeState",
         "a fault: limit, implausible sensor, heartbeat lost, internal (`Fault`, then `State`; a run ends with `RunFinished(<fault>)`)",
     ),
-    (
-        "any",
-        "EStopLatched",
-        "the board's hardware e-stop input",
-    ),
+    ("any", "EStopLatched", "the board's hardware e-stop input"),
 ];
 
 /// The state machine as the Markdown of SPEC.md §6 (generated: edit the
