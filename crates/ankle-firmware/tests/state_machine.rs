@@ -313,10 +313,10 @@ fn every_state_is_reachable_through_the_table() {
     let mut i = 0;
     while i < seen.len() {
         for c in Cmd::ALL {
-            if let Rule::Go(to) = rule(seen[i], c) {
-                if !seen.contains(&to) {
-                    seen.push(to);
-                }
+            if let Rule::Go(to) = rule(seen[i], c)
+                && !seen.contains(&to)
+            {
+                seen.push(to);
             }
         }
         i += 1;

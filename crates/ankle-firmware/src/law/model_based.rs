@@ -84,7 +84,7 @@
 
 use crate::board::{MAX_PMAS_PER_SIDE, Side};
 use crate::config::{ActuatorModel, ControlConfig, LoadModel, ModelTuning};
-use crate::law::{ControlLaw, LawInput, LawOutput};
+use crate::law::interface::{ControlLaw, LawInput, LawOutput};
 use crate::load_estimator::LoadEstimator;
 use crate::pma::{LoadTorque, PmaForce};
 use crate::pneumatics::HoldingDutyTable;

@@ -3,7 +3,7 @@
 
 use crate::board::Side;
 use crate::config::ControlConfig;
-use crate::law::{ControlLaw, LawInput, LawOutput};
+use crate::law::interface::{ControlLaw, LawInput, LawOutput};
 use crate::pid::{Pid, PidOutput};
 use crate::pwm::duty_permille_from_pct;
 use crate::recruitment::{PeriodMeans, Recruiter};

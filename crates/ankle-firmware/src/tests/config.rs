@@ -39,7 +39,7 @@ fn paper_configs_validate_and_bad_ones_are_named() {
     let mut c = config(Mode::SPma, 1);
     c.limits.angle_min_deg = 10.0;
     c.limits.angle_max_deg = -10.0;
-    assert!(matches!(c.validate(), Err(ConfigError::AngleLimits { .. })));
+    assert!(matches!(c.validate(), Err(ConfigError::AngleLimits)));
     let mut c = config(Mode::SPma, 1);
     c.telemetry_divider = 0;
     assert_eq!(c.validate(), Err(ConfigError::TelemetryDivider));

@@ -122,6 +122,16 @@ impl Mcu {
         }
     }
 
+    /// Announce a boot after a reset the platform detected (watchdog, reset
+    /// request): the first frame, seq 0, is `State { Disarmed, McuReset }`.
+    /// Call once, right after [`Mcu::new`], before anything else is sent.
+    pub fn announce_boot(&mut self, out: &mut impl Outbox) {
+        if self.tx.peek() == 0 {
+            self.announce_reset = true;
+            self.announce(out);
+        }
+    }
+
     /// The MCU restarts (watchdog, the emulator's `McuReset`): as
     /// [`Mcu::new`], and the restarted MCU's first frame (envelope seq 0) is
     /// `State { Disarmed, McuReset }`. A run in progress just stops: no
@@ -393,10 +403,9 @@ impl Mcu {
         let sample = &output.sample;
         if self.handshake == Handshake::Done && sample.telemetry_due {
             self.send(McuToHost::Telemetry(telemetry::telemetry(sample)), out);
-            if let Some(run) = self.run.as_mut() {
-                if sample.flags & StateFlags::RUNNING != 0 {
-                    run.samples += 1;
-                }
+            let running = sample.flags & StateFlags::RUNNING != 0;
+            if let Some(run) = self.run.as_mut().filter(|_| running) {
+                run.samples += 1;
             }
         }
         if let Some(fault) = output.fault {
