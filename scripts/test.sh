@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The one test command: installs what the tests need (the rerun viewer CLI
 # from PyPI, into .venv/), builds the binaries the end-to-end tests spawn,
-# checks the no_std crates, then runs every test of the workspace.
+# checks the no_std crates, fuzzes the wire for a bounded time, then runs
+# every test of the workspace.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,6 +11,9 @@ bash scripts/install-rerun.sh
 
 echo "== no_std check (protocol, firmware core)"
 bash scripts/check-no-std.sh
+
+echo "== bounded fuzzing of the wire (cargo-fuzz installed when missing)"
+bash scripts/fuzz.sh
 
 echo "== building the binaries the end-to-end tests spawn, and the tests"
 # One invocation for both, so the binaries are built with the same (dev-
