@@ -15,7 +15,7 @@
 //!
 //! * **Both controllers** (docs/model.md §3.5, §4.3): every experiment-section case runs
 //!   with the paper's law (`controller` = `paper`) and with the model-based
-//!   law of `ankle_firmware::model_law` (`model`), beside the paper's
+//!   law of `ankle_firmware::law::model_based` (`model`), beside the paper's
 //!   figures, with the air each used.
 //! * **Robustness** (`section` = `robustness`): Multi-PMA N = 4 at 20 sin t
 //!   and 20 sin 2t, each with both controllers, on a plant carrying 1, 3 or
