@@ -10,7 +10,7 @@ pub const COMMAND_LIMIT_PCT: f32 = 100.0;
 /// the window). At 1 kHz a 10 ms window bounds the error of one encoder count
 /// (0.036°) to ±3.6 °/s (±18 % duty at the simulation-section Kd = 5 %/(°/s),
 /// ±3 % at the experiment Kd) and delays the estimate by 5 ms. The delay
-/// matters more than the noise: in closed loop on the BENCH-MODEL plant
+/// matters more than the noise: in closed loop on the reference plant (docs/model.md §2.8)
 /// (20 sin t, simulation gains) a 16 ms window made D-PMA limit-cycle near
 /// θ = 0 (RMSE 2.10° against 1.38° at 10 ms; 32 ms: 4.2°), while 4–12 ms
 /// windows all track.

@@ -1,8 +1,8 @@
-//! The valve relations the model-based law ([`crate::model_law`]) needs to
+//! The valve relations the model-based law ([`crate::law::model_based`]) needs to
 //! turn a pressure target into a PWM duty (eq 20, 22–23).
 //!
 //! # Holding duty
-//! A 3/2 on-off valve (BENCH-MODEL.md §1: "a closed valve exhausts its
+//! A 3/2 on-off valve (docs/model.md §1: "a closed valve exhausts its
 //! PMA") driven at duty d connects the PMA to the supply p_s for a fraction d
 //! of each PWM period and to the atmosphere p_a for the rest. Over a period
 //! at (nearly) constant pressure p and volume, the mass balance of eq 20 is

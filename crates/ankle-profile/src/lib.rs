@@ -2,7 +2,7 @@
 //!
 //! A bench profile is a TOML file in `bench-configs/` (`s-pma.toml`,
 //! `d-pma.toml`, `multi-pma-2.toml`, `multi-pma-4.toml`) holding every
-//! parameter of `BENCH-MODEL.md` with its unit in its key: `[bench]`,
+//! parameter of `docs/model.md` (§2.8, §3) with its unit in its key: `[bench]`,
 //! `[pma]` + `[pma.force]` (eq 13, Table 1), `[valve]`, `[air]`, `[ankle]`,
 //! `[sensors]`, `[control]` + `[control.gains.experiment|simulation]`,
 //! `[limits]`, `[physics]`.
@@ -30,14 +30,19 @@
 //! `physics_step_s`).
 
 mod error;
+mod names;
 mod profile;
 mod trajectory;
 mod validate;
 
 pub use error::ProfileError;
+pub use names::{
+    CONTROLLER_NAMES, MODE_NAMES, controller_name, controller_serde, mode_from_name, mode_name,
+    mode_serde, parse_controller,
+};
 pub use profile::{
-    AirSection, AnkleSection, BenchMode, BenchProfile, BenchSection, ControlSection, Controller,
-    ForceCoefficients, GainSet, Gains, GainsSection, LimitsSection, PhysicsSection, PmaSection,
-    SensorsSection, ValveSection,
+    AirSection, AnkleSection, BenchProfile, BenchSection, ControlSection, ForceCoefficients,
+    GainSet, Gains, GainsSection, LimitsSection, PhysicsSection, PmaSection, SensorsSection,
+    ValveSection,
 };
 pub use trajectory::{MAX_DURATION_S, TrajectoryError, TrajectorySpec};
