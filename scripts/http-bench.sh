@@ -83,7 +83,7 @@ run = json.load(sys.stdin)
 m = run["metrics"] or {}
 expected = int(round(run["request"]["trajectory"]["duration_s"] * 1000))
 samples, dropped = m.get("samples"), m.get("dropped_frames")
-print(f"== the run during the load: {run['"'"'state'"'"']}, {samples} samples of {expected}, {dropped} lost")
+print(f"== the run during the load: {run['"'"'state'"'"']} ({run.get('"'"'reason'"'"')}), {samples} samples of {expected}, {dropped} lost")
 ok = run["state"] == "completed" and samples == expected and dropped == 0
 sys.exit(0 if ok else 1)
 '
