@@ -17,6 +17,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+pub mod fake_mcu;
+
 /// The workspace root.
 pub fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -281,6 +283,11 @@ impl Daemon {
             thread::sleep(Duration::from_millis(50));
         }
         panic!("ankle-daemon did not answer /health within 20 s");
+    }
+
+    /// The daemon's process id (while it runs).
+    pub fn pid(&self) -> Option<u32> {
+        self.child.as_ref().map(Child::id)
     }
 
     fn try_wait(&mut self) -> Option<ExitStatus> {

@@ -283,7 +283,9 @@ pub fn record_emulated_run(
 ) -> ankle_rerun::RecordingSummary {
     use ankle_emulator::offline::{SimulateRequest, simulate};
     use ankle_profile::{BenchProfile, TrajectorySpec};
-    use ankle_rerun::{EventLevel, ReceivedSample, RunEvent, RunRecorder, RunSetup, host_now_ns};
+    use ankle_rerun::{
+        EventLevel, ReceivedSample, RecordedEvent, RunRecorder, RunSetup, host_now_ns,
+    };
 
     let profile_path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../bench-configs/multi-pma-4.toml");
@@ -292,7 +294,7 @@ pub fn record_emulated_run(
     let setup = RunSetup::from_configure(run_id, &profile.to_configure(gains))
         .with_name(format!("{} sine 20° 1 rad/s", profile.name()));
     let mut recorder = RunRecorder::start(config, &setup).expect("start recorder");
-    recorder.push_event(RunEvent::new(EventLevel::Info, "run started"));
+    recorder.push_event(RecordedEvent::new(EventLevel::Info, "run started"));
     let spec = TrajectorySpec::parse("sine:20:1").expect("trajectory spec");
     let req = SimulateRequest::new(&profile, spec, duration_s, gains, 1);
     let outcome = simulate(&req, |t| {
@@ -303,9 +305,12 @@ pub fn record_emulated_run(
     })
     .expect("simulate");
     for fault in &outcome.faults {
-        recorder.push_event(RunEvent::new(EventLevel::Error, format!("fault {fault}")));
+        recorder.push_event(RecordedEvent::new(
+            EventLevel::Error,
+            format!("fault {fault}"),
+        ));
     }
-    recorder.push_event(RunEvent::new(
+    recorder.push_event(RecordedEvent::new(
         EventLevel::Info,
         format!("run finished: {}", outcome.finish_reason),
     ));

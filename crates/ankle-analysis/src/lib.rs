@@ -19,12 +19,14 @@
 //!   `Telemetry::angle_deg` / `desired_deg` (encoder counts, millidegrees),
 //!   so equal samples give bit-identical [`RunMetrics`].
 
+pub mod accounting;
 mod metrics;
 pub mod recruitment;
 mod sample;
 mod sequence;
 pub mod stall;
 
+pub use accounting::{AccountingStats, SampleAccounting};
 pub use metrics::{MetricsAccumulator, RunMetrics};
 pub use recruitment::{RecruitmentHistogram, RecruitmentSegment, summarize_timeline};
 pub use sample::Sample;

@@ -5,6 +5,7 @@ use serde::Serialize;
 use tokio::sync::broadcast;
 use utoipa::ToSchema;
 
+use crate::link::LinkState;
 use crate::runs::model::RunState;
 
 /// A live sample as sent on the event stream.
@@ -71,10 +72,12 @@ pub enum DaemonEvent {
         /// Text.
         text: String,
     },
-    /// The link connected or was lost.
+    /// The link connected, went stale, answers again, or was lost.
     Link {
-        /// `true` when connected.
+        /// `true` when connected and answering.
         connected: bool,
+        /// The link's state (`connected`, `stale`, `disconnected`).
+        state: LinkState,
         /// Detail.
         text: String,
     },

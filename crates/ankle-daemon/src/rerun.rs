@@ -13,8 +13,8 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use ankle_rerun::{
-    EventLevel, LinkHealth as RerunLinkHealth, ReceivedSample, RecorderConfig, RunEvent,
-    RunRecorder, RunSetup, host_now_ns,
+    EventLevel, LinkSample, ReceivedSample, RecordedEvent, RecorderConfig, RunRecorder, RunSetup,
+    host_now_ns,
 };
 
 use crate::link::LinkHealth;
@@ -22,6 +22,10 @@ use crate::observer::{ObservedSample, ObserverFactory, RunEnd, RunObserver, RunS
 
 /// How long the end of a run waits for the live viewer to take the rest.
 const LIVE_FINISH_TIMEOUT: Duration = Duration::from_secs(1);
+/// Run-log lines the recording takes per second of host time (a burst of
+/// as many is allowed); beyond that they are dropped from the recording and
+/// counted — the run's record (the store) keeps every one.
+const EVENTS_PER_S: f64 = 200.0;
 
 /// The observer factory of the rerun recorder: every run gets one; `live_url`
 /// (`--rerun`) is checked here, at start-up.
@@ -40,6 +44,9 @@ pub fn observer_factory(
             config: config.clone(),
             recorder: None,
             epoch_ns: 0,
+            event_budget: EVENTS_PER_S,
+            budget_at: std::time::Instant::now(),
+            events_dropped: 0,
         }) as Box<dyn RunObserver>]
     }))
 }
@@ -50,6 +57,11 @@ struct RerunObserver {
     recorder: Option<RunRecorder>,
     /// Host wall-clock time of the run's start (`host_rx_us` = 0), ns since the epoch.
     epoch_ns: i64,
+    /// Run-log lines the recording may still take now ([`EVENTS_PER_S`]).
+    event_budget: f64,
+    budget_at: std::time::Instant,
+    /// Run-log lines left out of the recording.
+    events_dropped: u64,
 }
 
 impl RunObserver for RerunObserver {
@@ -89,8 +101,17 @@ impl RunObserver for RerunObserver {
     }
 
     fn on_event(&mut self, bench_time_us: Option<u64>, text: &str) {
+        let now = std::time::Instant::now();
+        let refill = now.duration_since(self.budget_at).as_secs_f64() * EVENTS_PER_S;
+        self.budget_at = now;
+        self.event_budget = (self.event_budget + refill).min(EVENTS_PER_S);
+        if self.event_budget < 1.0 {
+            self.events_dropped += 1;
+            return;
+        }
+        self.event_budget -= 1.0;
         if let Some(recorder) = &mut self.recorder {
-            let mut event = RunEvent::new(level_of(text), text);
+            let mut event = RecordedEvent::new(level_of(text), text);
             event.mcu_time_us = bench_time_us;
             recorder.push_event(event);
         }
@@ -99,7 +120,7 @@ impl RunObserver for RerunObserver {
     fn on_link(&mut self, _bench_time_us: Option<u64>, health: &LinkHealth) {
         if let Some(recorder) = &mut self.recorder {
             let c = &health.counters;
-            recorder.push_link_health(RerunLinkHealth {
+            recorder.push_link_sample(LinkSample {
                 host_time_ns: host_now_ns(),
                 rx_bytes: c.rx_bytes,
                 rx_frames: c.rx_frames,
@@ -121,12 +142,21 @@ impl RunObserver for RerunObserver {
         } else {
             EventLevel::Info
         };
+        if self.events_dropped > 0 {
+            recorder.push_event(RecordedEvent::new(
+                EventLevel::Warn,
+                format!(
+                    "{} run-log lines beyond {EVENTS_PER_S}/s left out of this recording (all are in the run's record)",
+                    self.events_dropped
+                ),
+            ));
+        }
         let reason = end
             .reason
             .as_deref()
             .map(|r| format!(": {r}"))
             .unwrap_or_default();
-        recorder.push_event(RunEvent::new(
+        recorder.push_event(RecordedEvent::new(
             level,
             format!(
                 "run {} (verdict {}){reason}",
@@ -167,12 +197,19 @@ fn finish_blocking(
 /// The severity of a run-log line of the run manager.
 fn level_of(text: &str) -> EventLevel {
     let t = text.to_ascii_lowercase();
-    if t.starts_with("fault") || t.starts_with("link lost") || t.starts_with("error") {
+    if t.starts_with("fault")
+        || t.starts_with("mcu fault")
+        || t.starts_with("mcu reset")
+        || t.starts_with("link lost")
+        || t.starts_with("protocol violation")
+        || t.starts_with("error")
+    {
         EventLevel::Error
     } else if t.contains("safestate")
         || t.contains("estop")
         || t.contains("e-stop")
         || t.starts_with("abort")
+        || t.starts_with("link stale")
         || t.starts_with("warn")
     {
         EventLevel::Warn

@@ -187,6 +187,28 @@ impl Store {
         Ok(())
     }
 
+    /// Append entries to run `id`'s event log, in one transaction.
+    pub fn append_events(&self, id: i64, events: &[RunEvent]) -> Result<(), StoreError> {
+        let mut conn = self.conn();
+        let tx = conn.transaction()?;
+        {
+            let mut insert = tx.prepare_cached(
+                "INSERT INTO run_events (run_id, at, bench_time_us, kind, text) VALUES (?1, ?2, ?3, ?4, ?5)",
+            )?;
+            for event in events {
+                insert.execute(params![
+                    id,
+                    event.at,
+                    event.bench_time_us.map(|t| t as i64),
+                    event.kind,
+                    event.text
+                ])?;
+            }
+        }
+        tx.commit()?;
+        Ok(())
+    }
+
     /// Run `id`, if it exists.
     pub fn get_run(&self, id: i64) -> Result<Option<Run>, StoreError> {
         let conn = self.conn();
@@ -312,6 +334,11 @@ impl Store {
         let analysis = acc.finish();
         Ok(RunMetricsView {
             dropped_frames: analysis.sequence.missing_samples,
+            accounting: ankle_analysis::AccountingStats {
+                samples: analysis.samples,
+                missing_samples: analysis.sequence.missing_samples,
+                ..Default::default()
+            },
             analysis,
             corrupted_frames: 0,
             mcu_reported_samples: None,

@@ -5,7 +5,7 @@
 //! ([`RunRecorder::start`]), feeds it every received sample
 //! ([`RunRecorder::push_sample`]), state changes and faults
 //! ([`RunRecorder::push_event`]) and periodic link health
-//! ([`RunRecorder::push_link_health`]), and calls [`RunRecorder::finish`] at
+//! ([`RunRecorder::push_link_sample`]), and calls [`RunRecorder::finish`] at
 //! the end. Nothing here blocks the caller: the sinks run on their own
 //! threads; the file loses nothing, the live viewer drops and counts what it
 //! cannot take (see [`recorder`]).
@@ -24,7 +24,7 @@ mod log;
 pub mod recorder;
 pub mod schematic;
 
-pub use log::{EventLevel, LinkHealth, ReceivedSample, RunEvent, SampleBatch};
+pub use log::{EventLevel, LinkSample, ReceivedSample, RecordedEvent, SampleBatch};
 pub use recorder::{
     APPLICATION_ID, LiveStats, LiveTarget, RecorderConfig, RecorderError, RecordingSummary,
     RunRecorder, RunSetup, host_now_ns, recording_path,

@@ -28,7 +28,7 @@ pub struct ReceivedSample {
     pub host_time_ns: i64,
 }
 
-/// Severity of a [`RunEvent`].
+/// Severity of a [`RecordedEvent`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EventLevel {
     /// A fault, a failed run.
@@ -54,7 +54,7 @@ impl EventLevel {
 
 /// A state change, fault or run event, logged as a text log entry.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RunEvent {
+pub struct RecordedEvent {
     /// Host time of the event, nanoseconds since the Unix epoch (UTC).
     pub host_time_ns: i64,
     /// MCU time of the event, microseconds, when the MCU reported it; `None`
@@ -66,7 +66,7 @@ pub struct RunEvent {
     pub text: String,
 }
 
-impl RunEvent {
+impl RecordedEvent {
     /// An event with the given level and text, at host time now.
     pub fn new(level: EventLevel, text: impl Into<String>) -> Self {
         Self {
@@ -105,10 +105,11 @@ impl RunEvent {
     }
 }
 
-/// Link-health counters at one moment (totals since the link came up),
+/// The link's counters at one moment (totals since the link came up; the
+/// daemon's `LinkHealth` is its whole state, this the time series logged),
 /// logged under `link/*`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct LinkHealth {
+pub struct LinkSample {
     /// Host time of the report, nanoseconds since the Unix epoch (UTC).
     pub host_time_ns: i64,
     /// Bytes received from the MCU.
@@ -127,7 +128,7 @@ pub struct LinkHealth {
     pub rtt_ms: Option<f64>,
 }
 
-impl LinkHealth {
+impl LinkSample {
     /// From one decoder's [`LinkCounters`], at host time `host_time_ns`.
     pub fn from_counters(host_time_ns: i64, rx: &LinkCounters, rtt_ms: Option<f64>) -> Self {
         Self {
@@ -551,7 +552,7 @@ fn log_schematic_frames(
 /// time, else the newest sample's).
 pub(crate) fn log_event(
     rec: &RecordingStream,
-    event: &RunEvent,
+    event: &RecordedEvent,
     bench_time_us: u64,
 ) -> Result<(), RecorderError> {
     let times = time_columns(vec![bench_ns(bench_time_us)], vec![event.host_time_ns]);
@@ -561,7 +562,7 @@ pub(crate) fn log_event(
 }
 
 /// The `link/*` counters of one health report, as (entity, value).
-pub(crate) fn link_values(health: &LinkHealth, live_dropped_samples: u64) -> Vec<(String, f64)> {
+pub(crate) fn link_values(health: &LinkSample, live_dropped_samples: u64) -> Vec<(String, f64)> {
     let mut values = vec![
         (ent::link("bytes"), health.rx_bytes as f64),
         (ent::link("frames_ok"), health.rx_frames as f64),
@@ -583,7 +584,7 @@ pub(crate) fn link_values(health: &LinkHealth, live_dropped_samples: u64) -> Vec
 /// Logs one link-health report under `link/*`.
 pub(crate) fn log_link_health(
     rec: &RecordingStream,
-    health: &LinkHealth,
+    health: &LinkSample,
     bench_time_us: u64,
     live_dropped_samples: u64,
 ) -> Result<(), RecorderError> {

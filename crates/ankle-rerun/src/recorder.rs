@@ -31,7 +31,7 @@ use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::blueprint::default_blueprint;
-use crate::log::{self as logging, Layout, LinkHealth, ReceivedSample, RunEvent, SampleBatch};
+use crate::log::{self as logging, Layout, LinkSample, ReceivedSample, RecordedEvent, SampleBatch};
 use crate::schematic::{FrameDecimator, SchematicGeometry};
 
 /// Application id of every recording.
@@ -317,11 +317,11 @@ pub struct RecordingSummary {
 enum Work {
     Samples(Arc<SampleBatch>),
     Event {
-        event: Arc<RunEvent>,
+        event: Arc<RecordedEvent>,
         bench_time_us: u64,
     },
     Link {
-        health: LinkHealth,
+        health: LinkSample,
         bench_time_us: u64,
         live_dropped_samples: u64,
     },
@@ -367,7 +367,7 @@ pub struct RunRecorder {
     /// Whether a sample has arrived (until then events without an MCU time wait).
     seen_sample: bool,
     /// Events without an MCU time that came before the first sample.
-    early_events: Vec<RunEvent>,
+    early_events: Vec<RecordedEvent>,
     counts: Counts,
     file_tx: Option<Sender<Work>>,
     file_thread: Option<JoinHandle<Result<(), RecorderError>>>,
@@ -499,7 +499,7 @@ impl RunRecorder {
     /// Logs a state change, fault or run event (after the samples before it)
     /// at its MCU time, else at the newest sample's; events without an MCU
     /// time before the first sample are placed at the first sample's time.
-    pub fn push_event(&mut self, event: RunEvent) {
+    pub fn push_event(&mut self, event: RecordedEvent) {
         if event.mcu_time_us.is_none() && !self.seen_sample {
             self.early_events.push(event);
             return;
@@ -524,7 +524,7 @@ impl RunRecorder {
     }
 
     /// Logs a link-health report under `link/*` (call it periodically, e.g. 2 Hz).
-    pub fn push_link_health(&mut self, health: LinkHealth) {
+    pub fn push_link_sample(&mut self, health: LinkSample) {
         self.flush();
         self.counts.link_reports += 1;
         let live_dropped_samples = self

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use ankle_protocol::{Telemetry, deg_to_counts, deg_to_mdeg, n_to_cn};
 use ankle_rerun::{
-    EventLevel, LinkHealth, ReceivedSample, RecorderConfig, RunEvent, RunRecorder, RunSetup,
+    EventLevel, LinkSample, ReceivedSample, RecordedEvent, RecorderConfig, RunRecorder, RunSetup,
     host_now_ns,
 };
 
@@ -58,12 +58,12 @@ fn absent_live_viewer_neither_blocks_nor_costs_the_file_anything() {
     let mut rec = RunRecorder::start(&config, &RunSetup::new("no-viewer")).expect("start");
     let samples = sine_samples(20_000);
     let started = Instant::now();
-    rec.push_event(RunEvent::new(EventLevel::Info, "run started"));
+    rec.push_event(RecordedEvent::new(EventLevel::Info, "run started"));
     rec.push_samples(samples.iter().copied());
-    rec.push_link_health(LinkHealth {
+    rec.push_link_sample(LinkSample {
         host_time_ns: host_now_ns(),
         rtt_ms: Some(1.0),
-        ..LinkHealth::default()
+        ..LinkSample::default()
     });
     let pushing = started.elapsed();
     let t_finish = Instant::now();

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use crate::runs::manager::ManagerError;
+use crate::runs::plan::PlanError;
 use crate::store::StoreError;
 
 /// JSON body of every error response.
@@ -117,6 +118,15 @@ impl IntoResponse for ApiError {
 impl From<StoreError> for ApiError {
     fn from(e: StoreError) -> Self {
         Self::Internal(e.to_string())
+    }
+}
+
+impl From<PlanError> for ApiError {
+    fn from(e: PlanError) -> Self {
+        Self::Validation {
+            field: e.field,
+            message: e.message,
+        }
     }
 }
 

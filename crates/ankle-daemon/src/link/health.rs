@@ -1,10 +1,16 @@
 //! Link state and health counters, as `GET /api/v1/bench` shows them.
 
-use ankle_protocol::{HelloReply, LinkCounters, SCHEMA_FINGERPRINT};
+use std::collections::VecDeque;
+
+use ankle_protocol::{HelloReply, SCHEMA_FINGERPRINT};
 use serde::Serialize;
 use utoipa::ToSchema;
 
+use super::SessionCounters;
 use crate::store::now_rfc3339;
+
+/// Entries kept in [`LinkHealth::history`].
+pub const HISTORY_LEN: usize = 32;
 
 /// Connection state of the link.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
@@ -14,15 +20,32 @@ pub enum LinkState {
     Disconnected,
     /// Opening the port or handshaking.
     Connecting,
-    /// Handshake done; heartbeats flowing.
+    /// Handshake done; the MCU answers our heartbeats.
     Connected,
+    /// Handshake done, but the MCU has not answered for
+    /// [`super::STALE_AFTER`]; at [`super::LOST_AFTER`] the link is lost.
+    Stale,
 }
 
 impl LinkState {
-    /// Whether an MCU is connected.
+    /// Whether an MCU is connected and answering.
     pub fn is_connected(self) -> bool {
         self == Self::Connected
     }
+
+    /// Whether a session is up (connected or stale): commands may be sent.
+    pub fn is_up(self) -> bool {
+        matches!(self, Self::Connected | Self::Stale)
+    }
+}
+
+/// One entry of the link's event history.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, ToSchema)]
+pub struct LinkHistoryEntry {
+    /// Host time, RFC 3339.
+    pub at: String,
+    /// What happened (connected, stale, lost and why, handshake failed …).
+    pub text: String,
 }
 
 /// What the MCU said about itself in its `HelloReply`.
@@ -89,6 +112,8 @@ pub struct LinkTotals {
     pub seq_gaps: u64,
     /// Frames missing according to the envelope sequence.
     pub frames_missing: u64,
+    /// Answers to no command of ours, or of another kind than the command gets.
+    pub protocol_violations: u64,
 }
 
 impl LinkTotals {
@@ -97,12 +122,14 @@ impl LinkTotals {
         self.crc_errors + self.cobs_errors + self.other_frame_errors
     }
 
-    fn add(&self, c: &LinkCounters, tx_frames: u64, tx_bytes: u64) -> Self {
+    fn add(&self, s: &SessionCounters) -> Self {
+        let c = &s.rx;
         Self {
             rx_bytes: self.rx_bytes + c.bytes,
             rx_frames: self.rx_frames + u64::from(c.frames_ok),
-            tx_frames: self.tx_frames + tx_frames,
-            tx_bytes: self.tx_bytes + tx_bytes,
+            tx_frames: self.tx_frames + s.tx_frames,
+            tx_bytes: self.tx_bytes + s.tx_bytes,
+            protocol_violations: self.protocol_violations + s.protocol_violations,
             crc_errors: self.crc_errors + u64::from(c.crc_errors),
             cobs_errors: self.cobs_errors + u64::from(c.cobs_errors),
             other_frame_errors: self.other_frame_errors
@@ -134,8 +161,16 @@ pub struct LinkHealth {
     pub connects: u64,
     /// Since when the current session is up, RFC 3339.
     pub connected_since: Option<String>,
-    /// Why the link last went down.
+    /// Why the link last went down; cleared by the next successful
+    /// handshake (it stays in `history`).
     pub last_error: Option<String>,
+    /// Handshakes that failed (no answer, wrong version or fingerprint, refused).
+    pub handshake_failures: u64,
+    /// How long the MCU has not answered, ms, while `stale`.
+    pub silent_ms: Option<u64>,
+    /// The link's last events, oldest first (at most [`HISTORY_LEN`]).
+    #[schema(value_type = Vec<LinkHistoryEntry>)]
+    pub history: VecDeque<LinkHistoryEntry>,
     #[serde(skip)]
     closed: LinkTotals,
 }
@@ -153,7 +188,20 @@ impl LinkHealth {
             connects: 0,
             connected_since: None,
             last_error: None,
+            handshake_failures: 0,
+            silent_ms: None,
+            history: VecDeque::new(),
             closed: LinkTotals::default(),
+        }
+    }
+
+    fn note(&mut self, text: String) {
+        self.history.push_back(LinkHistoryEntry {
+            at: now_rfc3339(),
+            text,
+        });
+        while self.history.len() > HISTORY_LEN {
+            self.history.pop_front();
         }
     }
 
@@ -163,29 +211,48 @@ impl LinkHealth {
         self.connects += 1;
         self.connected_since = Some(now_rfc3339());
         self.rtt_us = rtt_us;
+        self.silent_ms = None;
+        self.last_error = None;
+        self.note(format!(
+            "connected: {} {}",
+            hello.firmware_name, hello.firmware_version
+        ));
     }
 
-    pub(crate) fn live(
-        &mut self,
-        c: &LinkCounters,
-        tx_frames: u64,
-        tx_bytes: u64,
-        rtt_us: Option<u64>,
-    ) {
-        self.counters = self.closed.add(c, tx_frames, tx_bytes);
-        self.rtt_us = rtt_us;
+    pub(crate) fn liveness(&mut self, state: LinkState, silent_ms: u64) {
+        self.state = state;
+        if state == LinkState::Stale {
+            self.silent_ms = Some(silent_ms);
+            self.note(format!("stale: no answer for {silent_ms} ms"));
+        } else {
+            self.silent_ms = None;
+            self.note(format!("answering again after {silent_ms} ms"));
+        }
     }
 
-    pub(crate) fn end_session(&mut self, c: &LinkCounters) {
-        // `live` already folded this session's rx counters into `counters`;
-        // freeze them (tx counted by the last `live`).
-        let _ = c;
+    pub(crate) fn live(&mut self, s: &SessionCounters) {
+        self.counters = self.closed.add(s);
+        if s.rtt_us.is_some() {
+            self.rtt_us = s.rtt_us;
+        }
+    }
+
+    /// Freeze the session's counters (`live` folded them in last).
+    pub(crate) fn end_session(&mut self) {
         self.closed = self.counters;
+    }
+
+    pub(crate) fn handshake_failed(&mut self) {
+        self.handshake_failures += 1;
     }
 
     pub(crate) fn disconnected(&mut self, reason: &str) {
         self.state = LinkState::Disconnected;
         self.connected_since = None;
+        self.silent_ms = None;
+        // A stale round-trip time would read as a live one.
+        self.rtt_us = None;
         self.last_error = Some(reason.to_owned());
+        self.note(format!("down: {reason}"));
     }
 }

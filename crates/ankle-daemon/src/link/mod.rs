@@ -1,21 +1,37 @@
 //! The link to the bench MCU over a serial port (tokio-serial) or TCP.
 //!
-//! One task owns the connection: it opens the port, does the handshake
-//! (`Hello` → `HelloReply`, accepted only with our protocol version and
-//! schema fingerprint), then keeps the MCU's watchdog fed with a
-//! [`HostToMcu::Heartbeat`] every [`HEARTBEAT_PERIOD`] — and sooner, every
-//! [`ACK_STEP_US`] of newly received bench time, because the heartbeat's
-//! `ack_mcu_time_us` is the flow control of an accelerated virtual MCU. Every
-//! message received goes, in order, to the single consumer of
-//! [`LinkEvent`]s (the run manager) through a bounded channel: when that
-//! consumer falls behind, the link stops reading and stops acknowledging, so
-//! an accelerated bench waits instead of losing samples.
+//! One task, on a thread of its own, owns the connection: it opens the
+//! port, does the handshake (`Hello` → `HelloReply`, accepted only with our
+//! protocol version and schema fingerprint), then keeps the MCU's watchdog
+//! fed with a [`HostToMcu::Heartbeat`] every [`HEARTBEAT_PERIOD`] — and
+//! sooner, every [`ACK_STEP_US`] of newly received bench time, because the
+//! heartbeat's `ack_mcu_time_us` is the flow control of an accelerated
+//! virtual MCU. Bytes, frames and errors are counted from the first byte,
+//! the handshake's included.
 //!
-//! When the port fails (unplugged, emulator gone: EOF or I/O error) or the
-//! MCU reports a reset, the session ends with [`LinkEvent::Disconnected`] and
-//! the task reopens the port with exponential backoff
-//! ([`BACKOFF_MIN`]..[`BACKOFF_MAX`]).
+//! Every message received goes, in order, to the single consumer of
+//! [`LinkEvent`]s (the run manager): first into a bounded backlog of the
+//! link's own ([`BACKLOG_MAX`]), from there into the bounded channel. The
+//! heartbeat never waits for the consumer: when the consumer falls behind
+//! and the backlog is full, the link only stops *reading* (an accelerated
+//! bench then waits for our acknowledgements) — nothing is dropped, and the
+//! heartbeat and the commands go on.
+//!
+//! Liveness is judged from evidence: the link is `connected` while the MCU
+//! answers (heartbeat `Ack`s, command answers); after [`STALE_AFTER`]
+//! without an answer it is `stale`, after [`LOST_AFTER`] lost — the session
+//! ends. It also ends on a port failure (EOF, I/O error), an announced MCU
+//! reset, or an unannounced one (MCU time going back by more than
+//! [`RESET_TIME_BACK_US`] or the sample sequence by more than
+//! [`RESET_SEQ_BACK`]). Each end is [`LinkEvent::Disconnected`] with the
+//! reason; the task reopens the port with exponential backoff
+//! ([`BACKOFF_MIN`]..[`BACKOFF_MAX`]) and handshakes again before any
+//! command.
+//!
+//! Commands go through the typed [`BenchClient`]; each waits for the answer
+//! of its own kind, matched by sequence number.
 
+mod client;
 mod health;
 mod transport;
 
@@ -24,17 +40,35 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use ankle_protocol::{
-    Envelope, ErrorCode, HelloReply, HostDecoder, HostToMcu, McuToHost, Reason, SeqCounter,
+    ErrorCode, HelloReply, HostDecoder, HostToMcu, McuToHost, Reason, SeqCounter,
     check_hello_reply, encode_frame,
 };
 use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt};
 use tokio::sync::{mpsc, oneshot};
 
+pub use client::{BenchClient, BenchError, ChunkWindow, CommandName};
 pub use health::{FirmwareInfo, LinkHealth, LinkState, LinkTotals};
 pub use transport::{LinkTarget, open_transport};
 
 /// Heartbeat period (wall clock).
 pub const HEARTBEAT_PERIOD: Duration = Duration::from_millis(10);
+/// No answer from the MCU (to heartbeats or commands) for this long: the
+/// link is `stale` (10 heartbeat periods).
+pub const STALE_AFTER: Duration = Duration::from_millis(100);
+/// No answer for this long: the link is lost — the session ends, a running
+/// run fails "link lost (no answer for N ms)", a new handshake follows
+/// (50 heartbeat periods).
+pub const LOST_AFTER: Duration = Duration::from_millis(500);
+/// MCU time going back by more than this (µs) is an MCU reset.
+pub const RESET_TIME_BACK_US: u64 = 100_000;
+/// The sample sequence going back by more than this is an MCU reset (less
+/// is reordering on the link).
+pub const RESET_SEQ_BACK: i32 = 1_000;
+/// Messages from the MCU held for a consumer that falls behind; when full
+/// the link stops reading (heartbeats go on).
+const BACKLOG_MAX: usize = 4096;
+/// `Hello` is repeated this often until answered.
+const HELLO_RESEND: Duration = Duration::from_millis(300);
 /// A heartbeat also goes out whenever this much new bench time has been received, µs.
 pub const ACK_STEP_US: u64 = 10_000;
 /// How long the MCU has to answer `Hello`.
@@ -53,24 +87,27 @@ pub enum LinkEvent {
     Connected(HelloReply),
     /// A message from the MCU, with its host receive time.
     Message(McuToHost, Instant),
-    /// The session ended (port error, EOF, MCU reset); a reconnect follows.
+    /// The MCU stopped answering for [`STALE_AFTER`] (`Stale`) or answers
+    /// again (`Connected`); at [`LOST_AFTER`] the session ends.
+    Liveness {
+        /// `Connected` or `Stale`.
+        state: LinkState,
+        /// How long the MCU has not answered, ms.
+        silent_ms: u64,
+    },
+    /// The session ended (port error, EOF, MCU reset, no answer for
+    /// [`LOST_AFTER`]); a new handshake follows.
     Disconnected(String),
 }
 
-/// The MCU's answer to a command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Reply {
-    /// Accepted.
-    Ack,
-    /// Refused with this code.
-    Nack(ErrorCode),
-    /// Point-table flow control (answer to `BeginPoints` / `PointsChunk`).
-    ChunkAck {
-        /// Next point index the MCU expects.
-        next_offset: u32,
-        /// Points the host may send beyond `next_offset`.
-        window: u16,
-    },
+/// The counters of one session, for [`LinkHealth`].
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct SessionCounters {
+    pub rx: ankle_protocol::LinkCounters,
+    pub tx_frames: u64,
+    pub tx_bytes: u64,
+    pub rtt_us: Option<u64>,
+    pub protocol_violations: u64,
 }
 
 /// Why a command did not get an answer.
@@ -85,14 +122,92 @@ pub enum LinkError {
     /// The session ended before the answer came.
     #[error("link lost before the reply")]
     Lost,
-    /// The frame could not be encoded (a bug: every message fits a frame).
-    #[error("cannot encode the message: {0}")]
-    Encode(String),
+    /// The MCU refused the command with this `Nack` code.
+    #[error("refused by the MCU: {0:?}")]
+    Refused(ErrorCode),
+    /// The MCU answered with a reply of another kind than the command gets
+    /// (a protocol violation, counted in the link's health).
+    #[error("the MCU answered with {got} instead of {expected}")]
+    WrongReply {
+        /// The reply kind the command gets.
+        expected: &'static str,
+        /// The reply kind that came.
+        got: &'static str,
+    },
+    /// The message does not fit a frame (a bug: every message fits one).
+    #[error("the message does not fit a frame")]
+    Encode,
+}
+
+/// Who waits for the answer to a frame sent, and of which kind it must be.
+#[derive(Debug)]
+enum Waiter {
+    /// A heartbeat: its `Ack` only measures the round trip.
+    Heartbeat,
+    /// A command answered by `Ack` / `Nack`.
+    Ack(oneshot::Sender<Result<(), LinkError>>),
+    /// A point-table command answered by `ChunkAck` / `Nack`.
+    Chunk(oneshot::Sender<Result<ChunkWindow, LinkError>>),
+}
+
+impl Waiter {
+    fn is_chunk(&self) -> bool {
+        matches!(self, Self::Chunk(_))
+    }
+
+    /// Hand the MCU's answer to the waiter; a `ChunkAck` to an `Ack`
+    /// command (or the reverse) is a wrong reply.
+    fn settle(self, answer: Answer) {
+        match (self, answer) {
+            (Self::Heartbeat, _) => {}
+            (Self::Ack(tx), Answer::Ack) => {
+                let _ = tx.send(Ok(()));
+            }
+            (Self::Chunk(tx), Answer::Chunk(w)) => {
+                let _ = tx.send(Ok(w));
+            }
+            (Self::Ack(tx), Answer::Nack(code)) => {
+                let _ = tx.send(Err(LinkError::Refused(code)));
+            }
+            (Self::Chunk(tx), Answer::Nack(code)) => {
+                let _ = tx.send(Err(LinkError::Refused(code)));
+            }
+            (Self::Ack(tx), Answer::Chunk(_)) => {
+                let _ = tx.send(Err(LinkError::WrongReply {
+                    expected: "Ack",
+                    got: "ChunkAck",
+                }));
+            }
+            (Self::Chunk(tx), Answer::Ack) => {
+                let _ = tx.send(Err(LinkError::WrongReply {
+                    expected: "ChunkAck",
+                    got: "Ack",
+                }));
+            }
+        }
+    }
+}
+
+/// What the session hands on, in the order the MCU sent it.
+#[derive(Debug)]
+enum Delivery {
+    /// To the consumer.
+    Event(LinkEvent),
+    /// To the command's waiter.
+    Answer(Waiter, Answer),
+}
+
+/// An answer from the MCU, before it is matched to its command.
+#[derive(Debug, Clone, Copy)]
+enum Answer {
+    Ack,
+    Nack(ErrorCode),
+    Chunk(ChunkWindow),
 }
 
 struct Command {
     msg: HostToMcu,
-    reply: Option<oneshot::Sender<Reply>>,
+    waiter: Waiter,
 }
 
 /// Handle to the link task (cheap to clone).
@@ -109,32 +224,36 @@ impl std::fmt::Debug for Command {
 }
 
 impl LinkHandle {
-    /// Send `msg` and wait for the MCU's `Ack`/`Nack` (or `ChunkAck`).
-    pub async fn request(&self, msg: HostToMcu) -> Result<Reply, LinkError> {
-        if !self.health().state.is_connected() {
+    /// Send `msg` (answered by `Ack`) and wait for the answer.
+    pub(crate) async fn request_ack(&self, msg: HostToMcu) -> Result<(), LinkError> {
+        let (tx, rx) = oneshot::channel();
+        self.request(msg, Waiter::Ack(tx), rx).await
+    }
+
+    /// Send `msg` (answered by `ChunkAck`) and wait for the answer.
+    pub(crate) async fn request_chunk(&self, msg: HostToMcu) -> Result<ChunkWindow, LinkError> {
+        let (tx, rx) = oneshot::channel();
+        self.request(msg, Waiter::Chunk(tx), rx).await
+    }
+
+    async fn request<T>(
+        &self,
+        msg: HostToMcu,
+        waiter: Waiter,
+        rx: oneshot::Receiver<Result<T, LinkError>>,
+    ) -> Result<T, LinkError> {
+        if !self.health().state.is_up() {
             return Err(LinkError::NotConnected);
         }
-        let (tx, rx) = oneshot::channel();
         self.commands
-            .send(Command {
-                msg,
-                reply: Some(tx),
-            })
+            .send(Command { msg, waiter })
             .await
             .map_err(|_| LinkError::NotConnected)?;
         match tokio::time::timeout(REPLY_TIMEOUT, rx).await {
-            Ok(Ok(reply)) => Ok(reply),
+            Ok(Ok(answer)) => answer,
             Ok(Err(_)) => Err(LinkError::Lost),
             Err(_) => Err(LinkError::Timeout(REPLY_TIMEOUT)),
         }
-    }
-
-    /// Send `msg` without waiting for an answer.
-    pub async fn send(&self, msg: HostToMcu) -> Result<(), LinkError> {
-        self.commands
-            .send(Command { msg, reply: None })
-            .await
-            .map_err(|_| LinkError::NotConnected)
     }
 
     /// Snapshot of the link's state and counters.
@@ -232,22 +351,14 @@ impl LinkTask {
     ) -> SessionEnd {
         let (reader, writer) = tokio::io::split(stream);
         let mut session = Session::new(reader, writer);
-        let hello = match session.handshake().await {
-            Ok(hello) => hello,
-            Err(reason) => return SessionEnd::Lost(reason),
-        };
-        tracing::info!(
-            firmware = %hello.firmware_name,
-            version = %hello.firmware_version,
-            "link connected"
-        );
-        self.update(|h| h.connected(&hello, session.rtt_us));
-        if self.events.send(LinkEvent::Connected(hello)).await.is_err() {
-            return SessionEnd::Shutdown;
-        }
-        let end = self.serve(&mut session).await;
-        self.update(|h| h.end_session(session.decoder.counters()));
+        let end = self.session_inner(&mut session).await;
+        // Counted from the first byte, handshake included.
+        self.update(|h| {
+            h.live(&session.counters());
+            h.end_session();
+        });
         if let SessionEnd::Lost(reason) = &end
+            && session.handshaken
             && self
                 .events
                 .send(LinkEvent::Disconnected(reason.clone()))
@@ -259,6 +370,39 @@ impl LinkTask {
         end
     }
 
+    async fn session_inner<R: AsyncRead + Unpin, W: AsyncWrite + Unpin>(
+        &mut self,
+        session: &mut Session<R, W>,
+    ) -> SessionEnd {
+        let health = self.health.clone();
+        let hello = match session
+            .handshake(|c| health.lock().unwrap_or_else(|e| e.into_inner()).live(c))
+            .await
+        {
+            Ok(hello) => hello,
+            Err(reason) => {
+                self.update(|h| h.handshake_failed());
+                return SessionEnd::Lost(reason);
+            }
+        };
+        tracing::info!(
+            firmware = %hello.firmware_name,
+            version = %hello.firmware_version,
+            "link connected"
+        );
+        session.handshaken = true;
+        self.update(|h| h.connected(&hello, session.rtt_us));
+        if self.events.send(LinkEvent::Connected(hello)).await.is_err() {
+            return SessionEnd::Shutdown;
+        }
+        self.serve(session).await
+    }
+
+    /// The connected session: heartbeats on their period whatever else
+    /// happens (the MCU's messages wait in a bounded backlog for the
+    /// consumer; while it is full the link stops reading, so an accelerated
+    /// bench waits for our acknowledgements — nothing is dropped), commands,
+    /// and the liveness of the link from the MCU's answers.
     async fn serve<R: AsyncRead + Unpin, W: AsyncWrite + Unpin>(
         &mut self,
         s: &mut Session<R, W>,
@@ -266,70 +410,108 @@ impl LinkTask {
         let mut heartbeat = tokio::time::interval(HEARTBEAT_PERIOD);
         heartbeat.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
         let mut buf = vec![0u8; 4096];
-        loop {
+        let mut backlog: VecDeque<Delivery> = VecDeque::new();
+        let mut liveness = LinkState::Connected;
+        let end = loop {
+            let room = backlog.len() < BACKLOG_MAX;
             tokio::select! {
-                read = s.reader.read(&mut buf) => {
-                    let n = match read {
-                        Ok(0) => return SessionEnd::Lost("link closed by the MCU side (EOF)".into()),
-                        Ok(n) => n,
-                        Err(e) => return SessionEnd::Lost(format!("link read failed: {e}")),
-                    };
-                    let received = Instant::now();
-                    let mut frames = Vec::new();
-                    s.decoder.push(&buf[..n], |env| frames.push(env));
-                    for env in frames {
-                        if let Some(end) = self.on_frame(s, env, received).await {
-                            return end;
-                        }
+                biased;
+                _ = heartbeat.tick() => {
+                    if let Err(e) = s.heartbeat().await {
+                        break SessionEnd::Lost(e);
                     }
-                    self.update(|h| h.live(s.decoder.counters(), s.tx_frames, s.tx_bytes, s.rtt_us));
-                    if s.newest_mcu_time_us.saturating_sub(s.acked_mcu_time_us) >= ACK_STEP_US
-                        && let Err(e) = s.heartbeat().await
-                    {
-                        return SessionEnd::Lost(e);
+                    let silent = s.last_answer.elapsed();
+                    if silent >= LOST_AFTER {
+                        break SessionEnd::Lost(format!(
+                            "link lost (no answer for {} ms)",
+                            silent.as_millis()
+                        ));
                     }
+                    let now = if silent >= STALE_AFTER { LinkState::Stale } else { LinkState::Connected };
+                    if now != liveness {
+                        liveness = now;
+                        let silent_ms = silent.as_millis() as u64;
+                        self.update(|h| h.liveness(now, silent_ms));
+                        backlog.push_back(Delivery::Event(LinkEvent::Liveness { state: now, silent_ms }));
+                    }
+                    self.update(|h| h.live(&s.counters()));
                 }
                 cmd = self.commands.recv() => {
                     let Some(cmd) = cmd else { return SessionEnd::Shutdown };
                     if let Err(e) = s.command(cmd).await {
-                        return SessionEnd::Lost(e);
+                        break SessionEnd::Lost(e);
                     }
                 }
-                _ = heartbeat.tick() => {
-                    if let Err(e) = s.heartbeat().await {
-                        return SessionEnd::Lost(e);
+                permit = self.events.reserve(), if !backlog.is_empty() => {
+                    let Ok(permit) = permit else { return SessionEnd::Shutdown };
+                    let mut permit = Some(permit);
+                    while let Some(item) = backlog.pop_front() {
+                        match item {
+                            // An answer is handed over once everything the
+                            // MCU sent before it is with the consumer.
+                            Delivery::Answer(waiter, answer) => waiter.settle(answer),
+                            Delivery::Event(ev) => {
+                                let p = match permit.take() {
+                                    Some(p) => p,
+                                    None => match self.events.try_reserve() {
+                                        Ok(p) => p,
+                                        Err(_) => {
+                                            backlog.push_front(Delivery::Event(ev));
+                                            break;
+                                        }
+                                    },
+                                };
+                                p.send(ev);
+                            }
+                        }
+                    }
+                }
+                read = s.reader.read(&mut buf), if room => {
+                    let n = match read {
+                        Ok(0) => break SessionEnd::Lost("link closed by the MCU side (EOF)".into()),
+                        Ok(n) => n,
+                        Err(e) => break SessionEnd::Lost(format!("link read failed: {e}")),
+                    };
+                    let received = Instant::now();
+                    let mut frames = Vec::new();
+                    s.decoder.push(&buf[..n], |env| frames.push(env));
+                    let mut ended = None;
+                    for env in frames {
+                        if let Some(answered) = s.settle_reply(&env.msg) {
+                            backlog.push_back(answered);
+                        }
+                        if let Some(why) = s.on_frame(&env.msg) {
+                            ended = Some(why);
+                        }
+                        backlog.push_back(Delivery::Event(LinkEvent::Message(env.msg, received)));
+                        if ended.is_some() {
+                            break;
+                        }
+                    }
+                    self.update(|h| h.live(&s.counters()));
+                    if let Some(why) = ended {
+                        break SessionEnd::Lost(why);
+                    }
+                    if s.newest_mcu_time_us.saturating_sub(s.acked_mcu_time_us) >= ACK_STEP_US
+                        && let Err(e) = s.heartbeat().await
+                    {
+                        break SessionEnd::Lost(e);
+                    }
+                }
+            }
+        };
+        // What came before the end goes to the consumer before the end itself.
+        for item in backlog {
+            match item {
+                Delivery::Answer(waiter, answer) => waiter.settle(answer),
+                Delivery::Event(ev) => {
+                    if self.events.send(ev).await.is_err() {
+                        return SessionEnd::Shutdown;
                     }
                 }
             }
         }
-    }
-
-    async fn on_frame<R, W: AsyncWrite + Unpin>(
-        &mut self,
-        s: &mut Session<R, W>,
-        env: Envelope<McuToHost>,
-        received: Instant,
-    ) -> Option<SessionEnd> {
-        s.settle_reply(&env.msg);
-        let reset = matches!(
-            env.msg,
-            McuToHost::State(ankle_protocol::StateChange {
-                reason: Reason::McuReset,
-                ..
-            })
-        );
-        if let McuToHost::Telemetry(t) = &env.msg {
-            s.newest_mcu_time_us = s.newest_mcu_time_us.max(t.mcu_time_us);
-        }
-        if self
-            .events
-            .send(LinkEvent::Message(env.msg, received))
-            .await
-            .is_err()
-        {
-            return Some(SessionEnd::Shutdown);
-        }
-        reset.then(|| SessionEnd::Lost("MCU reset".into()))
+        end
     }
 }
 
@@ -342,7 +524,7 @@ struct Session<R, W> {
     seq: SeqCounter,
     /// Frames waiting for their `Ack`/`Nack`/`ChunkAck` (heartbeats too,
     /// without a requester, for the round-trip time).
-    pending: VecDeque<(u32, Instant, Option<oneshot::Sender<Reply>>)>,
+    pending: VecDeque<(u32, Instant, Waiter)>,
     /// Sequence numbers of point-table frames, answered by `ChunkAck` in order.
     pending_chunk: VecDeque<u32>,
     newest_mcu_time_us: u64,
@@ -351,6 +533,13 @@ struct Session<R, W> {
     tx_frames: u64,
     tx_bytes: u64,
     rtt_us: Option<u64>,
+    /// When the MCU last answered one of our frames (its liveness).
+    last_answer: Instant,
+    /// Newest sample sequence number seen (reset detection).
+    newest_sample_seq: Option<u32>,
+    /// Answers to no frame of ours, or of the wrong kind.
+    protocol_violations: u64,
+    handshaken: bool,
 }
 
 impl<R, W: AsyncWrite + Unpin> Session<R, W> {
@@ -368,6 +557,53 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             tx_frames: 0,
             tx_bytes: 0,
             rtt_us: None,
+            last_answer: Instant::now(),
+            newest_sample_seq: None,
+            protocol_violations: 0,
+            handshaken: false,
+        }
+    }
+
+    fn counters(&self) -> SessionCounters {
+        SessionCounters {
+            rx: *self.decoder.counters(),
+            tx_frames: self.tx_frames,
+            tx_bytes: self.tx_bytes,
+            rtt_us: self.rtt_us,
+            protocol_violations: self.protocol_violations,
+        }
+    }
+
+    /// Look at a frame received in session: settle the command it answers,
+    /// follow the MCU's clock and sample sequence. Returns why the session
+    /// ends with it (the MCU reset, announced or not).
+    fn on_frame(&mut self, msg: &McuToHost) -> Option<String> {
+        match msg {
+            McuToHost::State(ankle_protocol::StateChange {
+                reason: Reason::McuReset,
+                ..
+            }) => Some("MCU reset".into()),
+            McuToHost::Telemetry(t) => {
+                let time_back = self.newest_mcu_time_us.saturating_sub(t.mcu_time_us);
+                let seq_back = self
+                    .newest_sample_seq
+                    .map_or(0, |n| -(t.sample_seq.wrapping_sub(n) as i32).min(0));
+                if time_back > RESET_TIME_BACK_US || seq_back > RESET_SEQ_BACK {
+                    return Some(format!(
+                        "MCU reset (unannounced: MCU time {} µs → {} µs, sample {} → {})",
+                        self.newest_mcu_time_us,
+                        t.mcu_time_us,
+                        self.newest_sample_seq.unwrap_or(0),
+                        t.sample_seq
+                    ));
+                }
+                self.newest_mcu_time_us = self.newest_mcu_time_us.max(t.mcu_time_us);
+                if seq_back == 0 {
+                    self.newest_sample_seq = Some(t.sample_seq);
+                }
+                None
+            }
+            _ => None,
         }
     }
 
@@ -397,39 +633,37 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             ack_mcu_time_us: ack,
         })
         .await
-        .map(|seq| self.expect_answer(seq, None))?;
+        .map(|seq| self.expect_answer(seq, Waiter::Heartbeat))?;
         self.acked_mcu_time_us = ack;
         Ok(())
     }
 
     /// Remember that frame `seq` will be answered (at most 256 remembered).
-    fn expect_answer(&mut self, seq: u32, reply: Option<oneshot::Sender<Reply>>) {
-        self.pending.push_back((seq, Instant::now(), reply));
+    fn expect_answer(&mut self, seq: u32, waiter: Waiter) {
+        self.pending.push_back((seq, Instant::now(), waiter));
         while self.pending.len() > 256 {
             self.pending.pop_front();
         }
     }
 
     async fn command(&mut self, cmd: Command) -> Result<(), String> {
-        let chunked = matches!(
-            cmd.msg,
-            HostToMcu::BeginPoints { .. } | HostToMcu::PointsChunk { .. }
-        );
         let seq = self.write(cmd.msg).await?;
-        if chunked {
+        if cmd.waiter.is_chunk() {
             self.pending_chunk.push_back(seq);
         }
-        self.expect_answer(seq, cmd.reply);
+        self.expect_answer(seq, cmd.waiter);
         Ok(())
     }
 
-    /// Resolve the command an `Ack`/`Nack`/`ChunkAck` answers.
-    fn settle_reply(&mut self, msg: &McuToHost) {
-        let (seq, reply) = match *msg {
-            McuToHost::Ack { seq } => (seq, Reply::Ack),
+    /// Match an `Ack`/`Nack`/`ChunkAck` to the command it answers (the
+    /// MCU's liveness and the round trip are taken now; the answer is
+    /// handed to its waiter in delivery order).
+    fn settle_reply(&mut self, msg: &McuToHost) -> Option<Delivery> {
+        let (seq, answer) = match *msg {
+            McuToHost::Ack { seq } => (seq, Answer::Ack),
             McuToHost::Nack { seq, code } => {
                 self.pending_chunk.retain(|s| *s != seq);
-                (seq, Reply::Nack(code))
+                (seq, Answer::Nack(code))
             }
             McuToHost::ChunkAck {
                 next_offset,
@@ -437,36 +671,60 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             } => match self.pending_chunk.pop_front() {
                 Some(seq) => (
                     seq,
-                    Reply::ChunkAck {
+                    Answer::Chunk(ChunkWindow {
                         next_offset,
                         window,
-                    },
+                    }),
                 ),
-                None => return,
+                None => {
+                    self.protocol_violations += 1;
+                    return None;
+                }
             },
-            _ => return,
+            _ => return None,
         };
-        if let Some(pos) = self.pending.iter().position(|(s, ..)| *s == seq)
-            && let Some((_, sent, tx)) = self.pending.remove(pos)
-        {
-            self.rtt_us = Some(sent.elapsed().as_micros() as u64);
-            if let Some(tx) = tx {
-                // The requester may have given up (timeout); nothing to do then.
-                let _ = tx.send(reply);
+        match self.pending.iter().position(|(s, ..)| *s == seq) {
+            Some(pos) => {
+                if let Some((_, sent, waiter)) = self.pending.remove(pos) {
+                    self.last_answer = Instant::now();
+                    self.rtt_us = Some(sent.elapsed().as_micros() as u64);
+                    if matches!(
+                        (&waiter, answer),
+                        (Waiter::Ack(_), Answer::Chunk(_)) | (Waiter::Chunk(_), Answer::Ack)
+                    ) {
+                        self.protocol_violations += 1;
+                    }
+                    if matches!(waiter, Waiter::Heartbeat) {
+                        return None;
+                    }
+                    return Some(Delivery::Answer(waiter, answer));
+                }
+                None
+            }
+            // An answer to no frame of ours (or one answered already).
+            None => {
+                self.protocol_violations += 1;
+                None
             }
         }
     }
 }
 
 impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
-    /// `Hello` until a `HelloReply` with our version and fingerprint arrives.
-    async fn handshake(&mut self) -> Result<HelloReply, String> {
+    /// `Hello` until a `HelloReply` with our version and fingerprint
+    /// arrives; `progress` sees the counters after every read (a wrong baud
+    /// rate shows as bytes and bad frames, not as a dead wire).
+    async fn handshake(
+        &mut self,
+        mut progress: impl FnMut(&SessionCounters),
+    ) -> Result<HelloReply, String> {
         let deadline = Instant::now() + HANDSHAKE_TIMEOUT;
         let mut buf = vec![0u8; 1024];
         while Instant::now() < deadline {
             let sent = Instant::now();
             let hello_seq = self.write(HostToMcu::hello()).await?;
-            let resend = sent + Duration::from_millis(300);
+            progress(&self.counters());
+            let resend = sent + HELLO_RESEND;
             while Instant::now() < resend.min(deadline) {
                 let wait = resend
                     .min(deadline)
@@ -479,11 +737,13 @@ impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
                 };
                 let mut frames = Vec::new();
                 self.decoder.push(&buf[..n], |env| frames.push(env));
+                progress(&self.counters());
                 for env in frames {
                     match env.msg {
                         McuToHost::HelloReply(reply) => {
-                            check_hello_reply(&reply).map_err(|e| e.to_string())?;
+                            check_hello_reply(&reply).map_err(|e| format!("handshake: {e}"))?;
                             self.rtt_us = Some(sent.elapsed().as_micros() as u64);
+                            self.last_answer = Instant::now();
                             return Ok(reply);
                         }
                         McuToHost::Nack { seq, code } if seq == hello_seq => {

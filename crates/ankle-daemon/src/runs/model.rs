@@ -145,6 +145,10 @@ pub const MEASUREMENT_NAMES: &[&str] = &[
     "missing_samples",
     "corrupted_frames",
     "dropped_frames",
+    "duplicate_samples",
+    "reordered_samples",
+    "surplus_samples",
+    "rate_violations",
 ];
 
 /// A fault injected into a virtual bench.
@@ -315,6 +319,12 @@ pub struct RunMetricsView {
     /// end-of-run report; `None` when that report did not arrive).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mcu_reported_samples: Option<u64>,
+    /// The accounting of the run's samples by sequence number: frames
+    /// received, distinct samples, duplicates dropped, reordered, late,
+    /// missing (against the MCU's own count too), surplus, rate violations.
+    #[serde(default)]
+    #[schema(value_type = Object)]
+    pub accounting: ankle_analysis::AccountingStats,
 }
 
 /// Progress of a running run.

@@ -10,7 +10,6 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::model::{FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest};
-use crate::api::error::ApiError;
 
 /// The trajectory as the MCU takes it.
 #[derive(Debug, Clone, PartialEq)]
@@ -199,11 +198,25 @@ pub struct PlanOptions {
     pub heartbeat_timeout_ms: Option<u32>,
 }
 
-fn invalid(field: impl Into<String>, message: impl Into<String>) -> ApiError {
-    ApiError::validation(field, message)
+/// A run request that cannot be planned: the field at fault (dotted path)
+/// and what is wrong with it. The API answers it as a validation error.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct PlanError {
+    /// Dotted path of the field.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
 }
 
-fn finite(field: &str, v: f64) -> Result<f64, ApiError> {
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> PlanError {
+    PlanError {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, PlanError> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -217,7 +230,7 @@ pub fn build_plan(
     catalog: &ProfileCatalog,
     options: &PlanOptions,
     mut request: RunRequest,
-) -> Result<(RunRequest, RunPlan), ApiError> {
+) -> Result<(RunRequest, RunPlan), PlanError> {
     let profile = catalog.get(&request.profile).ok_or_else(|| {
         invalid(
             "profile",
@@ -282,7 +295,7 @@ pub fn build_plan(
     Ok((request, plan))
 }
 
-fn check_angle(profile: &BenchProfile, field: &str, lo: f64, hi: f64) -> Result<(), ApiError> {
+fn check_angle(profile: &BenchProfile, field: &str, lo: f64, hi: f64) -> Result<(), PlanError> {
     let (min, max) = (profile.limits.angle_min_deg, profile.limits.angle_max_deg);
     if lo < min || hi > max {
         return Err(invalid(
@@ -298,7 +311,7 @@ fn check_angle(profile: &BenchProfile, field: &str, lo: f64, hi: f64) -> Result<
 fn plan_trajectory(
     profile: &BenchProfile,
     t: &TrajectoryRequest,
-) -> Result<PlannedTrajectory, ApiError> {
+) -> Result<PlannedTrajectory, PlanError> {
     let duration_s = finite("trajectory.duration_s", t.duration_s())?;
     if !(duration_s > 0.0 && duration_s <= MAX_DURATION_S) {
         return Err(invalid(
@@ -407,7 +420,7 @@ fn plan_points(
     profile: &BenchProfile,
     points: &[PointRequest],
     duration_s: f64,
-) -> Result<PlannedTrajectory, ApiError> {
+) -> Result<PlannedTrajectory, PlanError> {
     if points.is_empty() || points.len() > MAX_POINTS {
         return Err(invalid(
             "trajectory.points",
@@ -441,7 +454,7 @@ fn plan_points(
     })
 }
 
-fn plan_limits(request: &RunRequest) -> Result<BTreeMap<String, MeasurementLimit>, ApiError> {
+fn plan_limits(request: &RunRequest) -> Result<BTreeMap<String, MeasurementLimit>, PlanError> {
     let mut limits = super::verdict::default_limits();
     for (name, limit) in &request.limits {
         let field = format!("limits.{name}");
@@ -482,7 +495,7 @@ fn plan_faults(
     profile: &BenchProfile,
     faults: &[FaultRequest],
     duration_s: f64,
-) -> Result<PlannedFaults, ApiError> {
+) -> Result<PlannedFaults, PlanError> {
     let (mut before, mut after, mut timed) = (Vec::new(), Vec::new(), Vec::new());
     for (i, f) in faults.iter().enumerate() {
         let at_field = format!("faults[{i}].at_s");
@@ -548,7 +561,7 @@ mod tests {
     fn field_of(json: serde_json::Value) -> Option<String> {
         match build_plan(&catalog(), &PlanOptions::default(), request(json)) {
             Ok(_) => None,
-            Err(e) => e.body().field,
+            Err(e) => Some(e.field),
         }
     }
 

@@ -7,7 +7,10 @@ use std::collections::BTreeMap;
 use super::model::{Measurement, MeasurementLimit, RunMetricsView, RunState, Verdict};
 
 /// Limits the daemon applies unless the profile or the request says otherwise:
-/// a run that lost samples on the way cannot pass (its record is incomplete).
+/// a run that lost samples on the way cannot pass (its record is
+/// incomplete), nor one whose device sent more samples than it counts or
+/// faster than configured (a protocol violation). Duplicates dropped and
+/// reordering undone are recorded without a limit.
 pub fn default_limits() -> BTreeMap<String, MeasurementLimit> {
     let zero_max = MeasurementLimit {
         min: None,
@@ -16,6 +19,8 @@ pub fn default_limits() -> BTreeMap<String, MeasurementLimit> {
     BTreeMap::from([
         ("missing_samples".to_owned(), zero_max),
         ("corrupted_frames".to_owned(), zero_max),
+        ("rate_violations".to_owned(), zero_max),
+        ("surplus_samples".to_owned(), zero_max),
         (
             "samples".to_owned(),
             MeasurementLimit {
@@ -35,7 +40,26 @@ pub fn measurement_values(metrics: &RunMetricsView) -> BTreeMap<&'static str, Op
         ("err_min_deg", a.err_min_deg),
         ("err_max_deg", a.err_max_deg),
         ("stall_time_s", Some(a.stall_time_s)),
-        ("missing_samples", Some(a.sequence.missing_samples as f64)),
+        (
+            "missing_samples",
+            Some(metrics.accounting.missing_samples as f64),
+        ),
+        (
+            "duplicate_samples",
+            Some(metrics.accounting.duplicate_samples as f64),
+        ),
+        (
+            "reordered_samples",
+            Some(metrics.accounting.reordered_samples as f64),
+        ),
+        (
+            "surplus_samples",
+            Some(metrics.accounting.surplus_samples as f64),
+        ),
+        (
+            "rate_violations",
+            Some(metrics.accounting.rate_violations as f64),
+        ),
         ("corrupted_frames", Some(metrics.corrupted_frames as f64)),
         ("dropped_frames", Some(metrics.dropped_frames as f64)),
     ])
@@ -99,6 +123,10 @@ mod tests {
             corrupted_frames: 0,
             dropped_frames: missing,
             mcu_reported_samples: None,
+            accounting: ankle_analysis::AccountingStats {
+                missing_samples: missing,
+                ..Default::default()
+            },
         }
     }
 

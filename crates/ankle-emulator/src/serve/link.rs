@@ -1,7 +1,18 @@
 //! The byte link of `serve`: a pseudo-terminal it creates, an existing
 //! serial device, or a TCP listener; one reader thread decoding host frames,
 //! one writer thread pacing bytes like an 8N1 UART when `--baud` is given.
+//!
+//! The UART is modelled on the bench loop's side, in virtual line time:
+//! each frame is scheduled on the wire when it is queued (after the frames
+//! before it, at the line rate), and the transmit buffer's fill is the
+//! frames whose scheduled end has not passed yet ([`Link::on_wire`]) — so
+//! whether a frame fits depends on the line rate only, never on when the
+//! writer thread happens to be scheduled. The writer thread delivers each
+//! frame at its scheduled end or, when it was held up (a loaded machine, a
+//! host that did not read), as soon as it runs again, several frames in one
+//! write: late, never lost.
 
+use std::collections::VecDeque;
 use std::io::{ErrorKind, Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
@@ -51,8 +62,10 @@ pub enum Inbound {
 pub struct Link {
     /// Host messages, in arrival order.
     pub inbound: Receiver<Inbound>,
-    outbound: Sender<Vec<u8>>,
+    outbound: Sender<Outgoing>,
     in_flight: Arc<AtomicUsize>,
+    /// The virtual UART, when `--baud` paces the link.
+    line: Option<Line>,
     /// Human-readable description (PTY slave path, device, address).
     pub description: String,
     /// The slave side of our PTY, held open so that the link survives a
@@ -60,16 +73,63 @@ pub struct Link {
     _pty_slave: Option<TTYPort>,
 }
 
+/// A frame for the writer thread and when the wire has delivered it.
+#[derive(Debug)]
+struct Outgoing {
+    frame: Vec<u8>,
+    /// Scheduled end of the frame on a paced line (`None`: at once).
+    deliver_at: Option<Instant>,
+}
+
+/// The virtual 8N1 UART of a paced link (see the module documentation).
+#[derive(Debug)]
+struct Line {
+    byte_time: Duration,
+    /// When the last frame scheduled leaves the wire.
+    busy_until: Instant,
+    /// Scheduled ends of the frames still on the wire (transmit buffer).
+    ends: VecDeque<Instant>,
+}
+
+impl Line {
+    fn schedule(&mut self, now: Instant, len: usize) -> Instant {
+        let start = self.busy_until.max(now);
+        self.busy_until = start + self.byte_time * len as u32;
+        self.ends.push_back(self.busy_until);
+        self.busy_until
+    }
+
+    fn on_wire(&mut self, now: Instant) -> usize {
+        while self.ends.front().is_some_and(|end| *end <= now) {
+            self.ends.pop_front();
+        }
+        self.ends.len()
+    }
+}
+
 impl Link {
-    /// Frames queued for the wire and not yet written.
+    /// Frames queued for the writer thread and not yet written (how far
+    /// the host's reading lags).
     pub fn in_flight(&self) -> usize {
         self.in_flight.load(Ordering::Acquire)
     }
 
+    /// Frames in the transmit buffer: on a paced link those whose scheduled
+    /// end on the wire has not passed; an unpaced line is infinitely fast.
+    pub fn on_wire(&mut self) -> usize {
+        self.line
+            .as_mut()
+            .map_or(0, |line| line.on_wire(Instant::now()))
+    }
+
     /// Queue one frame for the wire.
-    pub fn send(&self, frame: Vec<u8>) {
+    pub fn send(&mut self, frame: Vec<u8>) {
+        let deliver_at = self
+            .line
+            .as_mut()
+            .map(|line| line.schedule(Instant::now(), frame.len()));
         self.in_flight.fetch_add(1, Ordering::AcqRel);
-        if self.outbound.send(frame).is_err() {
+        if self.outbound.send(Outgoing { frame, deliver_at }).is_err() {
             // The writer thread is gone (the process is ending).
             self.in_flight.fetch_sub(1, Ordering::AcqRel);
         }
@@ -79,9 +139,13 @@ impl Link {
 /// Open `endpoint`; `pace_baud` paces the writer like an 8N1 UART of that rate.
 pub fn open_link(endpoint: &Endpoint, pace_baud: Option<u32>) -> anyhow::Result<Link> {
     let (in_tx, inbound) = mpsc::channel();
-    let (outbound, out_rx) = mpsc::channel::<Vec<u8>>();
+    let (outbound, out_rx) = mpsc::channel::<Outgoing>();
     let in_flight = Arc::new(AtomicUsize::new(0));
-    let pacing = pace_baud.map(byte_time);
+    let line = pace_baud.map(|baud| Line {
+        byte_time: byte_time(baud),
+        busy_until: Instant::now(),
+        ends: VecDeque::new(),
+    });
     match endpoint {
         Endpoint::Pty { link } => {
             let (master, slave) = TTYPort::pair()?;
@@ -94,11 +158,12 @@ pub fn open_link(endpoint: &Endpoint, pace_baud: Option<u32>) -> anyhow::Result<
             let mut reader = master.try_clone_native()?;
             reader.set_timeout(Duration::from_millis(100))?;
             spawn_reader(reader, in_tx);
-            spawn_writer(PortSink(master), out_rx, in_flight.clone(), pacing);
+            spawn_writer(PortSink(master), out_rx, in_flight.clone());
             Ok(Link {
                 inbound,
                 outbound,
                 in_flight,
+                line,
                 description: slave_path,
                 _pty_slave: Some(slave),
             })
@@ -109,11 +174,12 @@ pub fn open_link(endpoint: &Endpoint, pace_baud: Option<u32>) -> anyhow::Result<
                 .open_native()?;
             let reader = port.try_clone_native()?;
             spawn_reader(reader, in_tx);
-            spawn_writer(PortSink(port), out_rx, in_flight.clone(), pacing);
+            spawn_writer(PortSink(port), out_rx, in_flight.clone());
             Ok(Link {
                 inbound,
                 outbound,
                 in_flight,
+                line,
                 description: path.clone(),
                 _pty_slave: None,
             })
@@ -123,11 +189,12 @@ pub fn open_link(endpoint: &Endpoint, pace_baud: Option<u32>) -> anyhow::Result<
             let description = listener.local_addr()?.to_string();
             let current: Arc<Mutex<Option<TcpStream>>> = Arc::new(Mutex::new(None));
             spawn_acceptor(listener, current.clone(), in_tx);
-            spawn_writer(TcpSink(current), out_rx, in_flight.clone(), pacing);
+            spawn_writer(TcpSink(current), out_rx, in_flight.clone());
             Ok(Link {
                 inbound,
                 outbound,
                 in_flight,
+                line,
                 description,
                 _pty_slave: None,
             })
@@ -295,28 +362,36 @@ impl Sink for TcpSink {
     }
 }
 
-fn spawn_writer<S: Sink>(
-    mut sink: S,
-    rx: Receiver<Vec<u8>>,
-    in_flight: Arc<AtomicUsize>,
-    pacing: Option<Duration>,
-) {
+fn spawn_writer<S: Sink>(mut sink: S, rx: Receiver<Outgoing>, in_flight: Arc<AtomicUsize>) {
     thread::spawn(move || {
-        let mut free_at = Instant::now();
-        for frame in rx {
-            if let Some(per_byte) = pacing {
+        let mut batch = Vec::new();
+        let mut held: Option<Outgoing> = None;
+        loop {
+            let Some(first) = held.take().or_else(|| rx.recv().ok()) else {
+                return;
+            };
+            if let Some(at) = first.deliver_at {
                 let now = Instant::now();
-                if free_at > now {
-                    thread::sleep(free_at - now);
-                } else {
-                    free_at = now;
+                if at > now {
+                    thread::sleep(at - now);
                 }
-                free_at += per_byte * frame.len() as u32;
             }
-            // A write error (host gone) loses the frame, like bytes on a
+            // Everything else already due goes in the same write.
+            batch.clear();
+            batch.extend_from_slice(&first.frame);
+            let mut frames = 1;
+            while let Ok(next) = rx.try_recv() {
+                if next.deliver_at.is_some_and(|at| at > Instant::now()) {
+                    held = Some(next);
+                    break;
+                }
+                batch.extend_from_slice(&next.frame);
+                frames += 1;
+            }
+            // A write error (host gone) loses the frames, like bytes on a
             // disconnected wire; the bench loop keeps running.
-            let _ = sink.write_frame(&frame);
-            in_flight.fetch_sub(1, Ordering::AcqRel);
+            let _ = sink.write_frame(&batch);
+            in_flight.fetch_sub(frames, Ordering::AcqRel);
         }
     });
 }

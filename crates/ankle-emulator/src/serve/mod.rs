@@ -42,9 +42,11 @@ use link::{Endpoint, Inbound, Link, open_link};
 use pacing::{Pace, Pacer, Speed};
 
 /// Frames that may wait for the wire before telemetry is dropped (realtime
-/// or wall-paced): a small transmit buffer, as on the MCU.
+/// or wall-paced): a small transmit buffer, as on the MCU (on a `--baud`
+/// paced link, in virtual line time: see `link`).
 pub const TX_QUEUE_FRAMES: usize = 32;
-/// Frames in flight beyond which a host-paced bench waits for the link.
+/// Frames in flight beyond which a host-paced bench waits for the link (and
+/// a wall-paced one drops telemetry: the host is not reading).
 pub const TX_QUEUE_FRAMES_LOSSLESS: usize = 512;
 
 /// `--speed`.
@@ -278,7 +280,11 @@ impl Server {
         for msg in msgs {
             self.log_message(msg);
             let telemetry = matches!(msg, McuToHost::Telemetry(_));
-            if telemetry && !lossless && self.link.in_flight() >= TX_QUEUE_FRAMES {
+            if telemetry
+                && !lossless
+                && (self.link.on_wire() >= TX_QUEUE_FRAMES
+                    || self.link.in_flight() >= TX_QUEUE_FRAMES_LOSSLESS)
+            {
                 self.stats.telemetry_dropped_link_full += 1;
                 continue;
             }

@@ -1,0 +1,567 @@
+//! The run manager's actor: a single task owns the bench. It consumes the
+//! link's events in order, takes the handle's commands (submit, abort,
+//! e-stop), starts the next queued run when the bench is connected and
+//! free (through [`super::sequence`]), takes each sample of the running run
+//! into its [`ActiveRun`], and ends it through [`super::finish`].
+
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use ankle_analysis::{MetricsAccumulator, SampleAccounting};
+use ankle_protocol::{BenchState, FaultInjection, McuToHost, Reason, StateFlags, Telemetry};
+use tokio::sync::mpsc;
+
+use super::active::{ActiveRun, EVENT_BATCH, Phase, RunFault};
+use super::finish::{END_GRACE, TELEMETRY_SILENCE, fault_words, sample_period_us};
+use super::manager::{BenchView, Command, ManagerError};
+use super::model::{Run, RunEvent, RunRequest, RunState};
+use super::plan::RunPlan;
+use super::sequence::set_up_and_start;
+use crate::events::{DaemonEvent, EventBus};
+use crate::link::{BenchClient, LinkEvent, LinkState};
+use crate::observer::{ObserverFactory, RunObserver, RunStart};
+use crate::store::{SampleWriter, Store, now_rfc3339};
+
+pub(super) struct Queued {
+    pub(super) id: i64,
+    pub(super) request: RunRequest,
+    pub(super) plan: Box<RunPlan>,
+}
+
+pub(super) struct Manager {
+    pub(super) store: Arc<Store>,
+    pub(super) bench: BenchClient,
+    pub(super) bus: EventBus,
+    pub(super) observers: Vec<ObserverFactory>,
+    pub(super) view: Arc<Mutex<BenchView>>,
+    pub(super) queue: VecDeque<Queued>,
+    pub(super) active: Option<ActiveRun>,
+    pub(super) estop_latched: bool,
+    /// Whether `estop_latched` reflects the connected MCU yet.
+    pub(super) latch_known: bool,
+    pub(super) connected: bool,
+    pub(super) mcu_state: Option<(BenchState, Reason)>,
+    pub(super) link_events: mpsc::Receiver<LinkEvent>,
+}
+
+impl Manager {
+    pub(super) async fn run(mut self, mut commands: mpsc::Receiver<Command>) {
+        let mut tick = tokio::time::interval(Duration::from_millis(50));
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        loop {
+            tokio::select! {
+                ev = self.link_events.recv() => match ev {
+                    Some(ev) => self.on_link_event(ev),
+                    None => return,
+                },
+                cmd = commands.recv() => match cmd {
+                    Some(cmd) => self.on_command(cmd).await,
+                    None => return,
+                },
+                _ = tick.tick() => self.on_tick().await,
+            }
+            self.start_next_if_idle().await;
+            self.publish_view();
+        }
+    }
+
+    pub(super) fn publish_view(&self) {
+        let mut v = self.view.lock().unwrap_or_else(|e| e.into_inner());
+        v.mcu_state = self.mcu_state.map(|(s, _)| format!("{s:?}"));
+        v.mcu_state_reason = self.mcu_state.map(|(_, r)| format!("{r:?}"));
+        v.estop_latched = self.estop_latched;
+        v.current_run = self.active.as_ref().map(|a| a.id);
+        v.progress = self.active.as_ref().map(ActiveRun::progress);
+        v.queued = self.queue.iter().map(|q| q.id).collect();
+    }
+
+    // ----- commands ------------------------------------------------------
+
+    /// Take every link event already delivered. After a command's answer
+    /// these are what the MCU said before answering: the answer's effect
+    /// (e.g. the state after `EStopReset`) goes on top of them.
+    fn drain_link_events(&mut self) {
+        while let Ok(ev) = self.link_events.try_recv() {
+            self.on_link_event(ev);
+        }
+    }
+
+    pub(super) async fn on_command(&mut self, cmd: Command) {
+        match cmd {
+            Command::Submit {
+                request,
+                plan,
+                reply,
+            } => {
+                let _ = reply.send(self.submit(request, plan));
+            }
+            Command::Abort { id, reply } => {
+                let _ = reply.send(self.abort(id).await);
+            }
+            Command::EStop { reply } => {
+                let result = self.estop().await;
+                // The answer shows the bench as it is after the command.
+                self.publish_view();
+                let _ = reply.send(result);
+            }
+            Command::EStopReset { reply } => {
+                let result = self.estop_reset().await;
+                self.publish_view();
+                let _ = reply.send(result);
+            }
+        }
+    }
+
+    pub(super) fn submit(
+        &mut self,
+        request: RunRequest,
+        plan: Box<RunPlan>,
+    ) -> Result<Run, ManagerError> {
+        if self.estop_latched {
+            return Err(ManagerError::EStopLatched);
+        }
+        let id = self.store.insert_run(&request, &now_rfc3339())?;
+        self.queue.push_back(Queued { id, request, plan });
+        self.broadcast_state(id, RunState::Queued, None);
+        self.store.get_run(id)?.ok_or(ManagerError::NotFound(id))
+    }
+
+    pub(super) async fn abort(&mut self, id: i64) -> Result<(), ManagerError> {
+        if let Some(pos) = self.queue.iter().position(|q| q.id == id) {
+            self.queue.remove(pos);
+            let outcome =
+                self.outcome_without_samples(RunState::Aborted, "aborted before it started");
+            self.store.finish_run(id, &outcome)?;
+            self.broadcast_state(id, RunState::Aborted, outcome.reason);
+            return Ok(());
+        }
+        match &mut self.active {
+            Some(active) if active.id == id => {
+                active.abort_requested = true;
+                self.run_event(None, "operator", "abort requested");
+                // The abort must reach the MCU; its answer (the safe state)
+                // comes as a state change and `RunFinished`.
+                self.bench.abort().await?;
+                Ok(())
+            }
+            _ => match self.store.get_run(id)? {
+                Some(run) => Err(ManagerError::AlreadyFinished(id, run.state)),
+                None => Err(ManagerError::NotFound(id)),
+            },
+        }
+    }
+
+    pub(super) async fn estop(&mut self) -> Result<(), ManagerError> {
+        if !self.connected {
+            return Err(ManagerError::NotConnected);
+        }
+        if let Some(active) = &mut self.active {
+            active.estop_requested = true;
+        }
+        self.run_event(None, "operator", "e-stop");
+        let answer = self.bench.estop().await;
+        self.drain_link_events();
+        answer?;
+        // Acknowledged: the MCU is latched (its state change follows).
+        self.estop_latched = true;
+        self.mcu_state = Some((BenchState::EStopLatched, Reason::EStop));
+        Ok(())
+    }
+
+    pub(super) async fn estop_reset(&mut self) -> Result<(), ManagerError> {
+        if !self.connected {
+            return Err(ManagerError::NotConnected);
+        }
+        let answer = self.bench.estop_reset().await;
+        self.drain_link_events();
+        answer?;
+        // Acknowledged: the MCU is Disarmed (its state change follows).
+        self.estop_latched = false;
+        self.mcu_state = Some((BenchState::Disarmed, Reason::EStopReset));
+        self.bus_event(None, "e-stop reset".into());
+        Ok(())
+    }
+
+    // ----- link events ---------------------------------------------------
+
+    pub(super) fn on_link_event(&mut self, ev: LinkEvent) {
+        match ev {
+            LinkEvent::Connected(hello) => {
+                self.connected = true;
+                self.latch_known = false;
+                let _ = self.bus.send(DaemonEvent::Link {
+                    connected: true,
+                    state: LinkState::Connected,
+                    text: format!("{} {}", hello.firmware_name, hello.firmware_version),
+                });
+            }
+            LinkEvent::Liveness { state, silent_ms } => {
+                let text = if state == LinkState::Stale {
+                    format!("link stale: no answer from the MCU for {silent_ms} ms")
+                } else {
+                    format!("link answering again after {silent_ms} ms")
+                };
+                let _ = self.bus.send(DaemonEvent::Link {
+                    connected: state == LinkState::Connected,
+                    state,
+                    text: text.clone(),
+                });
+                if self.active.is_some() {
+                    self.run_event(self.bench_time(), "link", &text);
+                }
+            }
+            LinkEvent::Disconnected(reason) => {
+                self.connected = false;
+                self.mcu_state = None;
+                let _ = self.bus.send(DaemonEvent::Link {
+                    connected: false,
+                    state: LinkState::Disconnected,
+                    text: reason.clone(),
+                });
+                if self.active.is_some() {
+                    let why = if reason.starts_with("link lost") || reason.starts_with("MCU reset")
+                    {
+                        reason
+                    } else {
+                        format!("link lost: {reason}")
+                    };
+                    self.run_event(self.bench_time(), "link", &why);
+                    self.finish(RunState::Failed, Some(why));
+                }
+            }
+            LinkEvent::Message(msg, received) => self.on_message(msg, received),
+        }
+    }
+
+    pub(super) fn on_message(&mut self, msg: McuToHost, received: Instant) {
+        match msg {
+            McuToHost::Telemetry(t) => self.on_telemetry(&t, received),
+            McuToHost::State(sc) => self.on_state(sc.state, sc.reason),
+            McuToHost::Fault(f) => self.on_fault(f.reason, f.detail),
+            McuToHost::RunFinished { samples, reason } => {
+                let Some(active) = &mut self.active else {
+                    return;
+                };
+                if active.phase == Phase::Starting && reason == Reason::None {
+                    return;
+                }
+                active.mcu_reported_samples = Some(u64::from(samples));
+                let text = format!("run finished: {reason:?}, {samples} samples sent");
+                self.run_event(self.bench_time(), "run", &text);
+                let (state, why) = self.end_of_run(reason);
+                self.finish(state, why);
+            }
+            McuToHost::Log { level, text } => {
+                self.run_event(self.bench_time(), "log", &format!("{level:?}: {text}"));
+            }
+            McuToHost::PlantReport(report) => {
+                if let Some(a) = &mut self.active {
+                    a.acc.set_plant_report(&report);
+                }
+            }
+            McuToHost::HelloReply(_)
+            | McuToHost::Ack { .. }
+            | McuToHost::Nack { .. }
+            | McuToHost::ChunkAck { .. } => {}
+        }
+    }
+
+    /// A fault the MCU reports. During a run it fails the run with the
+    /// fault in words — whether the MCU entered its safe state or not; when
+    /// it did not, the host aborts the run (the MCU's `Abort` is its way to
+    /// the safe state).
+    fn on_fault(&mut self, reason: Reason, detail: i32) {
+        let words = fault_words(reason, detail);
+        self.run_event(self.bench_time(), "fault", &format!("MCU fault: {words}"));
+        let Some(a) = &mut self.active else {
+            return;
+        };
+        if a.fault.is_none() {
+            a.fault = Some(RunFault {
+                reason,
+                detail,
+                words,
+            });
+        }
+        let safe = matches!(
+            self.mcu_state,
+            Some((BenchState::SafeState | BenchState::EStopLatched, _))
+        );
+        if !safe && a.terminal.is_none() {
+            let bench = self.bench.clone();
+            let id = a.id;
+            tokio::spawn(async move {
+                if let Err(e) = bench.abort().await {
+                    tracing::warn!(run = id, "abort after an MCU fault: {e}");
+                }
+            });
+            self.run_event(
+                self.bench_time(),
+                "run",
+                "the MCU reported a fault without entering its safe state: aborting the run",
+            );
+        }
+    }
+
+    pub(super) fn bench_time(&self) -> Option<u64> {
+        self.active.as_ref().and_then(ActiveRun::bench_time)
+    }
+
+    pub(super) fn on_state(&mut self, state: BenchState, reason: Reason) {
+        self.mcu_state = Some((state, reason));
+        match state {
+            BenchState::EStopLatched => self.estop_latched = true,
+            BenchState::Disarmed if reason == Reason::EStopReset => self.estop_latched = false,
+            _ => {}
+        }
+        let text = format!("MCU state {state:?} ({reason:?})");
+        self.run_event(self.bench_time(), "state", &text);
+        let Some(active) = &mut self.active else {
+            return;
+        };
+        match state {
+            BenchState::Running => active.phase = Phase::Running,
+            BenchState::SafeState | BenchState::EStopLatched | BenchState::Disarmed
+                if active.phase == Phase::Running =>
+            {
+                // The first terminal state says how the run ended (an e-stop
+                // quickly reset is still an e-stop).
+                active.terminal.get_or_insert(reason);
+                active.ending_since.get_or_insert_with(Instant::now);
+            }
+            _ => {}
+        }
+    }
+
+    pub(super) fn on_telemetry(&mut self, t: &Telemetry, received: Instant) {
+        let flags = StateFlags(t.flags);
+        // After a (re)connect the latch is learnt from the first sample;
+        // from then on from the state changes (a sample queued before an
+        // `EStopReset` must not latch it again).
+        if !self.latch_known {
+            self.estop_latched = flags.contains(StateFlags::ESTOP_LATCHED);
+            self.latch_known = true;
+        }
+        let Some(active) = &mut self.active else {
+            return;
+        };
+        // The run's samples are exactly those flagged RUNNING (between
+        // `Start` and `RunFinished`), as in `ankle-emulator simulate`.
+        if !flags.contains(StateFlags::RUNNING) {
+            return;
+        }
+        active.phase = Phase::Running;
+        active.last_telemetry = received;
+        active.push_frame(t, received, &self.bus);
+        let violations = active.accounting.stats().rate_violations;
+        if violations > active.rate_reported && active.rate_reported == 0 {
+            active.rate_reported = violations;
+            let period_us = sample_period_us(
+                &active.plan.configure,
+                self.bench.health().firmware.as_ref(),
+            );
+            let text = format!(
+                "protocol violation: telemetry faster than the configured rate (one sample per {period_us} µs)"
+            );
+            self.run_event(Some(t.mcu_time_us), "protocol", &text);
+            return;
+        }
+        let elapsed_s = active.elapsed_s();
+        while active
+            .timed_faults
+            .front()
+            .is_some_and(|(at_s, _)| *at_s <= elapsed_s)
+        {
+            if let Some((at_s, fault)) = active.timed_faults.pop_front() {
+                let id = active.id;
+                let bench = self.bench.clone();
+                tokio::spawn(async move {
+                    if let Err(e) = bench.inject_fault(fault).await {
+                        tracing::warn!(run = id, "fault at {at_s} s not sent: {e}");
+                    }
+                });
+                let text = format!("fault injected at {at_s} s: {fault:?}");
+                self.run_event(Some(t.mcu_time_us), "fault", &text);
+                return;
+            }
+        }
+    }
+
+    /// The run's final state and reason for the MCU's end-of-run `reason`.
+    pub(super) async fn on_tick(&mut self) {
+        if let Some(active) = &mut self.active {
+            active.flush_observers();
+            active.flush_events(&self.store);
+            if active.last_link_report.elapsed() >= Duration::from_millis(100) {
+                active.last_link_report = Instant::now();
+                let health = self.bench.health();
+                let bench = active.first_mcu_us.map(|_| active.last_mcu_us);
+                for o in &mut active.observers {
+                    o.on_link(bench, &health);
+                }
+            }
+            let ended_quietly = active
+                .ending_since
+                .is_some_and(|since| since.elapsed() >= END_GRACE);
+            let silent = active.last_telemetry.elapsed() >= TELEMETRY_SILENCE;
+            if ended_quietly {
+                let terminal = active.terminal;
+                let (state, why) = match terminal {
+                    Some(reason) => self.end_of_run(reason),
+                    None => self.end_of_run(Reason::TrajectoryDone),
+                };
+                let text = match terminal {
+                    Some(r) => {
+                        format!("no end-of-run report from the MCU; closed after its {r:?}")
+                    }
+                    None => "no end-of-run report from the MCU; closed after the trajectory's end"
+                        .to_owned(),
+                };
+                self.run_event(self.bench_time(), "run", &text);
+                self.finish(state, why);
+            } else if silent {
+                let why = format!(
+                    "no telemetry from the bench for {} s",
+                    TELEMETRY_SILENCE.as_secs()
+                );
+                self.run_event(self.bench_time(), "run", &why);
+                self.finish(RunState::Failed, Some(why));
+            }
+        }
+    }
+
+    /// Start the next queued run when the bench is connected and free.
+    pub(super) async fn start_next_if_idle(&mut self) {
+        if self.active.is_none()
+            && self.connected
+            && !self.estop_latched
+            && let Some(next) = self.queue.pop_front()
+        {
+            self.start(next).await;
+        }
+    }
+
+    // ----- starting and finishing ---------------------------------------
+
+    pub(super) async fn start(&mut self, q: Queued) {
+        let started_at = now_rfc3339();
+        if let Err(e) = self.store.set_running(q.id, &started_at) {
+            tracing::error!(run = q.id, "cannot record the start: {e}");
+        }
+        self.broadcast_state(q.id, RunState::Running, None);
+        let writer = match SampleWriter::create(&self.store.samples_path(q.id)) {
+            Ok(w) => w,
+            Err(e) => {
+                let outcome = self.outcome_without_samples(
+                    RunState::Failed,
+                    &format!("cannot create the samples file: {e}"),
+                );
+                self.record_outcome(q.id, &outcome);
+                return;
+            }
+        };
+        let start = RunStart {
+            run_id: q.id,
+            request: q.request.clone(),
+            configure: q.plan.configure,
+            runs_dir: self.store.data_dir().join("runs"),
+        };
+        let mut observers: Vec<Box<dyn RunObserver>> =
+            self.observers.iter().flat_map(|f| f(&start)).collect();
+        for o in &mut observers {
+            o.on_run_start(&start);
+        }
+        let timed_faults: VecDeque<(f64, FaultInjection)> =
+            q.plan.faults_timed.iter().copied().collect();
+        let period_us = sample_period_us(&q.plan.configure, self.bench.health().firmware.as_ref());
+        self.active = Some(ActiveRun {
+            id: q.id,
+            request: q.request,
+            plan: q.plan,
+            phase: Phase::Starting,
+            accounting: SampleAccounting::default().with_period_us(period_us),
+            acc: MetricsAccumulator::default(),
+            writer,
+            started: Instant::now(),
+            first_mcu_us: None,
+            last_mcu_us: 0,
+            link_at_start: self.bench.health().counters,
+            observers,
+            batch: Vec::new(),
+            pending_events: Vec::new(),
+            timed_faults,
+            abort_requested: false,
+            estop_requested: false,
+            last_telemetry: Instant::now(),
+            last_link_report: Instant::now(),
+            ending_since: None,
+            terminal: None,
+            fault: None,
+            rate_reported: 0,
+            mcu_reported_samples: None,
+            stream: None,
+        });
+        self.run_event(None, "run", "started on the bench");
+        let plan = match &self.active {
+            Some(a) => a.plan.clone(),
+            None => return,
+        };
+        match set_up_and_start(&self.bench, &plan).await {
+            Ok(started) => {
+                if let Some(a) = self.active.as_mut() {
+                    a.stream = started.stream;
+                }
+                for f in started.injected {
+                    self.run_event(None, "fault", &format!("fault injected: {f:?}"));
+                }
+            }
+            Err(e) => {
+                let why = e.to_string();
+                self.run_event(None, "run", &why);
+                self.finish(RunState::Failed, Some(why));
+            }
+        }
+    }
+
+    // ----- events --------------------------------------------------------
+
+    pub(super) fn broadcast_state(&self, run_id: i64, state: RunState, reason: Option<String>) {
+        let _ = self.bus.send(DaemonEvent::RunState {
+            run_id,
+            state,
+            reason,
+        });
+    }
+
+    pub(super) fn bus_event(&self, bench_time_us: Option<u64>, text: String) {
+        let _ = self.bus.send(DaemonEvent::Bench {
+            run_id: self.active.as_ref().map(|a| a.id),
+            bench_time_us,
+            text,
+        });
+    }
+
+    /// Record an event in the current run's log (if any) and publish it.
+    /// The log is written in batches (one transaction per [`EVENT_BATCH`]
+    /// events or per tick).
+    pub(super) fn run_event(&mut self, bench_time_us: Option<u64>, kind: &str, text: &str) {
+        self.bus_event(bench_time_us, text.to_owned());
+        let Some(active) = &mut self.active else {
+            return;
+        };
+        active.flush_observers();
+        for o in &mut active.observers {
+            o.on_event(bench_time_us, text);
+        }
+        active.pending_events.push(RunEvent {
+            at: now_rfc3339(),
+            bench_time_us,
+            kind: kind.to_owned(),
+            text: text.to_owned(),
+        });
+        if active.pending_events.len() >= EVENT_BATCH {
+            active.flush_events(&self.store);
+        }
+    }
+}
