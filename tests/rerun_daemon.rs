@@ -10,7 +10,7 @@ mod rerun_support;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use ankle_e2e::{Daemon, csv_rows, profile_path, sine_run};
+use ankle_e2e::{Daemon, RELAXED_WATCHDOG, csv_rows, profile_path, sine_run};
 use ankle_rerun::entities as ent;
 use ankle_rerun::schematic::FrameDecimator;
 use rerun_support::{
@@ -126,7 +126,13 @@ fn assert_rows_match_run(rows: &Rows, samples: u64, times: &[u64], expect_link: 
 
 fn check_recorded_run(speed: &str, duration_s: f64) {
     let dir = tempfile::tempdir().expect("tempdir");
-    let daemon = start_daemon(&dir.path().join("data"), speed, &[]);
+    // Realtime: not a test of the watchdog (see RELAXED_WATCHDOG).
+    let extra: &[&str] = if speed == "realtime" {
+        &RELAXED_WATCHDOG
+    } else {
+        &[]
+    };
+    let daemon = start_daemon(&dir.path().join("data"), speed, extra);
     let (id, samples, times) = completed_run(&daemon, duration_s);
     let path = download_recording(&daemon, id, dir.path());
     verify(&path);
@@ -165,4 +171,30 @@ fn daemon_with_rerun_flag_streams_the_same_data_to_a_live_viewer() {
     verify(&file);
     assert_rows_match_run(&rows(&live), samples, &times, false);
     assert_same_data(&file, &live);
+}
+
+fn threads_of(daemon: &Daemon) -> usize {
+    let pid = daemon.pid().expect("daemon pid");
+    std::fs::read_dir(format!("/proc/{pid}/task")).map_or(0, |d| d.count())
+}
+
+/// Every run's recording threads are joined at its end: after the first
+/// run (which may start the process's one-time ones) the thread count
+/// stays where it is — give or take one tokio worker that `block_in_place`
+/// may have replaced and not yet retired (a leak of the old kind was 2 per
+/// run: 8 here).
+#[test]
+fn runs_leave_no_threads_behind() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let daemon = start_daemon(&dir.path().join("data"), "max", &[]);
+    let _ = completed_run(&daemon, 0.3);
+    let after_first = threads_of(&daemon);
+    for _ in 0..4 {
+        let _ = completed_run(&daemon, 0.3);
+    }
+    let now = threads_of(&daemon);
+    assert!(
+        now <= after_first + 1,
+        "threads grew over 4 runs: {after_first} → {now}"
+    );
 }

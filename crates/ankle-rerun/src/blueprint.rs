@@ -8,10 +8,13 @@
 //! └────────────────── link health (tab) ───────────────────┘
 //! ```
 
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock};
+
 use rerun::blueprint::components::PlayState;
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, TextLogView, TimePanel,
-    TimeSeriesView, Vertical,
+    Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial2DView, Tabs, TextLogView,
+    TimePanel, TimeSeriesView, Vertical,
 };
 
 use ankle_protocol::{MAX_PMAS_PER_SIDE, Side};
@@ -80,4 +83,51 @@ pub fn default_blueprint(pmas_per_side: u8) -> Blueprint {
                 // opens at its end.
                 .with_play_state(PlayState::Following),
         )
+}
+
+/// The messages of [`default_blueprint`]`(pmas_per_side)` as a recording
+/// receives them (the blueprint store, then its activation: active and
+/// default), made once per PMA count and process; a run's recording replays
+/// them ([`rerun::RecordingStream::record_msg`]).
+///
+/// Why not `RecordingStreamBuilder::with_blueprint` per run: rerun 0.36's
+/// `Blueprint::send` builds the messages in a memory recording whose sink
+/// holds a handle on that recording itself, so the recording and its two
+/// threads (chunk batcher, batcher-to-sink) are never freed — two threads
+/// per run. Made once here they leak once, and the capture recording of our
+/// own has its cycle broken.
+pub(crate) fn blueprint_msgs(
+    app_id: &'static str,
+    pmas_per_side: u8,
+) -> Result<Vec<rerun::log::LogMsg>, crate::RecorderError> {
+    static CACHE: OnceLock<Mutex<HashMap<u8, Vec<rerun::log::LogMsg>>>> = OnceLock::new();
+    let n = pmas_per_side.clamp(1, MAX_PMAS_PER_SIDE);
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(msgs) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&n) {
+        return Ok(msgs.clone());
+    }
+    let (rec, storage) = rerun::RecordingStreamBuilder::new(app_id).memory()?;
+    let own = rec.store_info().map(|info| info.store_id.clone());
+    default_blueprint(n).send(
+        &rec,
+        BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    rec.flush_blocking()
+        .map_err(|e| crate::RecorderError::Flush(e.to_string()))?;
+    let msgs: Vec<_> = storage
+        .take()
+        .into_iter()
+        .filter(|m| Some(m.store_id()) != own.as_ref())
+        .collect();
+    // Break the capture recording's own cycle (its sink held a handle on it).
+    rec.set_sink(Box::new(rerun::sink::BufferedSink::new()));
+    drop(storage);
+    cache
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(n, msgs.clone());
+    Ok(msgs)
 }

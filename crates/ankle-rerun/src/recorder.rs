@@ -30,7 +30,7 @@ use rerun::log::ChunkBatcherConfig;
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
-use crate::blueprint::default_blueprint;
+use crate::blueprint::blueprint_msgs;
 use crate::log::{self as logging, Layout, LinkSample, ReceivedSample, RecordedEvent, SampleBatch};
 use crate::schematic::{FrameDecimator, SchematicGeometry};
 
@@ -405,6 +405,7 @@ impl RunRecorder {
             })?;
         }
         let layout = Layout::new(setup);
+        let blueprint = blueprint_msgs(APPLICATION_ID, setup.pmas_per_side())?;
         let file_rec =
             builder(setup)
                 .save(&path)
@@ -412,6 +413,9 @@ impl RunRecorder {
                     path: path.clone(),
                     source,
                 })?;
+        for msg in &blueprint {
+            file_rec.record_msg(msg.clone());
+        }
         let (file_tx, file_rx) = mpsc::channel();
         let file_layout = layout.clone();
         let file_thread = std::thread::Builder::new()
@@ -419,7 +423,7 @@ impl RunRecorder {
             .spawn(move || file_worker(file_rec, file_layout, file_rx))
             .map_err(|e| RecorderError::Spawn("rerun file", e))?;
         let live = match &config.live {
-            Some(target) => Some(start_live(config, target, setup, layout)?),
+            Some(target) => Some(start_live(config, target, setup, layout, &blueprint)?),
             None => None,
         };
         Ok(Self {
@@ -626,8 +630,7 @@ fn builder(setup: &RunSetup) -> RecordingStreamBuilder {
     let mut b = RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_id(setup.run_id.clone())
         .send_properties(true)
-        .enabled(true)
-        .with_blueprint(default_blueprint(setup.pmas_per_side()));
+        .enabled(true);
     if let Some(name) = &setup.recording_name {
         b = b.recording_name(name.clone());
     }
@@ -705,6 +708,7 @@ fn start_live(
     target: &LiveTarget,
     setup: &RunSetup,
     layout: Layout,
+    blueprint: &[LogMsg],
 ) -> Result<LiveHandle, RecorderError> {
     let counters = Arc::new(LiveCounters::default());
     let grpc = Arc::new(GrpcSink::new(parse_proxy(target.url())?));
@@ -721,6 +725,9 @@ fn start_live(
             ..ChunkBatcherConfig::LOW_LATENCY
         })
         .set_sinks(vec![sink])?;
+    for msg in blueprint {
+        rec.record_msg(msg.clone());
+    }
     let (tx, rx) = mpsc::sync_channel(config.live_queue_batches.max(1));
     let (done_tx, done) = mpsc::channel();
     let worker = LiveWorker {
