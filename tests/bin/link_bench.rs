@@ -8,7 +8,7 @@
 //!   emulated bench: the daemon's threads, open fds and RSS after each run,
 //!   with the least-squares slope per run over the second half (after the
 //!   allocator's warm-up).
-//! * `realtime [RUNS]` — RUNS (10) 12 s runs of the emulator at realtime,
+//! * `realtime [RUNS [WATCHDOG_MS]]` — RUNS (10) 12 s runs of the emulator at realtime,
 //!   paced like a 921 600-baud UART, while the other core is kept busy
 //!   (`stress-ng --cpu 1` when installed, else a spinning thread of this
 //!   benchmark): samples lost per run by the daemon's sequence accounting.
@@ -82,14 +82,20 @@ fn log_flood() {
         let t0 = Instant::now();
         let id = daemon.submit(&sine_run("multi-pma-4", 10.0, 1.0, 12.0));
         let mut peak_rss = before.rss_kb;
-        let run = loop {
-            let run = daemon.run(id);
+        // Poll the cheap `/bench` (a run's record with 24 000 log lines is
+        // big: fetching it every 100 ms would be the benchmark's own load).
+        std::thread::sleep(Duration::from_millis(500));
+        loop {
+            let bench = daemon.get("/api/v1/bench").json();
             peak_rss = peak_rss.max(usage(pid).rss_kb);
-            if run["state"] != "queued" && run["state"] != "running" {
-                break run;
+            if bench["runs"]["current_run"].is_null()
+                && bench["runs"]["queued"] == serde_json::json!([])
+            {
+                break;
             }
             std::thread::sleep(Duration::from_millis(100));
-        };
+        }
+        let run = daemon.run(id);
         let gap = fake.observed().worst_heartbeat_gap(t0, Instant::now());
         let after = usage(pid);
         println!(
@@ -193,18 +199,19 @@ impl Drop for Load {
     }
 }
 
-fn realtime(runs: usize) {
+fn realtime(runs: usize, watchdog_ms: Option<&str>) {
     let load = Load::start();
     let dir = tempfile::tempdir().expect("temp dir");
-    let daemon = Daemon::start(
-        dir.path(),
-        &[
-            "--emulate",
-            "--emulate-speed",
-            "realtime",
-            "--emulator-arg=--baud=921600",
-        ],
-    );
+    let mut args = vec![
+        "--emulate",
+        "--emulate-speed",
+        "realtime",
+        "--emulator-arg=--baud=921600",
+    ];
+    if let Some(ms) = watchdog_ms {
+        args.extend(["--heartbeat-timeout-ms", ms]);
+    }
+    let daemon = Daemon::start(dir.path(), &args);
     daemon.wait_connected(Duration::from_secs(15));
     let mut lost = Vec::new();
     for i in 0..runs {
@@ -213,17 +220,22 @@ fn realtime(runs: usize) {
         let m = &run["metrics"]["accounting"];
         let missing = m["missing_samples"].as_u64().unwrap_or(u64::MAX);
         println!(
-            "realtime run {i}: {} {} samples {} missing {missing} (device counted {})",
+            "realtime run {i}: {} {} samples {} missing {missing} (device counted {}){}",
             run["state"].as_str().unwrap_or("?"),
             run["verdict"].as_str().unwrap_or("?"),
             run["metrics"]["samples"],
             m["device_samples"],
+            run["reason"]
+                .as_str()
+                .map(|r| format!(": {r}"))
+                .unwrap_or_default(),
         );
         lost.push(missing);
     }
     println!(
-        "realtime at 921600 baud under load ({}): {runs} runs of 12 s, samples lost per run {:?}, total {}",
+        "realtime at 921600 baud under load ({}), MCU watchdog {} ms: {runs} runs of 12 s, samples lost per run {:?}, total {}",
         load.what,
+        watchdog_ms.unwrap_or("90 (default)"),
         lost,
         lost.iter().sum::<u64>()
     );
@@ -235,11 +247,11 @@ fn main() {
     match args.first().map(String::as_str) {
         Some("log-flood") => log_flood(),
         Some("soak") => soak(n(200)),
-        Some("realtime") => realtime(n(10)),
+        Some("realtime") => realtime(n(10), args.get(2).map(String::as_str)),
         _ => {
             log_flood();
             soak(200);
-            realtime(10);
+            realtime(10, None);
         }
     }
 }
