@@ -196,6 +196,13 @@ impl LinkHealth {
     }
 
     fn note(&mut self, text: String) {
+        // A retry failing the same way again updates its entry.
+        if let Some(last) = self.history.back_mut()
+            && last.text == text
+        {
+            last.at = now_rfc3339();
+            return;
+        }
         self.history.push_back(LinkHistoryEntry {
             at: now_rfc3339(),
             text,

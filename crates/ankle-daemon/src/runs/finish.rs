@@ -237,6 +237,31 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_codes_in_words_are_the_firmwares() {
+        use ankle_firmware::safety as fw;
+        for (code, words) in [
+            (fw::SENSOR_FORCE_INVALID, "force reading"),
+            (fw::SENSOR_PRESSURE_A_INVALID, "side A pressure"),
+            (fw::SENSOR_PRESSURE_B_INVALID, "side B pressure"),
+            (fw::SENSOR_ENCODER_JUMP, "encoder jump"),
+        ] {
+            assert!(
+                fault_words(Reason::SensorFault, code).contains(words),
+                "{code}"
+            );
+        }
+        for (code, words) in [
+            (fw::INTERNAL_CLOCK_BACKWARDS, "clock went backwards"),
+            (fw::INTERNAL_TABLE_UNDERRUN, "point table ran dry"),
+        ] {
+            assert!(
+                fault_words(Reason::InternalFault, code).contains(words),
+                "{code}"
+            );
+        }
+    }
+
+    #[test]
     fn fault_details_are_in_words() {
         assert_eq!(
             fault_words(Reason::SensorFault, 1),
