@@ -194,10 +194,7 @@ fn a_fault_without_a_safe_state_fails_the_run_in_words() {
     let run = one_run(&b);
     assert_eq!(run["state"], "failed", "{run}");
     assert_eq!(run["verdict"], "fail");
-    assert_eq!(
-        run["reason"],
-        "fault: sensor — force reading invalid (NaN or infinite)"
-    );
+    assert_eq!(run["reason"], "sensor fault: force reading invalid");
     assert!(
         b.fake.observed().commands.contains(&"Abort"),
         "the host aborts"

@@ -353,6 +353,7 @@ impl Device {
         match msg {
             HostToMcu::BeginPoints { .. } | HostToMcu::PointsChunk { .. } => {
                 self.send(McuToHost::ChunkAck {
+                    seq,
                     next_offset: 0,
                     window: 0,
                 });

@@ -151,10 +151,6 @@ enum Waiter {
 }
 
 impl Waiter {
-    fn is_chunk(&self) -> bool {
-        matches!(self, Self::Chunk(_))
-    }
-
     /// Hand the MCU's answer to the waiter; a `ChunkAck` to an `Ack`
     /// command (or the reverse) is a wrong reply.
     fn settle(self, answer: Answer) {
@@ -525,8 +521,6 @@ struct Session<R, W> {
     /// Frames waiting for their `Ack`/`Nack`/`ChunkAck` (heartbeats too,
     /// without a requester, for the round-trip time).
     pending: VecDeque<(u32, Instant, Waiter)>,
-    /// Sequence numbers of point-table frames, answered by `ChunkAck` in order.
-    pending_chunk: VecDeque<u32>,
     newest_mcu_time_us: u64,
     acked_mcu_time_us: u64,
     epoch: Instant,
@@ -550,7 +544,6 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             decoder: HostDecoder::new(),
             seq: SeqCounter::new(),
             pending: VecDeque::new(),
-            pending_chunk: VecDeque::new(),
             newest_mcu_time_us: 0,
             acked_mcu_time_us: 0,
             epoch: Instant::now(),
@@ -648,9 +641,6 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
 
     async fn command(&mut self, cmd: Command) -> Result<(), String> {
         let seq = self.write(cmd.msg).await?;
-        if cmd.waiter.is_chunk() {
-            self.pending_chunk.push_back(seq);
-        }
         self.expect_answer(seq, cmd.waiter);
         Ok(())
     }
@@ -661,26 +651,18 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
     fn settle_reply(&mut self, msg: &McuToHost) -> Option<Delivery> {
         let (seq, answer) = match *msg {
             McuToHost::Ack { seq } => (seq, Answer::Ack),
-            McuToHost::Nack { seq, code } => {
-                self.pending_chunk.retain(|s| *s != seq);
-                (seq, Answer::Nack(code))
-            }
+            McuToHost::Nack { seq, code } => (seq, Answer::Nack(code)),
             McuToHost::ChunkAck {
+                seq,
                 next_offset,
                 window,
-            } => match self.pending_chunk.pop_front() {
-                Some(seq) => (
-                    seq,
-                    Answer::Chunk(ChunkWindow {
-                        next_offset,
-                        window,
-                    }),
-                ),
-                None => {
-                    self.protocol_violations += 1;
-                    return None;
-                }
-            },
+            } => (
+                seq,
+                Answer::Chunk(ChunkWindow {
+                    next_offset,
+                    window,
+                }),
+            ),
             _ => return None,
         };
         match self.pending.iter().position(|(s, ..)| *s == seq) {

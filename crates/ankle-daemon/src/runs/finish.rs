@@ -11,7 +11,7 @@
 use std::time::Duration;
 
 use ankle_analysis::MetricsAccumulator;
-use ankle_protocol::{Configure, FaultInjection, Reason};
+use ankle_protocol::{Configure, FaultInjection, FaultText, Reason};
 
 use super::actor::Manager;
 use super::model::{RunMetricsView, RunState, Verdict};
@@ -188,36 +188,10 @@ pub(super) fn reason_text(reason: Reason) -> String {
     }
 }
 
-/// A `Fault` in words: its reason and what its detail code means (the
-/// firmware's codes: `ankle-firmware`'s `safety` module).
+/// A `Fault` in words: its reason and what its detail means (the
+/// protocol's [`FaultText`], the table both ends share).
 pub fn fault_words(reason: Reason, detail: i32) -> String {
-    match reason {
-        Reason::HeartbeatLost => {
-            format!("heartbeat lost (MCU watchdog: no heartbeat for {detail} ms)")
-        }
-        Reason::AngleLimit => format!("limit: angle ({:.3}°)", f64::from(detail) / 1000.0),
-        Reason::PressureLimit => format!("limit: pressure ({detail} kPa)"),
-        Reason::ForceLimit => format!("limit: force ({:.2} N)", f64::from(detail) / 100.0),
-        Reason::SensorFault => format!(
-            "fault: sensor — {}",
-            match detail {
-                1 => "force reading invalid (NaN or infinite)".to_owned(),
-                2 => "side A pressure invalid (NaN, infinite or below −0.1 MPa)".to_owned(),
-                3 => "side B pressure invalid (NaN, infinite or below −0.1 MPa)".to_owned(),
-                4 => "encoder jump (faster than the ankle can turn)".to_owned(),
-                other => format!("unknown sensor detail code {other}"),
-            }
-        ),
-        Reason::InternalFault => format!(
-            "fault: MCU internal — {}",
-            match detail {
-                1 => "MCU clock went backwards".to_owned(),
-                2 => "point table ran dry (points not streamed in time)".to_owned(),
-                other => format!("unknown internal detail code {other}"),
-            }
-        ),
-        other => format!("{} (detail {detail})", reason_text(other)),
-    }
+    FaultText { reason, detail }.to_string()
 }
 
 /// The run's sample period, µs: the configured one (control period ×
@@ -237,37 +211,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_codes_in_words_are_the_firmwares() {
-        use ankle_firmware::safety as fw;
-        for (code, words) in [
-            (fw::SENSOR_FORCE_INVALID, "force reading"),
-            (fw::SENSOR_PRESSURE_A_INVALID, "side A pressure"),
-            (fw::SENSOR_PRESSURE_B_INVALID, "side B pressure"),
-            (fw::SENSOR_ENCODER_JUMP, "encoder jump"),
-        ] {
-            assert!(
-                fault_words(Reason::SensorFault, code).contains(words),
-                "{code}"
-            );
-        }
-        for (code, words) in [
-            (fw::INTERNAL_CLOCK_BACKWARDS, "clock went backwards"),
-            (fw::INTERNAL_TABLE_UNDERRUN, "point table ran dry"),
-        ] {
-            assert!(
-                fault_words(Reason::InternalFault, code).contains(words),
-                "{code}"
-            );
-        }
-    }
-
-    #[test]
     fn fault_details_are_in_words() {
         assert_eq!(
-            fault_words(Reason::SensorFault, 1),
-            "fault: sensor — force reading invalid (NaN or infinite)"
+            fault_words(
+                Reason::SensorFault,
+                ankle_protocol::fault_detail::SENSOR_FORCE_INVALID
+            ),
+            "sensor fault: force reading invalid"
         );
-        assert!(fault_words(Reason::InternalFault, 2).contains("point table ran dry"));
         assert!(fault_words(Reason::AngleLimit, 31_250).contains("31.250°"));
         assert!(fault_words(Reason::HeartbeatLost, 95).contains("95 ms"));
     }
