@@ -217,10 +217,12 @@ fn realtime(runs: usize, watchdog_ms: Option<&str>) {
     for i in 0..runs {
         let id = daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 12.0));
         let run = daemon.wait_finished(id, Duration::from_secs(60));
+        let host_gap_us =
+            daemon.get("/api/v1/bench").json()["link"]["heartbeat_worst_gap_us"].clone();
         let m = &run["metrics"]["accounting"];
         let missing = m["missing_samples"].as_u64().unwrap_or(u64::MAX);
         println!(
-            "realtime run {i}: {} {} samples {} missing {missing} (device counted {}){}",
+            "realtime run {i}: {} {} samples {} missing {missing} (device counted {}; host's worst heartbeat gap so far {host_gap_us} µs){}",
             run["state"].as_str().unwrap_or("?"),
             run["verdict"].as_str().unwrap_or("?"),
             run["metrics"]["samples"],

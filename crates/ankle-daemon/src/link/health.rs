@@ -168,6 +168,9 @@ pub struct LinkHealth {
     pub handshake_failures: u64,
     /// How long the MCU has not answered, ms, while `stale`.
     pub silent_ms: Option<u64>,
+    /// Longest time between two heartbeats the host sent in the current (or
+    /// last) session, µs — the host's side of the MCU watchdog.
+    pub heartbeat_worst_gap_us: u64,
     /// The link's last events, oldest first (at most [`HISTORY_LEN`]).
     #[schema(value_type = Vec<LinkHistoryEntry>)]
     pub history: VecDeque<LinkHistoryEntry>,
@@ -190,6 +193,7 @@ impl LinkHealth {
             last_error: None,
             handshake_failures: 0,
             silent_ms: None,
+            heartbeat_worst_gap_us: 0,
             history: VecDeque::new(),
             closed: LinkTotals::default(),
         }
@@ -239,6 +243,7 @@ impl LinkHealth {
 
     pub(crate) fn live(&mut self, s: &SessionCounters) {
         self.counters = self.closed.add(s);
+        self.heartbeat_worst_gap_us = s.heartbeat_worst_gap_us;
         if s.rtt_us.is_some() {
             self.rtt_us = s.rtt_us;
         }

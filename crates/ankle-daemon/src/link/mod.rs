@@ -108,6 +108,7 @@ pub(crate) struct SessionCounters {
     pub tx_bytes: u64,
     pub rtt_us: Option<u64>,
     pub protocol_violations: u64,
+    pub heartbeat_worst_gap_us: u64,
 }
 
 /// Why a command did not get an answer.
@@ -533,6 +534,9 @@ struct Session<R, W> {
     newest_sample_seq: Option<u32>,
     /// Answers to no frame of ours, or of the wrong kind.
     protocol_violations: u64,
+    last_heartbeat: Option<Instant>,
+    /// Longest time between two heartbeats sent, µs.
+    heartbeat_worst_gap_us: u64,
     handshaken: bool,
 }
 
@@ -553,6 +557,8 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             last_answer: Instant::now(),
             newest_sample_seq: None,
             protocol_violations: 0,
+            last_heartbeat: None,
+            heartbeat_worst_gap_us: 0,
             handshaken: false,
         }
     }
@@ -564,6 +570,7 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             tx_bytes: self.tx_bytes,
             rtt_us: self.rtt_us,
             protocol_violations: self.protocol_violations,
+            heartbeat_worst_gap_us: self.heartbeat_worst_gap_us,
         }
     }
 
@@ -619,6 +626,13 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
     }
 
     async fn heartbeat(&mut self) -> Result<(), String> {
+        let now = Instant::now();
+        if let Some(last) = self.last_heartbeat {
+            self.heartbeat_worst_gap_us = self
+                .heartbeat_worst_gap_us
+                .max(now.duration_since(last).as_micros() as u64);
+        }
+        self.last_heartbeat = Some(now);
         let ack = self.newest_mcu_time_us;
         let host_time_us = self.epoch.elapsed().as_micros() as u64;
         self.write(HostToMcu::Heartbeat {
