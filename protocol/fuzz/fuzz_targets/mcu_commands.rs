@@ -4,7 +4,7 @@
 //! Invariants (a violation aborts the fuzzer):
 //! * no panic, whatever the bytes;
 //! * before a successful handshake nothing is sent but the answer to `Hello`
-//!   (and to `EStop`);
+//!   (and to `EStop`); after a refused one, no telemetry;
 //! * once the handshake is done, every command gets exactly one answer
 //!   (`Ack`, `Nack`, `ChunkAck` or `HelloReply`) carrying its seq, and a
 //!   refused command changes no state;
@@ -86,8 +86,15 @@ fuzz_target!(|data: &[u8]| {
         board.pressure_a_mpa = f32::from(chunk.get(2).copied().unwrap_or(0)) / 500.0;
         board.pressure_b_mpa = f32::from(chunk.get(3).copied().unwrap_or(0)) / 500.0;
         mcu.step(&mut board, &mut |e| out.push(e));
-        if mcu.handshake() != Handshake::Done {
-            assert!(out.is_empty(), "sent before the handshake");
+        match mcu.handshake() {
+            Handshake::Pending => assert!(out.is_empty(), "sent before the handshake"),
+            // After a refused Hello: the events of a run still in progress
+            // (faults, its end), never telemetry.
+            Handshake::Refused => assert!(
+                !out.iter().any(|e| matches!(e.msg, McuToHost::Telemetry(_))),
+                "telemetry after a refused Hello"
+            ),
+            Handshake::Done => {}
         }
         check_numbering(&mut out);
         let _ = i;
