@@ -30,8 +30,8 @@ use rerun::log::ChunkBatcherConfig;
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
-use crate::blueprint::default_blueprint;
-use crate::log::{self as logging, Layout, LinkHealth, ReceivedSample, RunEvent, SampleBatch};
+use crate::blueprint::blueprint_msgs;
+use crate::log::{self as logging, Layout, LinkSample, ReceivedSample, RecordedEvent, SampleBatch};
 use crate::schematic::{FrameDecimator, SchematicGeometry};
 
 /// Application id of every recording.
@@ -317,11 +317,11 @@ pub struct RecordingSummary {
 enum Work {
     Samples(Arc<SampleBatch>),
     Event {
-        event: Arc<RunEvent>,
+        event: Arc<RecordedEvent>,
         bench_time_us: u64,
     },
     Link {
-        health: LinkHealth,
+        health: LinkSample,
         bench_time_us: u64,
         live_dropped_samples: u64,
     },
@@ -367,7 +367,7 @@ pub struct RunRecorder {
     /// Whether a sample has arrived (until then events without an MCU time wait).
     seen_sample: bool,
     /// Events without an MCU time that came before the first sample.
-    early_events: Vec<RunEvent>,
+    early_events: Vec<RecordedEvent>,
     counts: Counts,
     file_tx: Option<Sender<Work>>,
     file_thread: Option<JoinHandle<Result<(), RecorderError>>>,
@@ -405,6 +405,7 @@ impl RunRecorder {
             })?;
         }
         let layout = Layout::new(setup);
+        let blueprint = blueprint_msgs(APPLICATION_ID, setup.pmas_per_side())?;
         let file_rec =
             builder(setup)
                 .save(&path)
@@ -412,6 +413,9 @@ impl RunRecorder {
                     path: path.clone(),
                     source,
                 })?;
+        for msg in &blueprint {
+            file_rec.record_msg(msg.clone());
+        }
         let (file_tx, file_rx) = mpsc::channel();
         let file_layout = layout.clone();
         let file_thread = std::thread::Builder::new()
@@ -419,7 +423,7 @@ impl RunRecorder {
             .spawn(move || file_worker(file_rec, file_layout, file_rx))
             .map_err(|e| RecorderError::Spawn("rerun file", e))?;
         let live = match &config.live {
-            Some(target) => Some(start_live(config, target, setup, layout)?),
+            Some(target) => Some(start_live(config, target, setup, layout, &blueprint)?),
             None => None,
         };
         Ok(Self {
@@ -499,7 +503,7 @@ impl RunRecorder {
     /// Logs a state change, fault or run event (after the samples before it)
     /// at its MCU time, else at the newest sample's; events without an MCU
     /// time before the first sample are placed at the first sample's time.
-    pub fn push_event(&mut self, event: RunEvent) {
+    pub fn push_event(&mut self, event: RecordedEvent) {
         if event.mcu_time_us.is_none() && !self.seen_sample {
             self.early_events.push(event);
             return;
@@ -524,7 +528,7 @@ impl RunRecorder {
     }
 
     /// Logs a link-health report under `link/*` (call it periodically, e.g. 2 Hz).
-    pub fn push_link_health(&mut self, health: LinkHealth) {
+    pub fn push_link_sample(&mut self, health: LinkSample) {
         self.flush();
         self.counts.link_reports += 1;
         let live_dropped_samples = self
@@ -626,8 +630,7 @@ fn builder(setup: &RunSetup) -> RecordingStreamBuilder {
     let mut b = RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_id(setup.run_id.clone())
         .send_properties(true)
-        .enabled(true)
-        .with_blueprint(default_blueprint(setup.pmas_per_side()));
+        .enabled(true);
     if let Some(name) = &setup.recording_name {
         b = b.recording_name(name.clone());
     }
@@ -705,6 +708,7 @@ fn start_live(
     target: &LiveTarget,
     setup: &RunSetup,
     layout: Layout,
+    blueprint: &[LogMsg],
 ) -> Result<LiveHandle, RecorderError> {
     let counters = Arc::new(LiveCounters::default());
     let grpc = Arc::new(GrpcSink::new(parse_proxy(target.url())?));
@@ -721,6 +725,9 @@ fn start_live(
             ..ChunkBatcherConfig::LOW_LATENCY
         })
         .set_sinks(vec![sink])?;
+    for msg in blueprint {
+        rec.record_msg(msg.clone());
+    }
     let (tx, rx) = mpsc::sync_channel(config.live_queue_batches.max(1));
     let (done_tx, done) = mpsc::channel();
     let worker = LiveWorker {

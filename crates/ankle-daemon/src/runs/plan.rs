@@ -16,17 +16,6 @@ use super::model::{
     FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest, bounds,
 };
 
-/// Why a request cannot become a plan: the field at fault and what is
-/// wrong (the API answers it as a 422).
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{field}: {message}")]
-pub struct PlanError {
-    /// Dotted path of the field.
-    pub field: String,
-    /// What is wrong.
-    pub message: String,
-}
-
 /// The trajectory as the MCU takes it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlannedTrajectory {
@@ -209,6 +198,17 @@ pub struct PlanOptions {
     /// Override of the profile's heartbeat watchdog, ms: the host knows its
     /// own heartbeat period, so it sets how soon the MCU gives up on it.
     pub heartbeat_timeout_ms: Option<u32>,
+}
+
+/// A run request that cannot be planned: the field at fault (dotted path)
+/// and what is wrong with it. The API answers it as a validation error.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct PlanError {
+    /// Dotted path of the field.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
 }
 
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> PlanError {
