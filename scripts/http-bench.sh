@@ -77,6 +77,7 @@ while [ "$(curl -fsS "$base/runs/$long" | python3 -c 'import json,sys; print(jso
 bench "GET /runs/{id} (1 kHz run, 50 SSE clients)" "$base/runs/$first"
 bench "GET /bench (1 kHz run, 50 SSE clients)" "$base/bench"
 run="$(wait_state "$long")"
+curl -fsS "$base/bench" | python3 -c 'import json,sys; l=json.load(sys.stdin)["link"]; print("== link: heartbeat_worst_gap_us", l.get("heartbeat_worst_gap_us"))' || true
 printf '%s' "$run" | python3 -c '
 import json, sys
 run = json.load(sys.stdin)
