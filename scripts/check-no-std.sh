@@ -14,9 +14,12 @@ for crate in protocol:ankle-protocol crates/ankle-firmware:ankle-firmware; do
     echo "FAIL: $name: src/lib.rs is not #![no_std]"; status=1
   fi
   # `extern crate std` is allowed only in unit tests: right under
-  # `#[cfg(test)]`, or in src/tests.rs when lib.rs includes it as `#[cfg(test)] mod tests;`.
+  # `#[cfg(test)]`, or in src/tests.rs / src/tests/ when lib.rs includes it
+  # as `#[cfg(test)] mod tests;`.
   exempt=()
-  if grep -qzP '#\[cfg\(test\)\]\s*mod tests;' "$dir/src/lib.rs"; then exempt=(--exclude=tests.rs); fi
+  if grep -qzP '#\[cfg\(test\)\]\s*mod tests;' "$dir/src/lib.rs"; then
+    exempt=(--exclude=tests.rs --exclude-dir=tests)
+  fi
   if grep -rnE -B1 "${exempt[@]}" 'extern crate (alloc|std)' "$dir/src" | grep -vE 'cfg\(test\)|^--$' | grep -E 'extern crate'; then
     echo "FAIL: $name names alloc/std outside #[cfg(test)]"; status=1
   fi
