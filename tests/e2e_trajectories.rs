@@ -74,3 +74,26 @@ fn point_tables_small_and_streamed() {
         duration_s,
     );
 }
+
+/// A 50 000-point table at 1 ms spacing (200 times the MCU's buffer) at max
+/// speed: the accelerated bench waits for the streamed chunks as it waits
+/// for heartbeat acknowledgements, so every sample arrives and the table
+/// never underruns.
+#[test]
+fn a_dense_50000_point_table_streams_at_max_speed() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let daemon = Daemon::start(dir.path(), &["--emulate", "--emulate-speed", "max"]);
+    daemon.wait_connected(Duration::from_secs(15));
+    let table = points(50_000, 0.001);
+    let id = daemon.submit(&json!({
+        "profile": "multi-pma-4",
+        "trajectory": {"kind": "points", "points": table, "duration_s": 50},
+    }));
+    let run = daemon.wait_finished(id, Duration::from_secs(240));
+    assert_complete(&run, 50.0);
+    let accounting = &run["metrics"]["accounting"];
+    assert_eq!(
+        run["metrics"]["mcu_reported_samples"], 50_000,
+        "{accounting}"
+    );
+}

@@ -64,8 +64,16 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
     let (link_tx, link_rx) = mpsc::channel(LINK_EVENT_CAPACITY);
     let link = spawn_link(target, link_tx);
     let (bus, _) = broadcast::channel(4096);
-    let manager = spawn_manager(store.clone(), link.clone(), link_rx, bus.clone(), observers);
     let disk = Arc::new(DiskGuard::new(&args.data_dir, args.min_free_mb));
+    let manager = spawn_manager(
+        store.clone(),
+        link.clone(),
+        link_rx,
+        bus.clone(),
+        observers,
+        disk.clone(),
+    );
+    let stopping = manager.clone();
     if let Err(e) = disk.check() {
         tracing::warn!("{e}: runs will be refused until space is freed");
     }
@@ -99,6 +107,15 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
     tracing::info!("HTTP API on http://{}/api/v1", listener.local_addr()?);
     let shutdown = async move {
         shutdown_signal().await;
+        // Queued and running runs end `interrupted` with their records, the
+        // bench in the safe state; bounded, so a stuck link cannot hold it.
+        match tokio::time::timeout(SHUTDOWN_RUNS_WITHIN, stopping.shutdown()).await {
+            Ok(Ok(())) => tracing::info!("runs closed for shutdown"),
+            Ok(Err(e)) => tracing::warn!("closing the runs at shutdown: {e}"),
+            Err(_) => tracing::warn!(
+                "the runs were not closed within {SHUTDOWN_RUNS_WITHIN:?}; the next start marks them interrupted"
+            ),
+        }
         // Ends the event streams, which would otherwise hold the shutdown.
         let _ = closing_tx.send(true);
     };
@@ -159,6 +176,9 @@ async fn bench_target(
         (None, None) => bail!("no bench: give --serial PATH, --tcp ADDR or --emulate"),
     }
 }
+
+/// How long SIGTERM waits for the run manager to close the runs.
+const SHUTDOWN_RUNS_WITHIN: std::time::Duration = std::time::Duration::from_secs(5);
 
 async fn shutdown_signal() {
     let ctrl_c = tokio::signal::ctrl_c();

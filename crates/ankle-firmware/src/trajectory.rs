@@ -163,6 +163,11 @@ impl PointTable {
         self.points.len()
     }
 
+    /// Time of the last buffered vertex, ms since start (`None` when empty).
+    pub fn last_buffered_t_ms(&self) -> Option<u32> {
+        self.points.back().map(|p| p.t_ms)
+    }
+
     /// Run length, seconds.
     pub fn duration_s(&self) -> f32 {
         self.duration_s

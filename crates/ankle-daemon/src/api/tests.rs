@@ -32,12 +32,14 @@ fn fixture_with(token: Option<&str>, protect_reads: bool, min_free_mb: u64) -> F
     // Port 9 (discard) on loopback: nothing listens, the link never connects.
     let link = spawn_link(LinkTarget::Tcp("127.0.0.1:9".into()), link_tx);
     let (bus, _) = broadcast::channel(16);
+    let disk = Arc::new(DiskGuard::new(dir.path(), min_free_mb));
     let manager = spawn_manager(
         store.clone(),
         link.clone(),
         link_rx,
         bus.clone(),
         Vec::new(),
+        disk.clone(),
     );
     let profiles = ProfileCatalog::load_dir(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench-configs"),
@@ -52,7 +54,7 @@ fn fixture_with(token: Option<&str>, protect_reads: bool, min_free_mb: u64) -> F
         plan_options: Arc::new(PlanOptions::default()),
         bus,
         closing,
-        disk: Arc::new(DiskGuard::new(dir.path(), min_free_mb)),
+        disk,
     };
     let exposure = Exposure {
         access: Access {

@@ -21,6 +21,7 @@ use super::sequence::set_up_and_start;
 use crate::events::{DaemonEvent, EventBus};
 use crate::link::{BenchClient, LinkEvent, LinkState};
 use crate::observer::{ObserverFactory, RunObserver, RunStart};
+use crate::store::disk::DiskGuard;
 use crate::store::{SampleWriter, Store, now_rfc3339};
 
 pub(super) struct Queued {
@@ -43,6 +44,10 @@ pub(super) struct Manager {
     pub(super) connected: bool,
     pub(super) mcu_state: Option<(BenchState, Reason)>,
     pub(super) link_events: mpsc::Receiver<LinkEvent>,
+    /// Free space of the data directory, checked before and during runs.
+    pub(super) disk: Arc<DiskGuard>,
+    /// The daemon is stopping: nothing starts any more.
+    pub(super) shutting_down: bool,
 }
 
 impl Manager {
@@ -110,7 +115,43 @@ impl Manager {
                 self.publish_view();
                 let _ = reply.send(result);
             }
+            Command::Shutdown { reply } => {
+                let result = self.shutdown().await;
+                self.publish_view();
+                let _ = reply.send(result);
+            }
         }
+    }
+
+    /// The daemon stops: queued runs and the running one end `interrupted`
+    /// (never `failed` for the daemon's own shutdown), with their records.
+    pub(super) async fn shutdown(&mut self) -> Result<(), ManagerError> {
+        self.shutting_down = true;
+        while let Some(q) = self.queue.pop_front() {
+            let outcome = self.outcome_without_samples(
+                RunState::Interrupted,
+                "interrupted: the daemon shut down before the run started",
+            );
+            self.record_outcome(q.id, &outcome);
+        }
+        if self.active.is_some() {
+            self.run_event(self.bench_time(), "run", "the daemon is shutting down");
+            if self.connected {
+                // Leave the bench in the safe state; a lost answer is no
+                // reason to keep the daemon up.
+                if let Err(e) = self.bench.abort().await {
+                    tracing::warn!("abort at shutdown: {e}");
+                }
+            }
+            self.drain_link_events();
+            if self.active.is_some() {
+                self.finish(
+                    RunState::Interrupted,
+                    Some("interrupted: the daemon shut down during the run".to_owned()),
+                );
+            }
+        }
+        Ok(())
     }
 
     pub(super) fn submit(
@@ -390,6 +431,23 @@ impl Manager {
 
     /// The run's final state and reason for the MCU's end-of-run `reason`.
     pub(super) async fn on_tick(&mut self) {
+        if self.active.is_some()
+            && let Err(full) = self.disk.check()
+        {
+            // Everything recorded so far stays; the bench goes safe.
+            let why = full.to_string();
+            self.run_event(self.bench_time(), "run", &why);
+            if self.connected
+                && let Err(e) = self.bench.abort().await
+            {
+                tracing::warn!("abort on a full disk: {e}");
+            }
+            self.drain_link_events();
+            if self.active.is_some() {
+                self.finish(RunState::Failed, Some(why));
+            }
+            return;
+        }
         if let Some(active) = &mut self.active {
             active.flush_observers();
             active.flush_events(&self.store);
@@ -436,6 +494,7 @@ impl Manager {
         if self.active.is_none()
             && self.connected
             && !self.estop_latched
+            && !self.shutting_down
             && let Some(next) = self.queue.pop_front()
         {
             self.start(next).await;

@@ -4,8 +4,9 @@
 //! [`super::sequence`], its ending and record [`super::finish`].
 //!
 //! One bench, one run at a time, a FIFO queue. States: `queued → running →
-//! completed | failed | aborted` (and `interrupted`, given by the store at
-//! the next start to a run the daemon did not finish).
+//! completed | failed | aborted | interrupted` (`interrupted`: the daemon
+//! shut down before or during the run, or — given by the store at the next
+//! start — it stopped without finishing it).
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
@@ -21,6 +22,7 @@ use super::plan::RunPlan;
 use crate::events::EventBus;
 use crate::link::{BenchClient, BenchError, LinkError, LinkEvent};
 use crate::observer::ObserverFactory;
+use crate::store::disk::DiskGuard;
 use crate::store::{Store, StoreError};
 
 /// Why the manager refused a command.
@@ -94,6 +96,9 @@ pub(super) enum Command {
     EStopReset {
         reply: oneshot::Sender<Result<(), ManagerError>>,
     },
+    Shutdown {
+        reply: oneshot::Sender<Result<(), ManagerError>>,
+    },
 }
 
 /// Handle to the run manager (cheap to clone).
@@ -148,6 +153,13 @@ impl ManagerHandle {
         self.call(|reply| Command::EStopReset { reply }).await
     }
 
+    /// The daemon is stopping: no run starts any more, every queued run is
+    /// recorded `interrupted`, a running run is aborted on the bench (safe
+    /// state) and recorded `interrupted` with everything it sent until then.
+    pub async fn shutdown(&self) -> Result<(), ManagerError> {
+        self.call(|reply| Command::Shutdown { reply }).await
+    }
+
     /// Snapshot of the bench as the manager sees it.
     pub fn view(&self) -> BenchView {
         self.view.lock().unwrap_or_else(|e| e.into_inner()).clone()
@@ -161,6 +173,7 @@ pub fn spawn_manager(
     link_events: mpsc::Receiver<LinkEvent>,
     bus: EventBus,
     observers: Vec<ObserverFactory>,
+    disk: Arc<DiskGuard>,
 ) -> ManagerHandle {
     let (commands, command_rx) = mpsc::channel(64);
     let view = Arc::new(Mutex::new(BenchView::default()));
@@ -177,6 +190,8 @@ pub fn spawn_manager(
         connected: false,
         mcu_state: None,
         link_events,
+        disk,
+        shutting_down: false,
     };
     tokio::spawn(manager.run(command_rx));
     ManagerHandle { commands, view }

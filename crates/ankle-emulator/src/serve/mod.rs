@@ -49,6 +49,12 @@ pub const TX_QUEUE_FRAMES: usize = 32;
 /// a wall-paced one drops telemetry: the host is not reading).
 pub const TX_QUEUE_FRAMES_LOSSLESS: usize = 512;
 
+/// Host-paced runs on a streamed point table keep at least this much bench
+/// time of table ahead of the present, µs: the chunk refill and the pacing
+/// window agree, so an accelerated run never underruns a table the host is
+/// still streaming.
+pub const TABLE_LEAD_MIN_US: u64 = 20_000;
+
 /// `--speed`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SpeedArg {
@@ -175,6 +181,8 @@ struct Server {
     last_heartbeat_bench_us: Option<u64>,
     stats: Stats,
     host_pacing: bool,
+    /// Since when, at which table lead, the bench waits for table chunks.
+    table_wait: Option<(Instant, u64)>,
 }
 
 impl Server {
@@ -189,6 +197,7 @@ impl Server {
             last_heartbeat_bench_us: None,
             stats: Stats::default(),
             host_pacing: false,
+            table_wait: None,
         }
     }
 
@@ -212,8 +221,37 @@ impl Server {
                 {
                     self.wait(Duration::from_micros(200))?;
                 }
+                Pace::Step { lossless: true } if self.table_starving() => {
+                    self.wait(Duration::from_micros(200))?;
+                }
                 Pace::Step { lossless } => self.step(lossless),
                 Pace::Wait(d) => self.wait(d)?,
+            }
+        }
+    }
+
+    /// Host-paced: the streamed point table covers less than
+    /// [`TABLE_LEAD_MIN_US`] of bench time ahead, so the bench waits for the
+    /// host's next chunks — unless the table has not grown for
+    /// [`pacing::HOST_SILENT_AFTER`] (a host that stopped streaming meets
+    /// the underrun fault, as on hardware).
+    fn table_starving(&mut self) -> bool {
+        let Some(lead_us) = self.bench.streamed_table_lead_us() else {
+            self.table_wait = None;
+            return false;
+        };
+        if lead_us >= TABLE_LEAD_MIN_US {
+            self.table_wait = None;
+            return false;
+        }
+        let now = Instant::now();
+        match self.table_wait {
+            Some((since, lead)) if lead == lead_us => {
+                now.duration_since(since) < pacing::HOST_SILENT_AFTER
+            }
+            _ => {
+                self.table_wait = Some((now, lead_us));
+                true
             }
         }
     }

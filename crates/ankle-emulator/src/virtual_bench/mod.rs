@@ -190,6 +190,29 @@ impl VirtualBench {
         &self.plant
     }
 
+    /// How much bench time a point table still being streamed covers beyond
+    /// the run's present, µs (0 when the run has caught up with the last
+    /// vertex received); `None` unless a run follows a table whose last
+    /// vertices have not all arrived. An accelerated bench waits on this as
+    /// it waits on heartbeat acknowledgements: the host streams the table as
+    /// fast as the bench consumes it, in bench time.
+    pub fn streamed_table_lead_us(&self) -> Option<u64> {
+        if !self.mcu.run_in_progress() {
+            return None;
+        }
+        let ankle_firmware::Trajectory::Table(table) = self.mcu.controller().trajectory()? else {
+            return None;
+        };
+        if table.is_complete() {
+            return None;
+        }
+        let last_us = u64::from(table.last_buffered_t_ms().unwrap_or(0)) * 1_000;
+        let now_us = self
+            .last_sample
+            .map_or(0, |s| (f64::from(s.run_time_s) * 1e6) as u64);
+        Some(last_us.saturating_sub(now_us))
+    }
+
     /// The sample of the last control period.
     pub fn last_sample(&self) -> Option<&ControlSample> {
         self.last_sample.as_ref()
