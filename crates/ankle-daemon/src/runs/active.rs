@@ -15,7 +15,7 @@ use std::time::Instant;
 use ankle_analysis::{MetricsAccumulator, SampleAccounting};
 use ankle_protocol::{FaultInjection, Reason, Telemetry};
 
-use super::model::{Progress, RunEvent, RunRequest};
+use super::model::{Progress, RunEvent, RunRequest, RunState};
 use super::plan::RunPlan;
 use crate::events::{DaemonEvent, EventBus, LiveSample};
 use crate::link::LinkTotals;
@@ -63,6 +63,10 @@ pub(super) struct ActiveRun {
     pub(super) pending_events: Vec<RunEvent>,
     pub(super) timed_faults: VecDeque<(f64, FaultInjection)>,
     pub(super) abort_requested: bool,
+    /// The daemon ended the run itself (a full disk: `Failed`; its own
+    /// shutdown: `Interrupted`), with the reason; the MCU's end-of-run
+    /// report then closes it with this state.
+    pub(super) host_end: Option<(RunState, String)>,
     pub(super) estop_requested: bool,
     pub(super) last_telemetry: Instant,
     pub(super) last_link_report: Instant,

@@ -134,6 +134,10 @@ impl Manager {
             );
             self.record_outcome(q.id, &outcome);
         }
+        let interrupted = "interrupted: the daemon shut down during the run";
+        if let Some(active) = &mut self.active {
+            active.host_end = Some((RunState::Interrupted, interrupted.to_owned()));
+        }
         if self.active.is_some() {
             self.run_event(self.bench_time(), "run", "the daemon is shutting down");
             if self.connected {
@@ -145,10 +149,7 @@ impl Manager {
             }
             self.drain_link_events();
             if self.active.is_some() {
-                self.finish(
-                    RunState::Interrupted,
-                    Some("interrupted: the daemon shut down during the run".to_owned()),
-                );
+                self.finish(RunState::Interrupted, Some(interrupted.to_owned()));
             }
         }
         Ok(())
@@ -437,6 +438,9 @@ impl Manager {
             // Everything recorded so far stays; the bench goes safe.
             let why = full.to_string();
             self.run_event(self.bench_time(), "run", &why);
+            if let Some(active) = &mut self.active {
+                active.host_end = Some((RunState::Failed, why.clone()));
+            }
             if self.connected
                 && let Err(e) = self.bench.abort().await
             {
@@ -551,6 +555,7 @@ impl Manager {
             pending_events: Vec::new(),
             timed_faults,
             abort_requested: false,
+            host_end: None,
             estop_requested: false,
             last_telemetry: Instant::now(),
             last_link_report: Instant::now(),

@@ -35,6 +35,9 @@ impl Manager {
         let Some(a) = self.active.as_ref() else {
             return (RunState::Failed, Some(reason_text(reason)));
         };
+        if let Some((state, why)) = &a.host_end {
+            return (*state, Some(why.clone()));
+        }
         if a.estop_requested {
             return (RunState::Failed, Some("e-stop (operator)".into()));
         }
