@@ -7,6 +7,8 @@
 //!   sequence number.
 //! * [`framing`]: `COBS(postcard(envelope) ‖ CRC-32/ISO-HDLC as u32 LE) ‖ 0x00`,
 //!   [`encode_frame`], the streaming [`FrameDecoder`] and [`LinkCounters`].
+//! * [`plant_link`]: the processor-in-the-loop plant link (firmware under
+//!   QEMU ↔ `ankle-emulator plant`), [`McuToPlant`] / [`PlantToMcu`].
 //! * [`version`]: [`PROTOCOL_VERSION`], [`SCHEMA_FINGERPRINT`] and
 //!   [`check_handshake`].
 //!
@@ -17,9 +19,14 @@
 
 pub mod framing;
 pub mod messages;
+pub mod plant_link;
 pub mod samples;
 pub mod version;
 
 pub use framing::*;
 pub use messages::*;
+pub use plant_link::{
+    Actuation, McuToPlant, Pacing, PeriodKind, PlantToMcu, RunReport, SensorReadings, StepCost,
+    TraceEvent,
+};
 pub use version::*;

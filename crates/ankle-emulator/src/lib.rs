@@ -8,8 +8,12 @@
 //!   driven with the daemon's message sequence, metrics from
 //!   `ankle-analysis`), `reproduce` (the paper's cases beside its figures)
 //!   and `pma-curve` (eq 13 as a table).
+//! * [`serve`] — the virtual bench on a real link; [`plant_link`] — the
+//!   processor-in-the-loop bench: the compiled firmware under QEMU with the
+//!   plant here (`ankle-emulator plant`).
 
 pub mod offline;
+pub mod plant_link;
 pub mod serve;
 pub mod virtual_bench;
 

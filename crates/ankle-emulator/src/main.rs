@@ -1,6 +1,7 @@
 //! `ankle-emulator`: the virtual MCU's command line.
 //!
-//! Offline commands: `simulate`, `reproduce`, `pma-curve` (see `--help`).
+//! Offline commands: `simulate`, `reproduce`, `pma-curve`; on a link: `serve`
+//! (the virtual bench) and `plant` (the PIL bench); see `--help`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -39,6 +40,9 @@ enum Command {
     PmaCurve(PmaCurveArgs),
     /// The virtual MCU on a pseudo-terminal, serial device or TCP (see `serve --help`).
     Serve(ankle_emulator::serve::ServeArgs),
+    /// The processor-in-the-loop bench: the PIL firmware under QEMU, the plant here
+    /// (see `plant --help`).
+    Plant(ankle_emulator::plant_link::PlantArgs),
 }
 
 /// Plant effects not in the paper's equations, over the profile's values.
@@ -278,5 +282,6 @@ fn main() -> Result<()> {
         Command::Reproduce(args) => run_reproduce(args),
         Command::PmaCurve(args) => run_pma_curve(args),
         Command::Serve(args) => ankle_emulator::serve::run(args),
+        Command::Plant(args) => ankle_emulator::plant_link::run(args),
     }
 }
