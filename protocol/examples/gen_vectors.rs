@@ -1,5 +1,7 @@
 //! Writes the golden vectors `protocol/vectors/{host_to_mcu,mcu_to_host}.json`
-//! from `ankle_protocol::samples`.
+//! from `ankle_protocol::samples`, and those of the PIL plant link,
+//! `protocol/vectors/{mcu_to_plant,plant_to_mcu}.json`, from
+//! `ankle_protocol::plant_link::samples`.
 //!
 //! `cargo run -p ankle-protocol --example gen_vectors --features std`
 //!
@@ -10,7 +12,7 @@
 
 use std::path::Path;
 
-use ankle_protocol::{Envelope, samples};
+use ankle_protocol::{Envelope, plant_link, samples};
 use anyhow::Context;
 use serde::Serialize;
 
@@ -78,5 +80,17 @@ fn main() -> anyhow::Result<()> {
         .map(|(i, (name, msg))| vector(name, msg.kind(), seq_of(i), msg))
         .collect::<anyhow::Result<Vec<_>>>()?;
     write(&dir.join("mcu_to_host.json"), &mcu)?;
+    let to_plant = plant_link::samples::mcu_to_plant_samples()
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, msg))| vector(name, msg.kind(), seq_of(i), msg))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    write(&dir.join("mcu_to_plant.json"), &to_plant)?;
+    let to_mcu = plant_link::samples::plant_to_mcu_samples()
+        .into_iter()
+        .enumerate()
+        .map(|(i, (name, msg))| vector(name, msg.kind(), seq_of(i), msg))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    write(&dir.join("plant_to_mcu.json"), &to_mcu)?;
     Ok(())
 }

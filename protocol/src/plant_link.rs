@@ -272,3 +272,136 @@ impl PlantToMcu {
         }
     }
 }
+
+/// One sample of every plant-link message (the golden vectors
+/// `protocol/vectors/{mcu_to_plant,plant_to_mcu}.json` are made from them).
+pub mod samples {
+    use super::*;
+    use crate::messages::{BenchState, FaultInjection, Side};
+
+    /// Every [`McuToPlant`] variant at least once.
+    pub fn mcu_to_plant_samples() -> [(&'static str, McuToPlant); 9] {
+        [
+            ("boot", McuToPlant::boot()),
+            (
+                "sense_idle",
+                McuToPlant::Sense(Pacing {
+                    mcu_time_us: 16_000,
+                    period_us: 1_000,
+                    host_ack_mcu_time_us: 0,
+                    run_in_progress: false,
+                }),
+            ),
+            (
+                "sense_running",
+                McuToPlant::Sense(Pacing {
+                    mcu_time_us: 86_400_000_000,
+                    period_us: 1_000,
+                    host_ack_mcu_time_us: 86_399_950_000,
+                    run_in_progress: true,
+                }),
+            ),
+            (
+                "actuate_recruitment",
+                McuToPlant::Actuate(Actuation {
+                    period_us: 1_000,
+                    valve_mask: 0b0001_0011,
+                    recruited_a: 3,
+                    recruited_b: 1,
+                    step_instructions: 9_215,
+                    kind: PeriodKind::Recruitment,
+                }),
+            ),
+            ("run_started", McuToPlant::RunStarted),
+            (
+                "run_ended_done",
+                McuToPlant::RunEnded {
+                    reason: Reason::TrajectoryDone,
+                },
+            ),
+            (
+                "trace_fault_heartbeat",
+                McuToPlant::Trace {
+                    event: TraceEvent::Fault(Fault {
+                        reason: Reason::HeartbeatLost,
+                        detail: 91,
+                    }),
+                    mcu_time_us: 3_091_000,
+                    last_heartbeat_mcu_time_us: 3_000_000,
+                },
+            ),
+            (
+                "trace_state_safe",
+                McuToPlant::Trace {
+                    event: TraceEvent::State(StateChange {
+                        state: BenchState::SafeState,
+                        reason: Reason::HeartbeatLost,
+                    }),
+                    mcu_time_us: 3_091_000,
+                    last_heartbeat_mcu_time_us: 3_000_000,
+                },
+            ),
+            (
+                "emulator_stuck_valve",
+                McuToPlant::Emulator(EmulatorCommand::InjectFault(FaultInjection::StuckValve {
+                    side: Side::B,
+                    index: 1,
+                    open: true,
+                })),
+            ),
+        ]
+    }
+
+    /// Every [`PlantToMcu`] variant at least once.
+    pub fn plant_to_mcu_samples() -> [(&'static str, PlantToMcu); 7] {
+        let cost = |periods, median, p99, max| StepCost {
+            periods,
+            median,
+            p99,
+            max,
+        };
+        [
+            (
+                "booted",
+                PlantToMcu::Booted {
+                    bench_time_us: 1_234_000,
+                },
+            ),
+            (
+                "sensors",
+                PlantToMcu::Sensors(SensorReadings {
+                    bench_time_us: 2_000_000,
+                    encoder_counts: -556,
+                    force_n: 41.25,
+                    pressure_a_mpa: 0.3125,
+                    pressure_b_mpa: 0.0,
+                }),
+            ),
+            ("wait", PlantToMcu::Wait),
+            (
+                "advanced",
+                PlantToMcu::Advanced {
+                    bench_time_us: 2_001_000,
+                },
+            ),
+            ("done", PlantToMcu::Done),
+            (
+                "refused_fingerprint",
+                PlantToMcu::Refused {
+                    code: ErrorCode::FingerprintMismatch,
+                },
+            ),
+            (
+                "report",
+                PlantToMcu::Report(RunReport {
+                    plant: PlantReport {
+                        air_used_mg: 5_321,
+                        valve_switchings: 1_187,
+                    },
+                    control: cost(11_760, 6_105, 7_020, 8_890),
+                    recruitment: cost(240, 9_215, 10_400, 10_950),
+                }),
+            ),
+        ]
+    }
+}

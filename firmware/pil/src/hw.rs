@@ -108,3 +108,11 @@ pub fn cycle_counter_now() -> u32 {
 pub fn reset() -> ! {
     cortex_m::peripheral::SCB::sys_reset()
 }
+
+/// End QEMU (semihosting exit): the plant is gone.
+pub fn exit_plant_gone() -> ! {
+    cortex_m_semihosting::hprintln!("ankle-pil: the plant link is silent; exiting");
+    cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
+    #[allow(clippy::empty_loop)]
+    loop {}
+}

@@ -1,0 +1,57 @@
+//! The plant link (UART1): lockstep requests to `ankle-emulator plant`.
+
+use ankle_protocol::plant_link::{McuToPlant, PLANT_LINK_MAX_FRAME_LEN, PlantToMcu};
+use ankle_protocol::{FrameDecoder, SeqCounter, encode_frame};
+
+use crate::hw::{self, Uart};
+
+/// Polls of UART1 without a byte after which the plant counts as gone and
+/// the firmware ends QEMU (semihosting exit): a plant answers within a
+/// millisecond of wall time, so this is only reached when the host process
+/// died and QEMU would otherwise run on as an orphan (tens of seconds).
+const PLANT_SILENT_POLLS: u32 = 400_000_000;
+
+/// The firmware's end of the plant link.
+#[derive(Debug)]
+pub struct PlantLink {
+    uart: Uart,
+    decoder: FrameDecoder<PlantToMcu, PLANT_LINK_MAX_FRAME_LEN>,
+    seq: SeqCounter,
+}
+
+impl PlantLink {
+    /// The link on `uart` (initialised).
+    pub fn new(uart: Uart) -> Self {
+        uart.init();
+        Self {
+            uart,
+            decoder: FrameDecoder::new(),
+            seq: SeqCounter::new(),
+        }
+    }
+
+    /// Send `msg` and wait for the plant's one reply.
+    pub fn request(&mut self, msg: McuToPlant) -> PlantToMcu {
+        let mut buf = [0u8; PLANT_LINK_MAX_FRAME_LEN];
+        if let Ok(frame) = encode_frame(&self.seq.envelope(msg), &mut buf) {
+            self.uart.write_all(frame);
+        }
+        let mut silent = 0u32;
+        loop {
+            match self.uart.try_read() {
+                Some(byte) => {
+                    silent = 0;
+                    if let Some(Ok(envelope)) = self.decoder.feed(byte) {
+                        return envelope.msg;
+                    }
+                }
+                None => {
+                    silent += 1;
+                    if silent >= PLANT_SILENT_POLLS {
+                        hw::exit_plant_gone();
+                    }
+                }
+            }
+        }
+    }
+}
