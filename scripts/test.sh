@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The one test command: installs what the tests need (the rerun viewer CLI
 # from PyPI, into .venv/), builds the binaries the end-to-end tests spawn,
-# checks the no_std crates, then runs every test of the workspace.
+# checks the no_std crates, cross-builds the firmware (installing the Debian
+# cross toolchain and QEMU when missing), then runs every test of the workspace.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,6 +11,9 @@ bash scripts/install-rerun.sh
 
 echo "== no_std check (protocol, firmware core)"
 bash scripts/check-no-std.sh
+
+echo "== firmware for the Cortex-M3 (cross toolchain + QEMU installed when missing; STM32F103C8 budget check)"
+bash scripts/cross-build.sh
 
 echo "== building the binaries the end-to-end tests spawn, and the tests"
 # One invocation for both, so the binaries are built with the same (dev-

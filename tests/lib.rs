@@ -501,3 +501,75 @@ pub fn simulate(
 pub fn csv_rows(csv: &str) -> usize {
     csv.lines().count().saturating_sub(1)
 }
+
+/// The PIL firmware ELF (`scripts/cross-build.sh` builds it; `scripts/test.sh`
+/// runs that first). A missing firmware fails the test: nothing is skipped.
+pub fn pil_firmware() -> PathBuf {
+    let path = workspace().join("firmware/target/thumbv7m-none-eabi/release/ankle-pil");
+    assert!(
+        path.is_file(),
+        "no PIL firmware at {} — run scripts/cross-build.sh",
+        path.display()
+    );
+    path
+}
+
+/// An `ankle-emulator plant` process: the PIL firmware under QEMU and the plant.
+#[derive(Debug)]
+pub struct PilBench {
+    child: Child,
+    /// Its stderr (JSON event lines).
+    pub stderr: Lines,
+}
+
+impl PilBench {
+    /// `ankle-emulator plant --link LINK --firmware <PIL ELF>` plus `args`;
+    /// returns once the link exists.
+    pub fn start(link: &Path, args: &[&str]) -> Self {
+        let _ = std::fs::remove_file(link);
+        let mut child = Command::new(bin("ankle-emulator"))
+            .arg("plant")
+            .arg("--link")
+            .arg(link)
+            .arg("--firmware")
+            .arg(pil_firmware())
+            .arg("--profile")
+            .arg(profile_path("multi-pma-4"))
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start ankle-emulator plant");
+        let stderr = Lines::collect(child.stderr.take().expect("stderr"), "pil");
+        let bench = Self { child, stderr };
+        wait_for(Duration::from_secs(20), "the PIL bench's link", || {
+            std::fs::symlink_metadata(link).is_ok()
+        });
+        bench
+    }
+
+    /// Its JSON event lines with `"event": name`.
+    pub fn events(&self, name: &str) -> Vec<Value> {
+        self.stderr
+            .json()
+            .into_iter()
+            .filter(|e| e["event"] == name)
+            .collect()
+    }
+}
+
+impl Drop for PilBench {
+    fn drop(&mut self) {
+        terminate(&self.child);
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < deadline {
+            if let Ok(Some(_)) = self.child.try_wait() {
+                return;
+            }
+            thread::sleep(Duration::from_millis(20));
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}

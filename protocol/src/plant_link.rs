@@ -158,6 +158,13 @@ pub enum TraceEvent {
     State(StateChange),
     /// A fault (as sent to the host in `McuToHost::Fault`).
     Fault(Fault),
+    /// The run ended (as sent to the host in `McuToHost::RunFinished`).
+    RunFinished {
+        /// Telemetry samples sent during the run.
+        samples: u32,
+        /// Why it ended.
+        reason: Reason,
+    },
 }
 
 /// Requests of the PIL firmware to the plant.
@@ -177,11 +184,9 @@ pub enum McuToPlant {
     /// The host's `Start` was accepted: the run's samples begin with the next
     /// period. Answer: [`PlantToMcu::Done`].
     RunStarted,
-    /// The run ended. Answer: [`PlantToMcu::Report`].
-    RunEnded {
-        /// Why (as in `McuToHost::RunFinished`).
-        reason: Reason,
-    },
+    /// The run ended (just before the firmware sends `PlantReport` and
+    /// `RunFinished` to the host). Answer: [`PlantToMcu::Report`].
+    RunEnded,
     /// A supervisor event. Answer: [`PlantToMcu::Done`].
     Trace {
         /// The event.
@@ -203,6 +208,9 @@ pub enum PlantToMcu {
     Booted {
         /// Bench time, microseconds since the plant started.
         bench_time_us: u64,
+        /// Boots of the firmware the plant saw before this one (0 at power-up;
+        /// more after an MCU reset, which the firmware then announces to the host).
+        previous_boots: u32,
     },
     /// Answer to `Sense`: the readings for the coming period.
     Sensors(SensorReadings),
@@ -244,7 +252,7 @@ impl McuToPlant {
             McuToPlant::Sense(_) => "Sense",
             McuToPlant::Actuate(_) => "Actuate",
             McuToPlant::RunStarted => "RunStarted",
-            McuToPlant::RunEnded { .. } => "RunEnded",
+            McuToPlant::RunEnded => "RunEnded",
             McuToPlant::Trace { .. } => "Trace",
             McuToPlant::Emulator(_) => "Emulator",
         }
@@ -280,7 +288,7 @@ pub mod samples {
     use crate::messages::{BenchState, FaultInjection, Side};
 
     /// Every [`McuToPlant`] variant at least once.
-    pub fn mcu_to_plant_samples() -> [(&'static str, McuToPlant); 9] {
+    pub fn mcu_to_plant_samples() -> [(&'static str, McuToPlant); 10] {
         [
             ("boot", McuToPlant::boot()),
             (
@@ -313,12 +321,7 @@ pub mod samples {
                 }),
             ),
             ("run_started", McuToPlant::RunStarted),
-            (
-                "run_ended_done",
-                McuToPlant::RunEnded {
-                    reason: Reason::TrajectoryDone,
-                },
-            ),
+            ("run_ended", McuToPlant::RunEnded),
             (
                 "trace_fault_heartbeat",
                 McuToPlant::Trace {
@@ -328,6 +331,17 @@ pub mod samples {
                     }),
                     mcu_time_us: 3_091_000,
                     last_heartbeat_mcu_time_us: 3_000_000,
+                },
+            ),
+            (
+                "trace_run_finished",
+                McuToPlant::Trace {
+                    event: TraceEvent::RunFinished {
+                        samples: 12_000,
+                        reason: Reason::TrajectoryDone,
+                    },
+                    mcu_time_us: 12_016_000,
+                    last_heartbeat_mcu_time_us: 12_010_000,
                 },
             ),
             (
@@ -365,6 +379,7 @@ pub mod samples {
                 "booted",
                 PlantToMcu::Booted {
                     bench_time_us: 1_234_000,
+                    previous_boots: 1,
                 },
             ),
             (

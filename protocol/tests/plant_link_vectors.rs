@@ -28,7 +28,11 @@ where
         assert_eq!(v["name"], *name, "{HINT}");
         let frame_hex = v["frame_hex"].as_str().expect("frame_hex");
         let mut frame = hex::decode(frame_hex).expect("hex");
-        assert!(frame.len() <= PLANT_LINK_MAX_FRAME_LEN, "{name}: {} bytes", frame.len());
+        assert!(
+            frame.len() <= PLANT_LINK_MAX_FRAME_LEN,
+            "{name}: {} bytes",
+            frame.len()
+        );
         let seq = u32::try_from(v["seq"].as_u64().expect("seq")).expect("u32");
         let decoded: Envelope<M> = decode_frame(&mut frame).expect("decodes");
         assert_eq!(decoded.seq, seq, "{name}");
@@ -68,7 +72,13 @@ fn every_variant_has_a_vector() {
             .collect()
     };
     let to_plant: BTreeSet<String> = [
-        "Boot", "Sense", "Actuate", "RunStarted", "RunEnded", "Trace", "Emulator",
+        "Boot",
+        "Sense",
+        "Actuate",
+        "RunStarted",
+        "RunEnded",
+        "Trace",
+        "Emulator",
     ]
     .map(String::from)
     .into();

@@ -50,18 +50,27 @@ impl EmulateSpeed {
 #[derive(Debug, Clone, Args)]
 pub struct ServeArgs {
     /// Serial device of the bench MCU (e.g. /dev/ttyUSB0, or a PTY path / symlink).
-    #[arg(long, value_name = "PATH", conflicts_with_all = ["tcp", "emulate"])]
+    #[arg(long, value_name = "PATH", conflicts_with_all = ["tcp", "emulate", "emulate_pil"])]
     pub serial: Option<String>,
     /// Baud rate of `--serial` (8N1).
     #[arg(long, default_value_t = 921_600)]
     pub baud: u32,
     /// TCP address of a bench (`ankle-emulator serve --tcp ADDR`).
-    #[arg(long, value_name = "ADDR", conflicts_with = "emulate")]
+    #[arg(long, value_name = "ADDR", conflicts_with_all = ["emulate", "emulate_pil"])]
     pub tcp: Option<String>,
     /// Start `ankle-emulator serve` as a child process on a pseudo-terminal
     /// and use it as the bench.
     #[arg(long)]
     pub emulate: bool,
+    /// Start the processor-in-the-loop bench as a child process instead
+    /// (`ankle-emulator plant`: the compiled Cortex-M3 firmware under QEMU
+    /// and the plant; build the firmware with scripts/cross-build.sh).
+    #[arg(long, conflicts_with = "emulate")]
+    pub emulate_pil: bool,
+    /// The PIL firmware ELF for `--emulate-pil` (default: this checkout's
+    /// firmware/target/thumbv7m-none-eabi/release/ankle-pil).
+    #[arg(long, value_name = "ELF", requires = "emulate_pil")]
+    pub pil_firmware: Option<PathBuf>,
     /// Speed of the emulated bench.
     #[arg(long, value_enum, default_value_t = EmulateSpeed::Realtime)]
     pub emulate_speed: EmulateSpeed,

@@ -1,5 +1,8 @@
 //! `--emulate`: run `ankle-emulator serve` as a child process on a
-//! pseudo-terminal and use it as the bench.
+//! pseudo-terminal and use it as the bench; `--emulate-pil`: the same with
+//! `ankle-emulator plant` (the compiled firmware under QEMU and the plant).
+//! The daemon treats both as a serial device; only the firmware's
+//! `HelloReply` tells it that the bench is virtual.
 //!
 //! The emulator creates the PTY and symlinks its slave side to
 //! `<data-dir>/emulator.pty` (`--link`); the daemon's link opens that path
@@ -17,9 +20,50 @@ use tokio::sync::watch;
 
 use crate::cli::EmulateSpeed;
 
+/// Which emulated bench.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum EmulatorMode {
+    /// `ankle-emulator serve`: the virtual MCU (control core on x86).
+    Serve,
+    /// `ankle-emulator plant`: the PIL firmware on an emulated Cortex-M3.
+    Pil {
+        /// `--firmware` (default: the emulator's own default).
+        firmware: Option<PathBuf>,
+    },
+}
+
+impl EmulatorMode {
+    /// From `--emulate-pil` / `--pil-firmware`.
+    pub fn from_args(args: &crate::cli::ServeArgs) -> Self {
+        if args.emulate_pil {
+            Self::Pil {
+                firmware: args.pil_firmware.clone(),
+            }
+        } else {
+            Self::Serve
+        }
+    }
+
+    fn args(&self) -> Vec<std::ffi::OsString> {
+        match self {
+            Self::Serve => vec!["serve".into()],
+            Self::Pil { firmware } => {
+                let mut v = vec!["plant".into()];
+                if let Some(f) = firmware {
+                    v.push("--firmware".into());
+                    v.push(f.clone().into_os_string());
+                }
+                v
+            }
+        }
+    }
+}
+
 /// How to start the emulator.
 #[derive(Debug, Clone)]
 pub struct EmulatorSpec {
+    /// `serve` or the PIL bench.
+    pub mode: EmulatorMode,
     /// The `ankle-emulator` binary.
     pub bin: PathBuf,
     /// Where the emulator puts the symlink to its PTY.
@@ -137,7 +181,7 @@ async fn start(spec: &EmulatorSpec) -> anyhow::Result<Child> {
     // A link left by a previous emulator would point at a dead PTY.
     let _ = tokio::fs::remove_file(&spec.link_path).await;
     let mut cmd = Command::new(&spec.bin);
-    cmd.arg("serve")
+    cmd.args(spec.mode.args())
         .arg("--link")
         .arg(&spec.link_path)
         .arg("--speed")

@@ -9,7 +9,7 @@ use tokio::sync::{broadcast, mpsc, watch};
 
 use crate::api::{self, AppState, Token};
 use crate::cli::ServeArgs;
-use crate::emulate::{EmulatorSpec, locate_emulator, supervise_emulator};
+use crate::emulate::{EmulatorMode, EmulatorSpec, locate_emulator, supervise_emulator};
 use crate::link::{LinkTarget, spawn_link};
 use crate::observer::ObserverFactory;
 use crate::runs::manager::spawn_manager;
@@ -95,8 +95,9 @@ async fn bench_target(
     args: &ServeArgs,
     stop: watch::Receiver<bool>,
 ) -> anyhow::Result<(LinkTarget, Option<tokio::task::JoinHandle<()>>)> {
-    if args.emulate {
+    if args.emulate || args.emulate_pil {
         let spec = EmulatorSpec {
+            mode: EmulatorMode::from_args(args),
             bin: locate_emulator(args.emulator_bin.as_deref())?,
             link_path: args.data_dir.join("emulator.pty"),
             speed: args.emulate_speed,
@@ -119,7 +120,9 @@ async fn bench_target(
             None,
         )),
         (None, Some(addr)) => Ok((LinkTarget::Tcp(addr.clone()), None)),
-        (None, None) => bail!("no bench: give --serial PATH, --tcp ADDR or --emulate"),
+        (None, None) => {
+            bail!("no bench: give --serial PATH, --tcp ADDR, --emulate or --emulate-pil")
+        }
     }
 }
 

@@ -240,6 +240,9 @@ struct McuView {
     epoch_bench_us: u64,
     /// Whether the plant paces by the host's acknowledgements at the moment.
     host_pacing: Option<bool>,
+    /// The report of the run that is ending (between `RunEnded` and the
+    /// `RunFinished` trace).
+    last_report: Option<RunReport>,
 }
 
 /// Answer the firmware's requests until QEMU exits.
@@ -303,10 +306,16 @@ fn handle(
 ) -> PlantToMcu {
     match msg {
         McuToPlant::Boot { fingerprint } => match station.boot(*fingerprint) {
-            Ok(bench_time_us) => {
+            Ok((bench_time_us, previous_boots)) => {
                 view.epoch_bench_us = bench_time_us;
-                event(json!({"event": "booted", "bench_time_us": bench_time_us}));
-                PlantToMcu::Booted { bench_time_us }
+                event(json!({
+                    "event": "booted", "bench_time_us": bench_time_us,
+                    "previous_boots": previous_boots,
+                }));
+                PlantToMcu::Booted {
+                    bench_time_us,
+                    previous_boots,
+                }
             }
             Err(code) => {
                 event(json!({"event": "boot_refused", "code": format!("{code:?}")}));
@@ -321,13 +330,9 @@ fn handle(
             station.run_started();
             PlantToMcu::Done
         }
-        McuToPlant::RunEnded { reason } => {
+        McuToPlant::RunEnded => {
             let report = station.run_ended();
-            event(run_finished_event(
-                station.bench_time_us(),
-                *reason,
-                &report,
-            ));
+            view.last_report = Some(report);
             PlantToMcu::Report(report)
         }
         McuToPlant::Trace {
@@ -344,6 +349,9 @@ fn handle(
                 TraceEvent::Fault(f) => json!({
                     "event": "fault", "reason": format!("{:?}", f.reason), "detail": f.detail,
                 }),
+                TraceEvent::RunFinished { samples, reason } => {
+                    run_finished_event(*samples, *reason, view.last_report.take().as_ref())
+                }
             };
             e["bench_time_us"] = json!(bench(*mcu_time_us));
             e["mcu_time_us"] = json!(mcu_time_us);
@@ -398,17 +406,26 @@ fn sense(
     }
 }
 
-fn run_finished_event(bench_time_us: u64, reason: ankle_protocol::Reason, r: &RunReport) -> Value {
+/// The `run_finished` event: the firmware's end of run with the plant's
+/// figures and the firmware's instructions per control step.
+fn run_finished_event(
+    samples: u32,
+    reason: ankle_protocol::Reason,
+    report: Option<&RunReport>,
+) -> Value {
     let cost = |c: &ankle_protocol::plant_link::StepCost| json!({"periods": c.periods, "median": c.median, "p99": c.p99, "max": c.max});
-    json!({
+    let mut e = json!({
         "event": "run_finished",
-        "bench_time_us": bench_time_us,
+        "samples": samples,
         "reason": format!("{reason:?}"),
-        "air_used_mg": r.plant.air_used_mg,
-        "valve_switchings": r.plant.valve_switchings,
-        "instructions_per_step": {
+    });
+    if let Some(r) = report {
+        e["air_used_mg"] = json!(r.plant.air_used_mg);
+        e["valve_switchings"] = json!(r.plant.valve_switchings);
+        e["instructions_per_step"] = json!({
             "control": cost(&r.control),
             "recruitment": cost(&r.recruitment),
-        },
-    })
+        });
+    }
+    e
 }

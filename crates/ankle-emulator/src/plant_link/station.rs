@@ -37,6 +37,7 @@ pub struct Station {
     seed: u64,
     bench_time_us: u64,
     run: Option<RunBook>,
+    boots: u32,
     control_cost: CostRecorder,
     recruitment_cost: CostRecorder,
 }
@@ -51,6 +52,7 @@ impl Station {
             seed,
             bench_time_us: 0,
             run: None,
+            boots: 0,
             control_cost: CostRecorder::default(),
             recruitment_cost: CostRecorder::default(),
         })
@@ -71,14 +73,17 @@ impl Station {
         self.run.is_some()
     }
 
-    /// `Boot`: accept the firmware if its plant-link fingerprint is ours.
-    pub fn boot(&mut self, fingerprint: u64) -> Result<u64, ErrorCode> {
+    /// `Boot`: accept the firmware if its plant-link fingerprint is ours;
+    /// returns the bench time and the number of earlier boots.
+    pub fn boot(&mut self, fingerprint: u64) -> Result<(u64, u32), ErrorCode> {
         if fingerprint != PLANT_LINK_FINGERPRINT {
             return Err(ErrorCode::FingerprintMismatch);
         }
         // A reset MCU sends no `RunEnded`: the run it was in is over.
         self.run = None;
-        Ok(self.bench_time_us)
+        let previous = self.boots;
+        self.boots = self.boots.saturating_add(1);
+        Ok((self.bench_time_us, previous))
     }
 
     /// `Sense`: what the MCU's inputs read now (consumes one force-noise draw).
