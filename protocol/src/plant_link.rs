@@ -186,7 +186,11 @@ pub enum McuToPlant {
     RunStarted,
     /// The run ended (just before the firmware sends `PlantReport` and
     /// `RunFinished` to the host). Answer: [`PlantToMcu::Report`].
-    RunEnded,
+    RunEnded {
+        /// Deepest stack the firmware has used since it started, bytes
+        /// (stack painted at boot; 0 where not measured).
+        stack_peak_bytes: u32,
+    },
     /// A supervisor event. Answer: [`PlantToMcu::Done`].
     Trace {
         /// The event.
@@ -252,7 +256,7 @@ impl McuToPlant {
             McuToPlant::Sense(_) => "Sense",
             McuToPlant::Actuate(_) => "Actuate",
             McuToPlant::RunStarted => "RunStarted",
-            McuToPlant::RunEnded => "RunEnded",
+            McuToPlant::RunEnded { .. } => "RunEnded",
             McuToPlant::Trace { .. } => "Trace",
             McuToPlant::Emulator(_) => "Emulator",
         }
@@ -321,7 +325,12 @@ pub mod samples {
                 }),
             ),
             ("run_started", McuToPlant::RunStarted),
-            ("run_ended", McuToPlant::RunEnded),
+            (
+                "run_ended",
+                McuToPlant::RunEnded {
+                    stack_peak_bytes: 3_412,
+                },
+            ),
             (
                 "trace_fault_heartbeat",
                 McuToPlant::Trace {

@@ -242,7 +242,7 @@ struct McuView {
     host_pacing: Option<bool>,
     /// The report of the run that is ending (between `RunEnded` and the
     /// `RunFinished` trace).
-    last_report: Option<RunReport>,
+    last_report: Option<(RunReport, u32)>,
 }
 
 /// Answer the firmware's requests until QEMU exits.
@@ -330,9 +330,9 @@ fn handle(
             station.run_started();
             PlantToMcu::Done
         }
-        McuToPlant::RunEnded => {
+        McuToPlant::RunEnded { stack_peak_bytes } => {
             let report = station.run_ended();
-            view.last_report = Some(report);
+            view.last_report = Some((report, *stack_peak_bytes));
             PlantToMcu::Report(report)
         }
         McuToPlant::Trace {
@@ -350,7 +350,7 @@ fn handle(
                     "event": "fault", "reason": format!("{:?}", f.reason), "detail": f.detail,
                 }),
                 TraceEvent::RunFinished { samples, reason } => {
-                    run_finished_event(*samples, *reason, view.last_report.take().as_ref())
+                    run_finished_event(*samples, *reason, view.last_report.take())
                 }
             };
             e["bench_time_us"] = json!(bench(*mcu_time_us));
@@ -411,7 +411,7 @@ fn sense(
 fn run_finished_event(
     samples: u32,
     reason: ankle_protocol::Reason,
-    report: Option<&RunReport>,
+    report: Option<(RunReport, u32)>,
 ) -> Value {
     let cost = |c: &ankle_protocol::plant_link::StepCost| json!({"periods": c.periods, "median": c.median, "p99": c.p99, "max": c.max});
     let mut e = json!({
@@ -419,7 +419,8 @@ fn run_finished_event(
         "samples": samples,
         "reason": format!("{reason:?}"),
     });
-    if let Some(r) = report {
+    if let Some((r, stack_peak_bytes)) = report {
+        e["firmware_stack_peak_bytes"] = json!(stack_peak_bytes);
         e["air_used_mg"] = json!(r.plant.air_used_mg);
         e["valve_switchings"] = json!(r.plant.valve_switchings);
         e["instructions_per_step"] = json!({
