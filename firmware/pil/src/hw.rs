@@ -11,6 +11,8 @@
 //!   virtual nanosecond) one SysTick count is five instructions.
 //! * SYSRESETREQ for a real MCU reset (`FaultInjection::McuReset`).
 
+#![allow(unsafe_code)]
+
 use core::ptr::{read_volatile, write_volatile};
 
 const UART0_BASE: usize = 0x4000_C000;
@@ -19,6 +21,9 @@ const UART_DR: usize = 0x000;
 const UART_FR: usize = 0x018;
 const UART_LCRH: usize = 0x02C;
 const UART_CTL: usize = 0x030;
+const UART_IMSC: usize = 0x038;
+const IMSC_RXIM: u32 = 1 << 4;
+const IMSC_RTIM: u32 = 1 << 6;
 const FR_RXFE: u32 = 1 << 4;
 const FR_TXFF: u32 = 1 << 5;
 const LCRH_WLEN_8: u32 = 0b11 << 5;
@@ -36,15 +41,22 @@ const RCC_USESYSDIV: u32 = 1 << 22;
 pub const INSTRUCTIONS_PER_TICK: u32 = 5;
 
 /// One of the two UARTs.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct Uart {
     base: usize,
+    irq: lm3s6965::Interrupt,
 }
 
 /// The bench link (host protocol).
-pub const UART0: Uart = Uart { base: UART0_BASE };
+pub const UART0: Uart = Uart {
+    base: UART0_BASE,
+    irq: lm3s6965::Interrupt::UART0,
+};
 /// The plant link.
-pub const UART1: Uart = Uart { base: UART1_BASE };
+pub const UART1: Uart = Uart {
+    base: UART1_BASE,
+    irq: lm3s6965::Interrupt::UART1,
+};
 
 fn read(addr: usize) -> u32 {
     // SAFETY: `addr` is one of the LM3S6965 peripheral registers above
@@ -58,12 +70,34 @@ fn write(addr: usize, value: u32) {
     unsafe { write_volatile(addr as *mut u32, value) }
 }
 
+impl core::fmt::Debug for Uart {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "Uart@{:#x}", self.base)
+    }
+}
+
 impl Uart {
-    /// 8N1, FIFOs on, transmitter and receiver on.
+    /// 8N1, FIFOs on, transmitter and receiver on; the receive interrupt
+    /// enabled in the UART and the NVIC but never taken (PRIMASK stays set):
+    /// it only wakes [`Uart::wait`]'s WFI.
     pub fn init(self) {
         write(self.base + UART_CTL, 0);
         write(self.base + UART_LCRH, LCRH_WLEN_8 | LCRH_FEN);
         write(self.base + UART_CTL, CTL_UARTEN | CTL_TXE | CTL_RXE);
+        write(self.base + UART_IMSC, IMSC_RXIM | IMSC_RTIM);
+        cortex_m::peripheral::NVIC::unpend(self.irq);
+        // SAFETY: PRIMASK is set for the whole run (`init_clocks`), so the
+        // handler (the default one) never runs; the pending bit only ends WFI.
+        unsafe { cortex_m::peripheral::NVIC::unmask(self.irq) };
+    }
+
+    /// Sleep until a byte arrives or SysTick wraps (at most 84 ms of virtual
+    /// time). Sleeping instead of polling lets QEMU's I/O thread deliver the
+    /// host's bytes at once (a polling vCPU holds QEMU's big lock).
+    pub fn wait(self) {
+        cortex_m::asm::wfi();
+        cortex_m::peripheral::NVIC::unpend(self.irq);
+        cortex_m::peripheral::SCB::clear_pendst();
     }
 
     /// A received byte, if one is waiting.
@@ -75,6 +109,11 @@ impl Uart {
         }
     }
 
+    /// Whether a received byte is waiting (without taking it).
+    pub fn try_read_pending(self) -> bool {
+        read(self.base + UART_FR) & FR_RXFE == 0
+    }
+
     /// Send `bytes`, waiting while the transmit FIFO is full.
     pub fn write_all(self, bytes: &[u8]) {
         for &b in bytes {
@@ -84,8 +123,10 @@ impl Uart {
     }
 }
 
-/// Clocks on for both UARTs; system clock divider 1 (see the module docs).
+/// Interrupts masked for good (PRIMASK: pending interrupts only wake WFI);
+/// clocks on for both UARTs; system clock divider 1 (see the module docs).
 pub fn init_clocks() {
+    cortex_m::interrupt::disable();
     write(SYSCTL_RCGC1, read(SYSCTL_RCGC1) | 0b11);
     let rcc = read(SYSCTL_RCC) & !RCC_SYSDIV_MASK;
     write(SYSCTL_RCC, rcc | RCC_USESYSDIV);
@@ -96,6 +137,8 @@ pub fn start_cycle_counter(syst: &mut cortex_m::peripheral::SYST) {
     syst.set_clock_source(cortex_m::peripheral::syst::SystClkSource::Core);
     syst.set_reload(0x00FF_FFFF);
     syst.clear_current();
+    // The wrap exception only wakes `Uart::wait` (PRIMASK is set).
+    syst.enable_interrupt();
     syst.enable_counter();
 }
 
@@ -105,6 +148,7 @@ pub fn cycle_counter_now() -> u32 {
 }
 
 /// Reset the MCU (AIRCR.SYSRESETREQ); QEMU restarts the firmware.
+#[allow(dead_code)] // used once the host protocol lands (McuReset)
 pub fn reset() -> ! {
     cortex_m::peripheral::SCB::sys_reset()
 }
@@ -115,4 +159,41 @@ pub fn exit_plant_gone() -> ! {
     cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
     #[allow(clippy::empty_loop)]
     loop {}
+}
+
+/// Fill word of the unused stack.
+const STACK_PAINT: u32 = 0xA5A5_A5A5;
+
+unsafe extern "C" {
+    /// End of `.bss`/`.uninit` (cortex-m-rt's `link.x`): the stack may grow down to here.
+    static mut __euninit: u32;
+    /// Top of the stack (cortex-m-rt's `link.x`).
+    static mut _stack_start: u32;
+}
+
+/// Paint the free stack (from the end of the statics to 256 bytes below
+/// the present stack pointer) so that [`stack_peak_bytes`] can find the
+/// deepest point the stack reached.
+pub fn paint_stack() {
+    let bottom = &raw mut __euninit as usize;
+    let limit = cortex_m::register::msp::read() as usize - 256;
+    let mut p = (bottom + 3) & !3;
+    while p < limit {
+        // SAFETY: [bottom, limit) is RAM between the statics and the live
+        // stack, used by nothing yet.
+        unsafe { write_volatile(p as *mut u32, STACK_PAINT) };
+        p += 4;
+    }
+}
+
+/// Deepest stack use since [`paint_stack`], bytes.
+pub fn stack_peak_bytes() -> u32 {
+    let bottom = ((&raw mut __euninit as usize) + 3) & !3;
+    let top = &raw mut _stack_start as usize;
+    let mut p = bottom;
+    // SAFETY: reads of RAM inside [bottom, top), the stack region.
+    while p < top && unsafe { read_volatile(p as *const u32) } == STACK_PAINT {
+        p += 4;
+    }
+    (top - p) as u32
 }

@@ -5,11 +5,13 @@ use ankle_protocol::{FrameDecoder, SeqCounter, encode_frame};
 
 use crate::hw::{self, Uart};
 
-/// Polls of UART1 without a byte after which the plant counts as gone and
-/// the firmware ends QEMU (semihosting exit): a plant answers within a
-/// millisecond of wall time, so this is only reached when the host process
-/// died and QEMU would otherwise run on as an orphan (tens of seconds).
-const PLANT_SILENT_POLLS: u32 = 400_000_000;
+/// Wake-ups of the plant-link wait without a byte after which the plant
+/// counts as gone and the firmware ends QEMU (semihosting exit). Each
+/// wake-up without a byte is a SysTick wrap, 84 ms of virtual time (with
+/// `-icount` sleep, about as much wall time while the CPU sleeps): a plant
+/// answers within a millisecond, so 120 of them (≈ 10 s) only pass when the
+/// plant process died and QEMU would otherwise run on as an orphan.
+const PLANT_SILENT_WAKEUPS: u32 = 120;
 
 /// The firmware's end of the plant link.
 #[derive(Debug)]
@@ -46,8 +48,12 @@ impl PlantLink {
                     }
                 }
                 None => {
+                    self.uart.wait();
+                    if self.uart.try_read_pending() {
+                        continue;
+                    }
                     silent += 1;
-                    if silent >= PLANT_SILENT_POLLS {
+                    if silent >= PLANT_SILENT_WAKEUPS {
                         hw::exit_plant_gone();
                     }
                 }

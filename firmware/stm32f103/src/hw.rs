@@ -14,6 +14,8 @@
 //!   continuously and DMA1 channel 1 writes them, circularly, into
 //!   [`ADC_BUF`]; the control tick reads the newest values without waiting.
 
+#![allow(unsafe_code)]
+
 use core::sync::atomic::{AtomicBool, Ordering};
 
 use embassy_stm32::pac;

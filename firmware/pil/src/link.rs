@@ -1,0 +1,165 @@
+//! The bench link (UART0): frames to the host, with the link faults a host
+//! may inject into a virtual bench (corrupt / drop outgoing frames), and the
+//! copies of supervisor events and the end-of-run report for the plant.
+
+use ankle_firmware::wire::Outbox;
+use ankle_protocol::plant_link::{PlantToMcu, TraceEvent};
+use ankle_protocol::{Envelope, MAX_FRAME_LEN, McuToHost, McuToPlant, PlantReport, encode_frame};
+
+use crate::hw::Uart;
+use crate::plant::PlantLink;
+
+/// Outgoing-frame faults requested by the host (`CorruptFrames`, `DropFrames`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LinkFaults {
+    /// Frames to corrupt (one bit flipped), per million.
+    pub corrupt_per_million: u32,
+    /// Frames to drop, per million.
+    pub drop_per_million: u32,
+}
+
+/// UART0 and its fault decisions (xorshift32 from a fixed seed: the same
+/// frames are hit on every run of the same sequence).
+#[derive(Debug)]
+pub struct BenchOut {
+    uart: Uart,
+    /// Faults in force.
+    pub faults: LinkFaults,
+    rng: u32,
+}
+
+impl BenchOut {
+    /// The link on `uart` (initialised), no faults.
+    pub fn new(uart: Uart) -> Self {
+        uart.init();
+        Self {
+            uart,
+            faults: LinkFaults::default(),
+            rng: 0x2545_F491,
+        }
+    }
+
+    /// The UART.
+    pub fn uart(&self) -> Uart {
+        self.uart
+    }
+
+    fn next_per_million(&mut self) -> u32 {
+        let mut x = self.rng;
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        self.rng = x;
+        x % 1_000_000
+    }
+
+    fn write_frame(&mut self, envelope: &Envelope<McuToHost>) {
+        let mut buf = [0u8; MAX_FRAME_LEN];
+        let Ok(frame) = encode_frame(envelope, &mut buf) else {
+            return;
+        };
+        let len = frame.len();
+        if self.faults.drop_per_million > 0 && self.next_per_million() < self.faults.drop_per_million
+        {
+            return;
+        }
+        if self.faults.corrupt_per_million > 0
+            && self.next_per_million() < self.faults.corrupt_per_million
+            && len > 1
+        {
+            // Flip one bit of the body (never the terminator, never to 0x00).
+            let i = self.next_per_million() as usize % (len - 1);
+            let flipped = buf[i] ^ (1 << (self.next_per_million() % 8));
+            if flipped != 0 {
+                buf[i] = flipped;
+            }
+        }
+        self.uart.write_all(&buf[..len]);
+    }
+
+    /// An [`Outbox`] for one call into the `Mcu`, at MCU time `now_us`;
+    /// its messages go out at [`Sink::flush`] (after the call, so that the
+    /// cost of a control step does not include the UART).
+    pub fn sink<'a>(
+        &'a mut self,
+        plant: &'a mut PlantLink,
+        now_us: u64,
+        last_heartbeat_mcu_us: u64,
+    ) -> Sink<'a> {
+        Sink {
+            out: self,
+            plant,
+            now_us,
+            last_heartbeat_mcu_us,
+            pending: heapless::Vec::new(),
+            plant_io: false,
+        }
+    }
+}
+
+/// Messages of one call into the `Mcu`, sent by [`Sink::flush`]: frames to
+/// UART0; state changes, faults and the end of a run also traced to the
+/// plant. The plant's report for `PlantReport` is fetched at once.
+pub struct Sink<'a> {
+    out: &'a mut BenchOut,
+    plant: &'a mut PlantLink,
+    now_us: u64,
+    last_heartbeat_mcu_us: u64,
+    pending: heapless::Vec<Envelope<McuToHost>, PENDING>,
+    /// The plant link was used during the call (its step cost is not the MCU's).
+    pub plant_io: bool,
+}
+
+/// Most messages one call into the `Mcu` produces (telemetry, fault, state,
+/// plant report, end of run, a reset announcement; several for a command).
+const PENDING: usize = 8;
+
+impl Sink<'_> {
+    fn trace(&mut self, event: TraceEvent) {
+        self.plant.request(McuToPlant::Trace {
+            event,
+            mcu_time_us: self.now_us,
+            last_heartbeat_mcu_time_us: self.last_heartbeat_mcu_us,
+        });
+    }
+
+    fn emit(&mut self, envelope: &Envelope<McuToHost>) {
+        self.out.write_frame(envelope);
+        match envelope.msg {
+            McuToHost::State(s) => self.trace(TraceEvent::State(s)),
+            McuToHost::Fault(f) => self.trace(TraceEvent::Fault(f)),
+            McuToHost::RunFinished { samples, reason } => {
+                self.trace(TraceEvent::RunFinished { samples, reason });
+            }
+            _ => {}
+        }
+    }
+
+    /// Send what the call produced, in order.
+    pub fn flush(mut self) {
+        let pending = core::mem::take(&mut self.pending);
+        for envelope in &pending {
+            self.emit(envelope);
+        }
+    }
+}
+
+impl Outbox for Sink<'_> {
+    fn send(&mut self, envelope: Envelope<McuToHost>) {
+        if let Err(envelope) = self.pending.push(envelope) {
+            // More than PENDING in one call: send at once.
+            self.emit(&envelope);
+            self.plant_io = true;
+        }
+    }
+
+    fn plant_report(&mut self) -> Option<PlantReport> {
+        self.plant_io = true;
+        match self.plant.request(McuToPlant::RunEnded {
+            stack_peak_bytes: crate::hw::stack_peak_bytes(),
+        }) {
+            PlantToMcu::Report(r) => Some(r.plant),
+            _ => None,
+        }
+    }
+}
