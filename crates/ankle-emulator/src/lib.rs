@@ -17,4 +17,4 @@ pub mod plant_link;
 pub mod serve;
 pub mod virtual_bench;
 
-pub use virtual_bench::{BenchError, LinkFaults, VirtualBench};
+pub use virtual_bench::{BenchError, LinkFaults, Outgoing, VirtualBench};

@@ -29,7 +29,7 @@
 //!
 //! S-PMA recruits 1 + 1 and D-PMA 2 + 2 always (all-or-nothing).
 //!
-//! On the BENCH-MODEL plant (θd = 20 sin t, 3 kg, simulation gains, N = 4,
+//! On the reference plant of docs/model.md §2.8 (θd = 20 sin t, 3 kg, simulation gains, N = 4,
 //! transducer source) this recruits 1 until 1.0 s, 2 until 2.35 s, the
 //! antagonist staying at 1 — the paper's Fig. 10 (1.0–2.4 s). Measured in
 //! closed loop against `ankle-model` at 1 kHz; this crate's own tests check
@@ -37,6 +37,7 @@
 
 use crate::board::Side;
 use crate::config::{ControlConfig, LoadForceSource, Mode};
+use crate::pma::{LoadTorque, PmaForce};
 use crate::trajectory::Reference;
 
 /// PMAs recruited on each side and which side is the agonist.
