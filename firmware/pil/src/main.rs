@@ -90,7 +90,7 @@ fn main() -> ! {
     if previous_boots > 0 {
         // Back from an MCU reset: the first frame says so.
         let mut sink = pil.out.sink(&mut pil.plant, 0, 0);
-        pil.mcu.reset(&mut sink);
+        pil.mcu.announce_boot(&mut sink);
         sink.flush();
     }
     loop {
