@@ -24,7 +24,6 @@ pub mod station;
 use std::io::{BufRead, BufReader, ErrorKind, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -125,8 +124,26 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     let plant_tty = slave
         .name()
         .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
+    // UART0: QEMU opens the slave of one pseudo-terminal, the host the
+    // slave of another; this process copies bytes between their masters
+    // (both slaves stay open here, so the host may close and reopen its side
+    // as it would a serial device, which QEMU's own `pty` backend does not take).
+    let (uart0_master, uart0_slave) =
+        TTYPort::pair().context("creating UART0's pseudo-terminal")?;
+    let uart0_tty = uart0_slave
+        .name()
+        .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
+    let (host_master, host_slave) = TTYPort::pair().context("creating the bench link")?;
+    let bench_tty = host_slave
+        .name()
+        .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
+    bridge(
+        uart0_master.try_clone_native()?,
+        host_master.try_clone_native()?,
+    )?;
+    bridge(host_master, uart0_master)?;
     let qemu = Arc::new(Mutex::new(None));
-    let bench_tty = start_qemu(args, &firmware, &plant_tty, &qemu)?;
+    start_qemu(args, &firmware, &uart0_tty, &plant_tty, &qemu)?;
     if let Some(link) = &args.link {
         make_symlink(Path::new(&bench_tty), link)?;
     }
@@ -155,18 +172,44 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     };
     let result = serve_plant(master, station, speed, &qemu);
     kill_qemu(&qemu);
-    drop(slave);
+    drop((slave, uart0_slave, host_slave));
     result
 }
 
-/// Start QEMU with UART0 on a new terminal of its own (returned) and UART1
-/// on `plant_tty`; QEMU's other output becomes `firmware` events.
+/// Copy every byte from `from` to `to` on a thread of its own.
+fn bridge(mut from: TTYPort, mut to: TTYPort) -> anyhow::Result<()> {
+    from.set_timeout(Duration::from_millis(100))?;
+    std::thread::spawn(move || {
+        let mut buf = [0u8; 512];
+        loop {
+            match from.read(&mut buf) {
+                Ok(0) => {}
+                Ok(n) => {
+                    if to.write_all(&buf[..n]).is_err() {
+                        return;
+                    }
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                    ) => {}
+                Err(_) => std::thread::sleep(Duration::from_millis(10)),
+            }
+        }
+    });
+    Ok(())
+}
+
+/// Start QEMU with UART0 on `uart0_tty` and UART1 on `plant_tty`; QEMU's
+/// output becomes `firmware` events.
 fn start_qemu(
     args: &PlantArgs,
     firmware: &Path,
+    uart0_tty: &str,
     plant_tty: &str,
     slot: &QemuSlot,
-) -> anyhow::Result<String> {
+) -> anyhow::Result<()> {
     let mut child = Command::new(&args.qemu)
         .args(["-machine", "lm3s6965evb", "-cpu", "cortex-m3"])
         .args(["-nodefaults", "-display", "none", "-monitor", "none"])
@@ -174,7 +217,7 @@ fn start_qemu(
         // One instruction per nanosecond of virtual time: SysTick counts
         // instructions (the on-target cost figures).
         .args(["-icount", "shift=0"])
-        .args(["-serial", "pty", "-serial", plant_tty])
+        .args(["-serial", uart0_tty, "-serial", plant_tty])
         .arg("-kernel")
         .arg(firmware)
         .stdin(Stdio::null())
@@ -182,7 +225,6 @@ fn start_qemu(
         .stderr(Stdio::piped())
         .spawn()
         .with_context(|| format!("cannot start {}", args.qemu.display()))?;
-    let (tx, rx) = mpsc::channel::<String>();
     for stream in [
         child
             .stdout
@@ -196,31 +238,16 @@ fn start_qemu(
     .into_iter()
     .flatten()
     {
-        let tx = tx.clone();
         std::thread::spawn(move || {
             for line in BufReader::new(stream).lines().map_while(Result::ok) {
-                // QEMU: "char device redirected to /dev/pts/N (label serial0)".
-                if let Some(rest) = line.strip_prefix("char device redirected to ")
-                    && let Some(path) = rest.split_whitespace().next()
-                    && line.contains("serial0")
-                {
-                    let _ = tx.send(path.to_owned());
-                } else {
-                    event(json!({"event": "firmware", "line": line}));
-                }
+                event(json!({"event": "firmware", "line": line}));
             }
         });
     }
     if let Ok(mut guard) = slot.lock() {
         *guard = Some(child);
     }
-    match rx.recv_timeout(Duration::from_secs(10)) {
-        Ok(path) => Ok(path),
-        Err(_) => {
-            kill_qemu(slot);
-            bail!("QEMU did not report UART0's pseudo-terminal within 10 s")
-        }
-    }
+    Ok(())
 }
 
 fn make_symlink(target: &Path, link: &Path) -> anyhow::Result<()> {
