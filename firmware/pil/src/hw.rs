@@ -109,6 +109,18 @@ impl Uart {
         }
     }
 
+    /// Keep this UART's receive interrupt from ending a WFI (while another is awaited).
+    pub fn mute(self) {
+        cortex_m::peripheral::NVIC::mask(self.irq);
+    }
+
+    /// Let it end a WFI again.
+    pub fn unmute(self) {
+        cortex_m::peripheral::NVIC::unpend(self.irq);
+        // SAFETY: as in `init` (PRIMASK is set: the handler never runs).
+        unsafe { cortex_m::peripheral::NVIC::unmask(self.irq) };
+    }
+
     /// Whether a received byte is waiting (without taking it).
     pub fn try_read_pending(self) -> bool {
         read(self.base + UART_FR) & FR_RXFE == 0
@@ -140,6 +152,12 @@ pub fn start_cycle_counter(syst: &mut cortex_m::peripheral::SYST) {
     // The wrap exception only wakes `Uart::wait` (PRIMASK is set).
     syst.enable_interrupt();
     syst.enable_counter();
+}
+
+/// Whether SysTick wrapped since the last call (COUNTFLAG, cleared by reading).
+pub fn systick_wrapped() -> bool {
+    const SYST_CSR: usize = 0xE000_E010;
+    read(SYST_CSR) & (1 << 16) != 0
 }
 
 /// SysTick's current value (counts down).

@@ -39,17 +39,21 @@ impl PlantLink {
             self.uart.write_all(frame);
         }
         let mut silent = 0u32;
-        loop {
+        // Host bytes waiting on UART0 must not end every WFI while the plant
+        // is awaited (they are handled between periods).
+        hw::UART0.mute();
+        let _ = hw::systick_wrapped();
+        let reply = loop {
             match self.uart.try_read() {
                 Some(byte) => {
                     silent = 0;
                     if let Some(Ok(envelope)) = self.decoder.feed(byte) {
-                        return envelope.msg;
+                        break envelope.msg;
                     }
                 }
                 None => {
                     self.uart.wait();
-                    if self.uart.try_read_pending() {
+                    if self.uart.try_read_pending() || !hw::systick_wrapped() {
                         continue;
                     }
                     silent += 1;
@@ -58,6 +62,8 @@ impl PlantLink {
                     }
                 }
             }
-        }
+        };
+        hw::UART0.unmute();
+        reply
     }
 }
