@@ -179,14 +179,28 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
 /// Copy every byte from `from` to `to` on a thread of its own.
 fn bridge(mut from: TTYPort, mut to: TTYPort) -> anyhow::Result<()> {
     from.set_timeout(Duration::from_millis(100))?;
+    to.set_timeout(Duration::from_millis(100))?;
     std::thread::spawn(move || {
         let mut buf = [0u8; 512];
         loop {
             match from.read(&mut buf) {
                 Ok(0) => {}
                 Ok(n) => {
-                    if to.write_all(&buf[..n]).is_err() {
-                        return;
+                    // A full terminal buffer (a slow reader) times the write
+                    // out: wait and go on, never drop or give up.
+                    let mut rest = &buf[..n];
+                    while !rest.is_empty() {
+                        match to.write(rest) {
+                            Ok(k) => rest = &rest[k..],
+                            Err(e)
+                                if matches!(
+                                    e.kind(),
+                                    ErrorKind::TimedOut
+                                        | ErrorKind::WouldBlock
+                                        | ErrorKind::Interrupted
+                                ) => {}
+                            Err(_) => return,
+                        }
                     }
                 }
                 Err(e)
