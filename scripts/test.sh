@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The one test command: installs what the tests need (the rerun viewer CLI
-# from PyPI, into .venv/), builds the binaries the end-to-end tests spawn,
-# checks the no_std crates, fuzzes the wire for a bounded time, then runs
-# every test of the workspace and schemathesis (pinned, from PyPI, into
-# .venv/) against the live daemon.
+# from PyPI, into .venv/), checks the no_std crates, fuzzes the wire for a
+# bounded time, cross-builds the firmware (installing the Debian cross
+# toolchain and QEMU when missing; STM32F103C8 budget check), builds the
+# binaries the end-to-end tests spawn, then runs every test of the workspace
+# and schemathesis (pinned, from PyPI, into .venv/) against the live daemon.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,6 +16,9 @@ bash scripts/check-no-std.sh
 
 echo "== bounded fuzzing of the wire (cargo-fuzz installed when missing)"
 bash scripts/fuzz.sh
+
+echo "== firmware for the Cortex-M3 (cross toolchain + QEMU installed when missing; STM32F103C8 budget check)"
+bash scripts/cross-build.sh
 
 echo "== building the binaries the end-to-end tests spawn, and the tests"
 # One invocation for both, so the binaries are built with the same (dev-
