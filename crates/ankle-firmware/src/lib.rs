@@ -43,33 +43,28 @@
 //! pressure. [`LoadForceSource::Model`] uses (T_m(θ) + J θ̈d + c θ̇d) / r
 //! instead (needs the load mass). Margin: recruit until n F ≥ (1 + 0.2) F_l.
 //!
-//! # Cycle budget (Cortex-M3 at 72 MHz, no FPU)
-//! 1 kHz control → 72 000 cycles per period. Soft-float (compiler-rt
-//! `__aeabi_f*`) costs roughly: f32 add/sub 30–60 cycles, mul 30–50, div
-//! 70–150, compare ~20, int↔float ~30–50; libm's `sinf`/`cosf` reduce the
-//! argument and evaluate their polynomial in f64 (soft f64 ≈ 2× f32), about
-//! 1 000–1 500 cycles each. Counted for one [`Controller::step`] in Running,
-//! sine reference, transducer source:
+//! # Cost on the Cortex-M3 (measured)
+//! 1 kHz control at 72 MHz → 72 000 cycles per period (STM32F103C8: 64 KiB
+//! flash, 20 KiB RAM). Instructions per control step, measured on the
+//! target ISA under QEMU (`lm3s6965evb`, `-icount shift=0`, SysTick) with
+//! this core against the `ankle-emulator plant` (multi-pma-4, 20 sin t,
+//! 12 s, 3 kg, seed 1; 11 760 control and 241 recruitment periods per law;
+//! `docs/firmware.md`):
 //!
-//! | part | work | cycles |
+//! | law | every period: median / p99 / max | recruitment period: median / p99 / max |
 //! |---|---|---|
-//! | reference | `sinf` + `cosf` + 5 flops | 2 300–3 200 |
-//! | rate estimate, PID + anti-windup, duty, PWM compare | ~22 flops, 1 div, `roundf` | 1 000–1 400 |
-//! | sensor plausibility, limits, watchdog | ~10 compares, 2 conversions | 400–600 |
-//! | recruitment accumulation (every period) | 5 adds | 200–300 |
-//! | sample assembly, flags, board calls, glue | 3 conversions, copies | 500–800 |
-//! | **every period** | | **≈ 4 400–6 300** |
-//! | recruitment decision (every 50th period) | 5 means, 2 × eq 13 + eq 17, ≤ 4 × F_o/F_l | + 2 500–3 500 |
-//! | model source (`LoadForceSource::Model`) | + `sinf` and eq 9 terms | + 1 500–2 000 |
+//! | paper | 6 250 / 7 860 / 7 930 | 9 530 / 11 150 / 11 185 |
+//! | model-based | 20 090 / 23 280 / 23 395 | 45 225 / 53 200 / 53 360 |
 //!
-//! So ≈ 6 000 cycles (≈ 8 % of the period) typically and under 12 000
-//! (< 17 %) in the worst period (recruitment decision, model source, chirp
-//! reference). The model-based law costs more: ≈ 12 000–17 000 cycles per
-//! period, under 37 000 (52 %) in a recruitment period (table in
-//! [`law::model_based`], "Cost"). RAM: the [`Controller`] is 2 672 bytes (the law enum
-//! sized for the model-based law), 2 KiB of it the point
-//! table ([`TABLE_CAPACITY`] vertices); the stack of `step` is a few hundred
-//! bytes (no recursion, no heap).
+//! Instructions are not cycles: at 1.2–1.5 cycles per instruction (two
+//! flash wait states at 72 MHz) the paper law's worst period is ≈ 13–17 k
+//! cycles (< 25 % of the period), the model-based law's worst recruitment
+//! period ≈ 64–80 k — **it may overrun the 1 ms period on a real F103** (the
+//! earlier hand count said < 37 000 cycles). Flash / RAM of the board
+//! binary (`scripts/firmware-size.sh`): 47.6 KiB flash (74 %), 6.0 KiB static
+//! RAM; the [`Controller`] is ≈ 2.7 KiB of it, 2 KiB the point table
+//! ([`TABLE_CAPACITY`] vertices); the PIL binary's painted stack peaks at
+//! 6.7 KiB (no recursion, no heap).
 //!
 //! Host figure (criterion, `cargo bench -p ankle-firmware --bench step`,
 //! shared 2-core x86 machine, medians): one step ≈ 140 ns (Multi-PMA N = 4,
