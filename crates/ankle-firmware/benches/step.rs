@@ -13,45 +13,28 @@
 
 use std::hint::black_box;
 
+use ankle_firmware::scripted_board::ScriptedBoard;
 use ankle_firmware::{
-    Board, ControlConfig, Controller, ControllerKind, LoadForceSource, Mode, Parametric, Side,
-    Trajectory,
+    ControlConfig, Controller, ControllerKind, LoadForceSource, Mode, Parametric, Trajectory,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 
-struct SyntheticBoard {
-    now_us: u64,
-    valves: (u8, u8),
-}
-
-impl Board for SyntheticBoard {
-    fn set_valves(&mut self, mask_a: u8, mask_b: u8) {
-        self.valves = (mask_a, mask_b);
-    }
-    fn encoder_counts(&mut self) -> i32 {
-        let t = self.now_us as f64 * 1e-6;
-        (19.0 * (t - 0.05).sin() / 0.036) as i32
-    }
-    fn force_n(&mut self) -> f32 {
-        let t = self.now_us as f32 * 1e-6;
-        40.0 * t.sin()
-    }
-    fn pressure_mpa(&mut self, side: Side) -> f32 {
-        let t = self.now_us as f32 * 1e-6;
-        match side {
-            Side::A => 0.2 + 0.1 * t.sin(),
-            Side::B => 0.2 - 0.1 * t.sin(),
-        }
-    }
-    fn now_us(&self) -> u64 {
-        self.now_us
-    }
+/// One control period later on the crate's test double, with synthetic
+/// readings of a sine-tracking ankle (set outside the timed step).
+fn advance(board: &mut ScriptedBoard) {
+    board.now_us += 1_000;
+    let t = board.now_us as f64 * 1e-6;
+    board.counts = (19.0 * (t - 0.05).sin() / 0.036) as i32;
+    let t = t as f32;
+    board.force_n = 40.0 * t.sin();
+    board.pressure_a_mpa = 0.2 + 0.1 * t.sin();
+    board.pressure_b_mpa = 0.2 - 0.1 * t.sin();
 }
 
 fn running_controller(
     source: LoadForceSource,
     kind: ControllerKind,
-) -> (Controller, SyntheticBoard) {
+) -> (Controller, ScriptedBoard) {
     let mut cfg = ControlConfig::paper(Mode::MultiPma, 4);
     cfg.load_force_source = source;
     cfg.controller = kind;
@@ -66,10 +49,9 @@ fn running_controller(
     .expect("valid trajectory");
     ctl.arm().expect("arm");
     ctl.start().expect("start");
-    let board = SyntheticBoard {
-        now_us: 1_000_000,
-        valves: (0, 0),
-    };
+    let mut board = ScriptedBoard::new();
+    board.now_us = 999_000;
+    advance(&mut board);
     (ctl, board)
 }
 
@@ -92,7 +74,7 @@ fn bench_step(c: &mut Criterion) {
             &format!("step/multi4_sine/{name}/mean_over_pwm_period"),
             |b| {
                 b.iter(|| {
-                    board.now_us += 1_000;
+                    advance(&mut board);
                     black_box(ctl.step(&mut board))
                 })
             },
@@ -105,12 +87,12 @@ fn bench_step(c: &mut Criterion) {
                 b.iter_custom(|iters| {
                     let mut total = std::time::Duration::ZERO;
                     for _ in 0..iters {
-                        board.now_us += 1_000;
+                        advance(&mut board);
                         let t0 = std::time::Instant::now();
                         black_box(ctl.step(&mut board));
                         total += t0.elapsed();
                         for _ in 0..49 {
-                            board.now_us += 1_000;
+                            advance(&mut board);
                             black_box(ctl.step(&mut board));
                         }
                     }
@@ -118,7 +100,7 @@ fn bench_step(c: &mut Criterion) {
                 })
             },
         );
-        black_box(board.valves);
+        black_box(board.last_valves);
     }
 }
 
