@@ -63,9 +63,10 @@ fn free_mb(dir: &std::path::Path) -> u64 {
 #[test]
 fn a_disk_that_fills_during_a_run_fails_it_and_keeps_what_was_recorded() {
     let dir = tempfile::tempdir().expect("temp dir");
-    // The threshold sits 300 MB below today's free space: the run starts,
-    // then a 600 MB file written beside the records crosses it.
-    let min_free_mb = free_mb(dir.path()).saturating_sub(300).to_string();
+    // The threshold sits 1 GB below today's free space (room for whatever
+    // else writes to the disk meanwhile): the run starts, then a 3 GB file
+    // allocated beside the records crosses it.
+    let min_free_mb = free_mb(dir.path()).saturating_sub(1024).to_string();
     let daemon = Daemon::start(
         dir.path(),
         &[
@@ -81,8 +82,8 @@ fn a_disk_that_fills_during_a_run_fails_it_and_keeps_what_was_recorded() {
     daemon.wait_progress(id, 1.0, Duration::from_secs(20));
     let filler = dir.path().join("filler.bin");
     let file = std::fs::File::create(&filler).expect("filler");
-    nix::fcntl::fallocate(&file, nix::fcntl::FallocateFlags::empty(), 0, 600 << 20)
-        .expect("fallocate 600 MB");
+    nix::fcntl::fallocate(&file, nix::fcntl::FallocateFlags::empty(), 0, 3 << 30)
+        .expect("fallocate 3 GB");
     let run = daemon.wait_finished(id, Duration::from_secs(20));
     assert_eq!(run["state"], "failed", "{run}");
     let reason = run["reason"].as_str().unwrap_or_default();
