@@ -28,6 +28,9 @@ fi
 
 export RUSTC=/usr/bin/rustc
 export RUSTC_BOOTSTRAP=1
+# The firmware has its own workspace and target directory, whatever the
+# host build uses (the size check and the PIL tests look there).
+export CARGO_TARGET_DIR="$PWD/firmware/target"
 CARGO=/usr/bin/cargo
 echo "== cross toolchain: $($RUSTC --version), $($CARGO --version)"
 

@@ -23,6 +23,11 @@ measure() { # ELF -> "flash ram"
 : > "$report"
 status=0
 for bin in ankle-pil ankle-stm32f103; do
+    if [ ! -f "$dir/$bin" ]; then
+        echo "FAIL: $dir/$bin is missing (run scripts/cross-build.sh)" >&2
+        status=1
+        continue
+    fi
     read -r flash ram < <(measure "$dir/$bin")
     line=$(awk -v b="$bin" -v f="$flash" -v r="$ram" 'BEGIN {
         printf "%-16s flash %6d B (%5.1f KiB)  static RAM %6d B (%5.1f KiB)", b, f, f / 1024, r, r / 1024 }')
