@@ -20,6 +20,7 @@ measure() { # ELF -> "flash ram"
         END { print flash + 0, ram + 0 }'
 }
 
+mkdir -p "$(dirname "$report")"
 : > "$report"
 status=0
 for bin in ankle-pil ankle-stm32f103; do
