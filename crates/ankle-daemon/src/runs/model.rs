@@ -43,8 +43,10 @@ pub struct RunRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0.0, maximum = 50.0)]
     pub load_kg: Option<f64>,
-    /// Seed of the plant's sensor noise (emulator only; default 1).
+    /// Seed of the plant's sensor noise (emulator only; default 1; at most
+    /// 2⁶³ − 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, maximum = 9_223_372_036_854_775_807_i64)]
     pub seed: Option<u64>,
     /// Gain set of the profile: `simulation` or `experiment` (default: the
     /// profile's default gain set).

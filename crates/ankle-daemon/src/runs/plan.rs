@@ -211,6 +211,11 @@ pub struct PlanError {
     pub message: String,
 }
 
+/// Largest accepted seed: the OpenAPI document's `int64` range (the plant
+/// takes any `u64`, JSON clients and SQLite tools expect a signed 64-bit
+/// integer).
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> PlanError {
     PlanError {
         field: field.into(),
@@ -271,6 +276,12 @@ pub fn build_plan(
         (0.0, MAX_LOAD_KG),
     )?;
     let seed = request.seed.unwrap_or(1);
+    if seed > MAX_SEED {
+        return Err(invalid(
+            "seed",
+            format!("{seed} is beyond the largest seed, {MAX_SEED}"),
+        ));
+    }
     let trajectory = plan_trajectory(profile, &request.trajectory)?;
     let duration_s = request.trajectory.duration_s();
     let limits = plan_limits(&request)?;
@@ -621,6 +632,22 @@ mod tests {
             )
             .as_deref(),
             Some("load_kg")
+        );
+        // The document's int64 range: 2^63 is refused, 2^63 - 1 taken.
+        assert_eq!(
+            field_of(
+                serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 5.0),
+                "seed": 9_223_372_036_854_775_808_u64})
+            )
+            .as_deref(),
+            Some("seed")
+        );
+        assert_eq!(
+            field_of(
+                serde_json::json!({"profile": "multi-pma-4", "trajectory": sine(20.0, 5.0),
+                "seed": 9_223_372_036_854_775_807_u64})
+            ),
+            None
         );
     }
 }
