@@ -5,7 +5,7 @@
 //! Eq 9 with the drive torque T = r (F_A − F_B) (eq 18) read by the force
 //! transducer, solved for the gravity term:
 //!
-//! G sin θ = r F_meas − J θ̈ − c θ̇,  G = ((m1 + 2 m2) / 2) g d1 (eq 11).
+//! G sin θ = r F_meas − J θ̈ − c θ̇,  G = ((m1 + 2 m2) / 2) g d1 (T_m, defined with eq 10).
 //!
 //! G is the one unknown that matters: the load m2 enters T_m through G and J
 //! through 4 m2 d1² / 4 = m2 d1² (eq 10), and at the bench's speeds the
@@ -96,7 +96,7 @@ impl LoadEstimator {
         );
     }
 
-    /// Ĝ, the gravity torque amplitude ((m1 + 2 m2)/2) g d1 (eq 11), N·m.
+    /// Ĝ, the gravity torque amplitude ((m1 + 2 m2)/2) g d1 (T_m, defined with eq 10), N·m.
     pub fn gravity_coefficient_nm(&self) -> f32 {
         self.gravity_nm
     }
@@ -134,7 +134,7 @@ impl LoadEstimator {
     }
 }
 
-/// G = ((m1 + 2 m2) / 2) g d1 of eq 11, N·m.
+/// G = ((m1 + 2 m2) / 2) g d1 of eq 10 (T_m), N·m.
 pub fn gravity_coefficient_nm(load: &LoadModel) -> f32 {
     (load.foot_mass_kg + 2.0 * load.load_mass_kg) / 2.0 * GRAVITY_M_S2 * load.sole_distance_m
 }
@@ -144,7 +144,7 @@ mod tests {
     use super::*;
     use crate::pma::LoadTorque;
 
-    /// G for 3 kg: (0.5 + 6) / 2 · 9.81 · 0.172 = 5.4839 N·m (eq 11 by hand).
+    /// G for 3 kg: (0.5 + 6) / 2 · 9.81 · 0.172 = 5.4839 N·m (eq 10 by hand).
     #[test]
     fn gravity_coefficient_is_eq_11() {
         let g = gravity_coefficient_nm(&LoadModel::paper(3.0));

@@ -30,7 +30,7 @@ pub trait PmaForce {
 /// Eq 9–11 on a [`LoadModel`].
 pub trait LoadTorque {
     /// Gravity torque of foot and load, T_m(θ) = ((m1 + 2 m2) / 2) g d1 sin θ
-    /// (eq 11), N·m; positive for θ > 0 (it pulls the ankle back to 0).
+    /// (defined with eq 10), N·m; positive for θ > 0 (it pulls the ankle back to 0).
     fn gravity_torque_nm(&self, angle_deg: f32) -> f32;
     /// Torque the drive must give to follow θd: T = T_m(θ) + J θ̈d + c θ̇d
     /// (eq 9 solved for T, with the disturbance τ_d = 0), N·m.
