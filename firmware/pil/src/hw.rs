@@ -114,6 +114,12 @@ impl Uart {
         cortex_m::peripheral::NVIC::mask(self.irq);
     }
 
+    /// Forget a pending receive interrupt (after emptying the FIFO, whose
+    /// request line is then low; while bytes wait it pends again at once).
+    pub fn unpend(self) {
+        cortex_m::peripheral::NVIC::unpend(self.irq);
+    }
+
     /// Let it end a WFI again.
     pub fn unmute(self) {
         cortex_m::peripheral::NVIC::unpend(self.irq);
@@ -172,8 +178,18 @@ pub fn reset() -> ! {
 }
 
 /// End QEMU (semihosting exit): the plant is gone.
+///
+/// The message goes out in one `SYS_WRITE0` whatever becomes of it:
+/// `hprintln!` retries a write until the host takes every byte, and the
+/// host's stdout is a pipe to the plant, which is gone — QEMU would spin
+/// on `EPIPE` for ever instead of exiting (an orphan burning a core).
 pub fn exit_plant_gone() -> ! {
-    cortex_m_semihosting::hprintln!("ankle-pil: the plant link is silent; exiting");
+    const MESSAGE: &[u8] = b"ankle-pil: the plant link is silent; exiting\n\0";
+    // SAFETY: SYS_WRITE0 reads the NUL-terminated string at the pointer,
+    // a static here; the call has no other effect on the target.
+    unsafe {
+        cortex_m_semihosting::syscall1!(WRITE0, MESSAGE.as_ptr());
+    }
     cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
     #[allow(clippy::empty_loop)]
     loop {}

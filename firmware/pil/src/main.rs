@@ -69,7 +69,7 @@ fn main() -> ! {
     let mut core = cortex_m::Peripherals::take().unwrap_or_else(|| hw::exit_plant_gone());
     hw::init_clocks();
     hw::start_cycle_counter(&mut core.SYST);
-    let mut plant = PlantLink::new(hw::UART1);
+    let mut plant = PlantLink::new(hw::UART1, link::HostRx::new(hw::UART0));
     let (epoch_bench_us, previous_boots) = match plant.request(McuToPlant::boot()) {
         PlantToMcu::Booted {
             bench_time_us,
@@ -102,7 +102,7 @@ fn main() -> ! {
 impl Pil {
     /// Handle every complete host frame waiting on UART0.
     fn host_frames(&mut self) {
-        while let Some(byte) = self.out.uart().try_read() {
+        while let Some(byte) = self.plant.host_rx.next_byte() {
             let Some(Ok(envelope)) = self.decoder.feed(byte) else {
                 continue;
             };

@@ -4,6 +4,7 @@ use ankle_protocol::plant_link::{McuToPlant, PLANT_LINK_MAX_FRAME_LEN, PlantToMc
 use ankle_protocol::{FrameDecoder, SeqCounter, encode_frame};
 
 use crate::hw::{self, Uart};
+use crate::link::HostRx;
 
 /// Wake-ups of the plant-link wait without a byte after which the plant
 /// counts as gone and the firmware ends QEMU (semihosting exit). Each
@@ -19,16 +20,20 @@ pub struct PlantLink {
     uart: Uart,
     decoder: FrameDecoder<PlantToMcu, PLANT_LINK_MAX_FRAME_LEN>,
     seq: SeqCounter,
+    /// The bench link's receiver, kept draining while the plant is awaited.
+    pub host_rx: HostRx,
 }
 
 impl PlantLink {
-    /// The link on `uart` (initialised).
-    pub fn new(uart: Uart) -> Self {
+    /// The link on `uart` (initialised); `host_rx` is drained while the
+    /// plant is awaited.
+    pub fn new(uart: Uart, host_rx: HostRx) -> Self {
         uart.init();
         Self {
             uart,
             decoder: FrameDecoder::new(),
             seq: SeqCounter::new(),
+            host_rx,
         }
     }
 
@@ -39,9 +44,6 @@ impl PlantLink {
             self.uart.write_all(frame);
         }
         let mut silent = 0u32;
-        // Host bytes waiting on UART0 must not end every WFI while the plant
-        // is awaited (they are handled between periods).
-        hw::UART0.mute();
         let _ = hw::systick_wrapped();
         let reply = loop {
             match self.uart.try_read() {
@@ -52,6 +54,15 @@ impl PlantLink {
                     }
                 }
                 None => {
+                    // The host's bytes go on arriving while the plant is
+                    // awaited: into RAM with them (they are handled between
+                    // periods), so that they never wait in UART0's FIFO.
+                    // Only a full ring keeps UART0 from ending the WFI.
+                    if self.host_rx.pump() {
+                        hw::UART0.mute();
+                    }
+                    // Drained: UART0's request line is low, its pending bit may go.
+                    hw::UART0.unpend();
                     self.uart.wait();
                     if self.uart.try_read_pending() || !hw::systick_wrapped() {
                         continue;

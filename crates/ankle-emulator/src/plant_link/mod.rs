@@ -24,6 +24,7 @@ pub mod station;
 use std::io::{BufRead, BufReader, ErrorKind, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -137,11 +138,14 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     let bench_tty = host_slave
         .name()
         .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
+    let to_host = Arc::new(BridgeCounters::default());
+    let to_mcu = Arc::new(BridgeCounters::default());
     bridge(
         uart0_master.try_clone_native()?,
         host_master.try_clone_native()?,
+        to_host.clone(),
     )?;
-    bridge(host_master, uart0_master)?;
+    bridge(host_master, uart0_master, to_mcu.clone())?;
     let qemu = Arc::new(Mutex::new(None));
     start_qemu(args, &firmware, &uart0_tty, &plant_tty, &qemu)?;
     if let Some(link) = &args.link {
@@ -170,14 +174,24 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
         SpeedArg::Realtime => Speed::Realtime,
         SpeedArg::Max => Speed::Max,
     };
-    let result = serve_plant(master, station, speed, &qemu);
+    let bridges = [to_host, to_mcu];
+    let result = serve_plant(master, station, speed, &qemu, &bridges);
     kill_qemu(&qemu);
     drop((slave, uart0_slave, host_slave));
     result
 }
 
+/// What one direction of the UART0 bridge did (for the `link_stats` event).
+#[derive(Debug, Default)]
+struct BridgeCounters {
+    /// Bytes copied.
+    bytes: AtomicU64,
+    /// Time spent waiting for the receiving terminal to take bytes, µs.
+    blocked_us: AtomicU64,
+}
+
 /// Copy every byte from `from` to `to` on a thread of its own.
-fn bridge(mut from: TTYPort, mut to: TTYPort) -> anyhow::Result<()> {
+fn bridge(mut from: TTYPort, mut to: TTYPort, counters: Arc<BridgeCounters>) -> anyhow::Result<()> {
     from.set_timeout(Duration::from_millis(100))?;
     to.set_timeout(Duration::from_millis(100))?;
     std::thread::spawn(move || {
@@ -189,9 +203,13 @@ fn bridge(mut from: TTYPort, mut to: TTYPort) -> anyhow::Result<()> {
                     // A full terminal buffer (a slow reader) times the write
                     // out: wait and go on, never drop or give up.
                     let mut rest = &buf[..n];
+                    let started = Instant::now();
                     while !rest.is_empty() {
                         match to.write(rest) {
-                            Ok(k) => rest = &rest[k..],
+                            Ok(k) => {
+                                counters.bytes.fetch_add(k as u64, Ordering::Relaxed);
+                                rest = &rest[k..];
+                            }
                             Err(e)
                                 if matches!(
                                     e.kind(),
@@ -201,6 +219,10 @@ fn bridge(mut from: TTYPort, mut to: TTYPort) -> anyhow::Result<()> {
                                 ) => {}
                             Err(_) => return,
                         }
+                    }
+                    let waited = started.elapsed().as_micros() as u64;
+                    if waited > 1_000 {
+                        counters.blocked_us.fetch_add(waited, Ordering::Relaxed);
                     }
                 }
                 Err(e)
@@ -284,6 +306,29 @@ struct McuView {
     /// The report of the run that is ending (between `RunEnded` and the
     /// `RunFinished` trace).
     last_report: Option<(RunReport, u32)>,
+    /// Counters since the last `link_stats` event.
+    stats: LoopStats,
+}
+
+/// What the plant loop did since the last `link_stats` event (one a second
+/// of wall time): the evidence of where a slow or stalled PIL run waits.
+#[derive(Debug, Default, Clone, Copy)]
+struct LoopStats {
+    /// Requests from the firmware.
+    requests: u64,
+    /// `Sense` answered with the readings.
+    sensors: u64,
+    /// `Sense` answered `Wait` (the pacing held the period).
+    waits: u64,
+    /// Wall time `Sense` requests were held by the pacing, µs.
+    hold_us: u64,
+    /// Wall time between a reply and the firmware's next request, µs
+    /// (the firmware's turnaround: QEMU, its UARTs and the host frames).
+    turnaround_us: u64,
+    /// Longest such turnaround, µs.
+    turnaround_max_us: u64,
+    /// Largest lead of the MCU clock over the host's acknowledgement seen in a `Sense`, µs.
+    ack_lead_max_us: u64,
 }
 
 /// Answer the firmware's requests until QEMU exits.
@@ -292,6 +337,7 @@ fn serve_plant(
     mut station: Station,
     speed: Speed,
     qemu: &QemuSlot,
+    bridges: &[Arc<BridgeCounters>; 2],
 ) -> anyhow::Result<()> {
     let mut reader = master.try_clone_native()?;
     reader.set_timeout(Duration::from_millis(100))?;
@@ -302,7 +348,13 @@ fn serve_plant(
     let mut view = McuView::default();
     let mut buf = [0u8; 512];
     let mut frame = [0u8; MAX_FRAME_LEN];
+    let mut replied: Option<Instant> = None;
+    let mut stats_at = Instant::now();
     loop {
+        if stats_at.elapsed() >= STATS_EVERY {
+            stats_event(&mut view, station.bench_time_us(), bridges);
+            stats_at = Instant::now();
+        }
         let n = match reader.read(&mut buf) {
             Ok(n) => n,
             Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => 0,
@@ -316,12 +368,41 @@ fn serve_plant(
             let Some(Ok(envelope)) = decoder.feed(byte) else {
                 continue;
             };
+            if let Some(at) = replied.take() {
+                let us = at.elapsed().as_micros() as u64;
+                view.stats.turnaround_us += us;
+                view.stats.turnaround_max_us = view.stats.turnaround_max_us.max(us);
+            }
+            view.stats.requests += 1;
             let reply = handle(&mut station, &mut pacer, &mut view, &envelope.msg);
             let bytes = encode_frame(&seq.envelope(reply), &mut frame)
                 .context("encoding a plant-link reply")?;
             writer.write_all(bytes).context("writing the plant link")?;
+            replied = Some(Instant::now());
         }
     }
+}
+
+/// How often the `link_stats` event is written (wall time).
+const STATS_EVERY: Duration = Duration::from_secs(1);
+
+/// The `link_stats` event: the plant loop's and the UART0 bridge's counters
+/// since the last one.
+fn stats_event(view: &mut McuView, bench_time_us: u64, bridges: &[Arc<BridgeCounters>; 2]) {
+    let s = std::mem::take(&mut view.stats);
+    let take = |c: &BridgeCounters| {
+        json!({
+            "bytes": c.bytes.swap(0, Ordering::Relaxed),
+            "blocked_us": c.blocked_us.swap(0, Ordering::Relaxed),
+        })
+    };
+    event(json!({
+        "event": "link_stats", "bench_time_us": bench_time_us,
+        "requests": s.requests, "sensors": s.sensors, "waits": s.waits,
+        "hold_us": s.hold_us, "turnaround_us": s.turnaround_us,
+        "turnaround_max_us": s.turnaround_max_us, "ack_lead_max_us": s.ack_lead_max_us,
+        "uart0_to_host": take(&bridges[0]), "uart0_to_mcu": take(&bridges[1]),
+    }));
 }
 
 fn qemu_exited(slot: &QemuSlot) -> bool {
@@ -415,9 +496,15 @@ fn sense(
     view: &mut McuView,
     pacing: &Pacing,
 ) -> PlantToMcu {
-    let deadline = Instant::now() + MAX_HOLD;
-    pacer.on_ack(pacing.host_ack_mcu_time_us, Instant::now());
-    loop {
+    let held_since = Instant::now();
+    let deadline = held_since + MAX_HOLD;
+    pacer.on_ack(pacing.host_ack_mcu_time_us, held_since);
+    view.stats.ack_lead_max_us = view.stats.ack_lead_max_us.max(
+        pacing
+            .mcu_time_us
+            .saturating_sub(pacing.host_ack_mcu_time_us),
+    );
+    let reply = loop {
         let now = Instant::now();
         let pace = pacer.next(
             now,
@@ -435,16 +522,22 @@ fn sense(
             }));
         }
         match pace {
-            Pace::Step { .. } => return PlantToMcu::Sensors(station.sense()),
+            Pace::Step { .. } => {
+                view.stats.sensors += 1;
+                break PlantToMcu::Sensors(station.sense());
+            }
             Pace::Wait(d) => {
                 let left = deadline.saturating_duration_since(now);
                 if left.is_zero() {
-                    return PlantToMcu::Wait;
+                    view.stats.waits += 1;
+                    break PlantToMcu::Wait;
                 }
                 std::thread::sleep(d.min(left));
             }
         }
-    }
+    };
+    view.stats.hold_us += held_since.elapsed().as_micros() as u64;
+    reply
 }
 
 /// The `run_finished` event: the firmware's end of run with the plant's
