@@ -1,116 +1,132 @@
 //! The paper's cases on the processor-in-the-loop bench: HTTP → daemon →
 //! PTY → the compiled Cortex-M3 firmware under QEMU (`ankle-daemon
-//! --emulate-pil`) → plant link → `ankle-emulator plant`. Each case gives
-//! the metrics of the offline `ankle-emulator simulate` (the control core on
-//! x86) of the same profile, trajectory, load and seed: same sample count,
-//! angle RMSE, error range and stall time within 1e-6°, the same
-//! recruitment histogram, no sample lost.
+//! --emulate-pil --emulate-speed max`) → plant link → `ankle-emulator
+//! plant`. Each of the seven cases of `reproduce` gives the metrics of the
+//! offline `ankle-emulator simulate` (the control core on x86) of the same
+//! profile, trajectory, load and seed: the same sample count, angle RMSE,
+//! error range and stall time within 1e-6°, the same recruitment
+//! histogram, no sample lost — and, sample for sample, the same control
+//! outputs (valve mask, PMAs recruited per side, PWM duties, flags) and
+//! angles (desired, measured, error).
 //!
-//! The comparison is exact in practice: the plant sends the sensor values
-//! as the `f32` the core reads, and the core's arithmetic is IEEE-754 single
-//! precision on both targets (SSE on x86, compiler-builtins soft-float on
-//! the Cortex-M3, both correctly rounded, no fused multiply-add, the same
-//! `libm` functions), so the telemetry is bit-identical; the tolerance only
-//! covers the host-side metric sums.
+//! Why the Cortex-M3 agrees with x86 to the bit: the plant sends the sensor
+//! values as the `f32`s the core reads (the conversions happen once, in the
+//! plant, as in the virtual bench); the core computes in IEEE-754 binary32
+//! on both targets — SSE on x86-64, compiler-builtins' soft-float on the
+//! Cortex-M3 (no FPU), both correctly rounded for + − × ÷ and √; rustc never
+//! contracts `a * b + c` into a fused multiply-add (`mul_add` is not used);
+//! and the transcendental functions come from the same `libm` crate on both
+//! (the core is `no_std` on x86 too), so every operation rounds the same
+//! way. The run's metrics are computed on the host from the telemetry, so
+//! they are equal to the last bit as well; the 1e-6° tolerance is the
+//! issue's.
 //!
-//! Needs the PIL firmware (`scripts/cross-build.sh`, run by `scripts/test.sh`).
+//! One daemon + one QEMU per profile, the cases in sequence (about 10 s
+//! each at max speed). Needs the PIL firmware (`scripts/cross-build.sh`,
+//! run by `scripts/test.sh`): a missing firmware fails, nothing is skipped.
 
-use std::time::Duration;
+use std::path::Path;
+use std::time::{Duration, Instant};
 
-use ankle_e2e::{Daemon, csv_rows, pil_firmware, profile_path, simulate};
-use serde_json::{Value, json};
+use ankle_e2e::paper_cases::{PaperCase, cases_of};
+use ankle_e2e::{Daemon, csv_rows, pil_firmware, profile_path};
+use serde_json::Value;
 
-struct Case {
-    profile: &'static str,
-    gains: &'static str,
-    amplitude_deg: f64,
-    omega_rad_s: f64,
-}
-
-const DURATION_S: f64 = 12.0;
-const LOAD_KG: f64 = 3.0;
 const SEED: u64 = 1;
 
-/// The seven cases of `reproduce` (simulation and experiment sections).
-const CASES: &[Case] = &[
-    Case {
-        profile: "s-pma",
-        gains: "simulation",
-        amplitude_deg: 20.0,
-        omega_rad_s: 1.0,
-    },
-    Case {
-        profile: "d-pma",
-        gains: "simulation",
-        amplitude_deg: 20.0,
-        omega_rad_s: 1.0,
-    },
-    Case {
-        profile: "multi-pma-4",
-        gains: "simulation",
-        amplitude_deg: 20.0,
-        omega_rad_s: 1.0,
-    },
-    Case {
-        profile: "multi-pma-2",
-        gains: "experiment",
-        amplitude_deg: 20.0,
-        omega_rad_s: 1.0,
-    },
-    Case {
-        profile: "multi-pma-2",
-        gains: "experiment",
-        amplitude_deg: 20.0,
-        omega_rad_s: 2.0,
-    },
-    Case {
-        profile: "multi-pma-4",
-        gains: "experiment",
-        amplitude_deg: 20.0,
-        omega_rad_s: 1.0,
-    },
-    Case {
-        profile: "multi-pma-4",
-        gains: "experiment",
-        amplitude_deg: 20.0,
-        omega_rad_s: 2.0,
-    },
+/// The columns compared sample for sample: (the daemon's CSV, `simulate --csv`).
+const SAME_COLUMNS: [(&str, &str); 9] = [
+    ("valve_mask", "valve_mask"),
+    ("recruited_a", "n_a"),
+    ("recruited_b", "n_b"),
+    ("duty_a_permille", "duty_a_permille"),
+    ("duty_b_permille", "duty_b_permille"),
+    ("flags", "flags"),
+    ("desired_deg", "desired_deg"),
+    ("angle_deg", "actual_deg"),
+    ("error_deg", "error_deg"),
 ];
 
-fn compare(case: &Case, run: &Value, offline: &Value) {
-    let label = format!(
-        "PIL {} {} {}·sin({} t)",
-        case.profile, case.gains, case.amplitude_deg, case.omega_rad_s
-    );
-    assert_eq!(run["state"], "completed", "{label}: {run}");
-    let m = &run["metrics"];
-    assert_eq!(m["samples"], offline["samples"], "{label}: sample count");
-    assert_eq!(
-        m["mcu_reported_samples"], offline["mcu_reported_samples"],
-        "{label}: the MCU's own count"
-    );
-    for key in ["rmse_deg", "err_min_deg", "err_max_deg", "stall_time_s"] {
-        let (Some(a), Some(b)) = (m[key].as_f64(), offline[key].as_f64()) else {
-            panic!(
-                "{label}: {key} missing: PIL {:?} x86 {:?}",
-                m[key], offline[key]
-            );
-        };
-        assert!((a - b).abs() <= 1e-6, "{label}: {key} PIL {a} x86 {b}");
-        eprintln!("{label}: {key} PIL {a} x86 {b} (|Δ| = {:e})", (a - b).abs());
-    }
-    assert_eq!(
-        m["recruitment_histogram"], offline["recruitment_histogram"],
-        "{label}: recruitment"
-    );
-    assert_eq!(m["sequence"]["missing_samples"], 0, "{label}: lost samples");
-    assert_eq!(m["corrupted_frames"], 0, "{label}");
+/// The values of the `names` columns of each row of a CSV text.
+fn columns(csv: &str, names: [&str; 9]) -> Vec<[f64; 9]> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("CSV header").split(',').collect();
+    let index = names.map(|n| {
+        header
+            .iter()
+            .position(|h| *h == n)
+            .unwrap_or_else(|| panic!("no column {n} in {header:?}"))
+    });
+    lines
+        .map(|l| {
+            let fields: Vec<&str> = l.split(',').collect();
+            index.map(|i| {
+                fields[i]
+                    .parse::<f64>()
+                    .unwrap_or_else(|e| panic!("{}: {e} in {l}", header[i]))
+            })
+        })
+        .collect()
 }
 
+/// The PIL run's telemetry (the daemon's CSV) equals `simulate`'s, sample
+/// for sample: the control outputs (valves, recruitment, duties, flags) and
+/// the angles.
+fn assert_same_samples(case: &PaperCase, pil_csv: &str, offline_csv: &Path) {
+    let pil = columns(pil_csv, SAME_COLUMNS.map(|(p, _)| p));
+    let offline_text = std::fs::read_to_string(offline_csv).expect("simulate's CSV");
+    let offline = columns(&offline_text, SAME_COLUMNS.map(|(_, o)| o));
+    assert_eq!(pil.len(), offline.len(), "{}: rows", case.label());
+    for (i, (p, o)) in pil.iter().zip(&offline).enumerate() {
+        assert!(
+            p == o,
+            "{}: sample {i} differs: PIL {p:?} x86 {o:?} (columns {SAME_COLUMNS:?})",
+            case.label()
+        );
+    }
+}
+
+/// Wait for run `id` to end; a run whose sample count stops growing for
+/// [`NO_PROGRESS`] fails the test at once, with the evidence: the bench's
+/// link counters and the plant's last events (pacing, `link_stats`).
+fn wait_finished(daemon: &Daemon, id: i64) -> Value {
+    let mut samples = None;
+    let mut progressed = Instant::now();
+    loop {
+        let run = daemon.run(id);
+        if !matches!(run["state"].as_str(), Some("queued" | "running")) {
+            return run;
+        }
+        let now = run["progress"]["samples"].as_u64();
+        if now != samples {
+            samples = now;
+            progressed = Instant::now();
+        }
+        if progressed.elapsed() > NO_PROGRESS {
+            let plant: Vec<String> = daemon
+                .stderr
+                .snapshot()
+                .into_iter()
+                .filter(|l| l.contains("ankle_emulator") && !l.contains("\"firmware\""))
+                .collect();
+            panic!(
+                "run {id} made no progress for {NO_PROGRESS:?} at {samples:?} samples\n\
+                 bench: {}\nplant's last events:\n{}",
+                daemon.get("/api/v1/bench").text,
+                plant[plant.len().saturating_sub(30)..].join("\n")
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Longest a PIL run may go without a new sample.
+const NO_PROGRESS: Duration = Duration::from_secs(20);
+
 #[test]
-#[ignore = "known failure, work in progress: at --emulate-speed max the PIL bench stops delivering frames after ~1 s of bench time (no fault, QEMU alive); run with --ignored"]
 fn the_seven_paper_cases_on_the_cortex_m3_equal_simulate() {
-    let firmware = pil_firmware();
+    let firmware = pil_firmware().display().to_string();
+    let scratch = tempfile::tempdir().expect("temp dir");
     for profile in ["s-pma", "d-pma", "multi-pma-2", "multi-pma-4"] {
         let dir = tempfile::tempdir().expect("temp dir");
         let plant_profile = format!(
@@ -122,7 +138,7 @@ fn the_seven_paper_cases_on_the_cortex_m3_equal_simulate() {
             &[
                 "--emulate-pil",
                 "--pil-firmware",
-                &firmware.display().to_string(),
+                &firmware,
                 "--emulate-speed",
                 "max",
                 &plant_profile,
@@ -134,24 +150,24 @@ fn the_seven_paper_cases_on_the_cortex_m3_equal_simulate() {
             text.contains("\"ankle-pil\""),
             "the PIL firmware answers: {text}"
         );
-        for case in CASES.iter().filter(|c| c.profile == profile) {
-            let body = json!({
-                "profile": case.profile,
-                "trajectory": {"kind": "sine", "amplitude_deg": case.amplitude_deg,
-                               "omega_rad_s": case.omega_rad_s, "duration_s": DURATION_S},
-                "load_kg": LOAD_KG,
-                "seed": SEED,
-                "gains": case.gains,
-            });
-            let id = daemon.submit(&body);
-            let run = daemon.wait_finished(id, Duration::from_secs(240));
-            let spec = format!("sine:{}:{}", case.amplitude_deg, case.omega_rad_s);
-            let offline = simulate(case.profile, &spec, DURATION_S, LOAD_KG, SEED, case.gains);
-            compare(case, &run, &offline);
+        for case in cases_of(profile) {
+            let id = daemon.submit(&case.request(SEED));
+            let run = wait_finished(&daemon, id);
+            let offline_csv = scratch.path().join(format!("{id}-{profile}.csv"));
+            let offline = case.simulate_to(SEED, Some(&offline_csv));
+            let worst = case.assert_matches("PIL", &run, &offline, 1e-6);
+            let csv = daemon.samples_csv(id);
             assert_eq!(
-                csv_rows(&daemon.samples_csv(id)) as u64,
+                csv_rows(&csv) as u64,
                 run["metrics"]["samples"].as_u64().unwrap_or(0),
                 "one CSV row per sample"
+            );
+            assert_same_samples(case, &csv, &offline_csv);
+            eprintln!(
+                "PIL {}: {} samples, RMSE {} °, largest metric difference to x86 {worst:e}",
+                case.label(),
+                run["metrics"]["samples"],
+                run["metrics"]["rmse_deg"]
             );
         }
     }

@@ -18,6 +18,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 pub mod fake_mcu;
+pub mod paper_cases;
 
 /// The workspace root.
 pub fn workspace() -> PathBuf {
@@ -495,8 +496,26 @@ pub fn simulate(
     seed: u64,
     gains: &str,
 ) -> Value {
-    let out = Command::new(bin("ankle-emulator"))
-        .arg("simulate")
+    simulate_to(profile, trajectory, duration_s, load_kg, seed, gains, None)
+}
+
+/// [`simulate`], also writing its per-sample CSV to `csv` when given.
+pub fn simulate_to(
+    profile: &str,
+    trajectory: &str,
+    duration_s: f64,
+    load_kg: f64,
+    seed: u64,
+    gains: &str,
+    csv: Option<&Path>,
+) -> Value {
+    let mut cmd = Command::new(bin("ankle-emulator"));
+    if let Some(csv) = csv {
+        cmd.arg("simulate").arg("--csv").arg(csv);
+    } else {
+        cmd.arg("simulate");
+    }
+    let out = cmd
         .arg("--profile")
         .arg(profile_path(profile))
         .args(["--trajectory", trajectory])
