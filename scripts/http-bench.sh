@@ -30,6 +30,7 @@ cleanup() {
     for p in "${sse_pids[@]}"; do kill "$p" 2>/dev/null || true; done
     kill -TERM "$daemon_pid" 2>/dev/null || true
     wait "$daemon_pid" 2>/dev/null || true
+    [ -n "${HTTP_BENCH_LOG:-}" ] && cp "$data/daemon.log" "$HTTP_BENCH_LOG"
     rm -rf "$data"
 }
 trap cleanup EXIT

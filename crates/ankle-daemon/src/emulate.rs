@@ -8,6 +8,14 @@
 //! `<data-dir>/emulator.pty` (`--link`); the daemon's link opens that path
 //! like any serial device. If the child exits it is started again after a
 //! second (the link reconnects by itself); it is killed when the daemon stops.
+//!
+//! A realtime `serve` child is the virtual MCU: it runs under `SCHED_FIFO`
+//! at [`EMULATOR_RT_PRIORITY`] where the OS permits it (started from a
+//! short-lived thread of that policy, which the child and all its threads
+//! inherit), so a loaded host cannot starve the emulator's reading of the
+//! heartbeats and trip its watchdog for a stall no real MCU has. At `--speed
+//! max` (it runs flat out, paced by the host) and for the PIL bench (QEMU)
+//! the child keeps the normal policy.
 
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -19,6 +27,8 @@ use tokio::process::{Child, Command};
 use tokio::sync::watch;
 
 use crate::cli::EmulateSpeed;
+use crate::link::Scheduling;
+use crate::link::priority::{EMULATOR_RT_PRIORITY, raise_current_thread};
 
 /// Which emulated bench.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -192,9 +202,13 @@ async fn start(spec: &EmulatorSpec) -> anyhow::Result<Child> {
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .kill_on_drop(true);
-    let mut child = cmd
-        .spawn()
-        .with_context(|| format!("cannot start {}", spec.bin.display()))?;
+    let realtime = spec.mode == EmulatorMode::Serve && spec.speed == EmulateSpeed::Realtime;
+    let mut child = if realtime {
+        spawn_real_time(&mut cmd, EMULATOR_RT_PRIORITY)
+    } else {
+        cmd.spawn()
+    }
+    .with_context(|| format!("cannot start {}", spec.bin.display()))?;
     forward_lines(child.stdout.take(), "stdout");
     forward_lines(child.stderr.take(), "stderr");
     for _ in 0..200 {
@@ -211,6 +225,36 @@ async fn start(spec: &EmulatorSpec) -> anyhow::Result<Child> {
         "ankle-emulator did not create {} within 10 s",
         spec.link_path.display()
     )
+}
+
+/// Spawn `cmd` from a short-lived thread under `SCHED_FIFO` at `priority`:
+/// the child inherits the policy of the thread that forks it (for all of its
+/// threads). Refused by the OS, the child is started at the normal policy
+/// and a warning says so.
+fn spawn_real_time(cmd: &mut Command, priority: u8) -> std::io::Result<Child> {
+    let runtime = tokio::runtime::Handle::current();
+    let spawned = std::thread::scope(|scope| {
+        scope
+            .spawn(|| {
+                // The child's exit is reaped by this runtime.
+                let _entered = runtime.enter();
+                let scheduling = raise_current_thread(priority);
+                (cmd.spawn(), scheduling)
+            })
+            .join()
+    });
+    match spawned {
+        Ok((child, scheduling)) => {
+            match &scheduling {
+                Scheduling::Fifo { .. } => tracing::info!("ankle-emulator: {scheduling}"),
+                Scheduling::Normal { .. } => tracing::warn!(
+                    "ankle-emulator: {scheduling}; its watchdog may trip on a loaded machine"
+                ),
+            }
+            child
+        }
+        Err(_) => Err(std::io::Error::other("the spawning thread panicked")),
+    }
 }
 
 fn forward_lines<R: tokio::io::AsyncRead + Unpin + Send + 'static>(

@@ -28,7 +28,7 @@ pub async fn health(State(s): State<AppState>) -> Json<Health> {
     Json(Health {
         status: "ok".into(),
         version: env!("CARGO_PKG_VERSION").into(),
-        bench_connected: s.link.health().state.is_connected(),
+        bench_connected: s.link.state().is_connected(),
     })
 }
 

@@ -1,12 +1,26 @@
-//! Link state and health counters, as `GET /api/v1/bench` shows them.
+//! Link state and health counters, as `GET /api/v1/bench` shows them, and
+//! how the link publishes them.
+//!
+//! The link thread is the only writer ([`HealthWriter`]); readers (the HTTP
+//! handlers of `/bench` and `/health`, SSE, the run manager) hold a
+//! [`HealthReader`]. Publishing is lock-free (`arc-swap`): the writer swaps
+//! in a new immutable snapshot and never waits for a reader, however many
+//! there are and however long they hold an old snapshot (a preempted HTTP
+//! worker cannot delay the heartbeat, as one holding a mutex could). The
+//! slow-changing part (state, firmware, history) is re-published only when
+//! it changes; the session's counters, after every read, are a small `Copy`
+//! value next to it, so both are always seen together.
 
 use std::collections::VecDeque;
+use std::sync::Arc;
 
 use ankle_protocol::{HelloReply, SCHEMA_FINGERPRINT};
+use arc_swap::ArcSwap;
 use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::SessionCounters;
+use super::priority::Scheduling;
 use crate::store::now_rfc3339;
 
 /// Entries kept in [`LinkHealth::history`].
@@ -171,6 +185,10 @@ pub struct LinkHealth {
     /// Longest time between two heartbeats the host sent in the current (or
     /// last) session, µs — the host's side of the MCU watchdog.
     pub heartbeat_worst_gap_us: u64,
+    /// How the host's link thread (which sends the heartbeat) is scheduled:
+    /// `fifo` (real-time priority) or `normal` with the reason the real-time
+    /// policy was refused — then the heartbeat may come late under heavy load.
+    pub scheduling: Scheduling,
     /// The link's last events, oldest first (at most [`HISTORY_LEN`]).
     #[schema(value_type = Vec<LinkHistoryEntry>)]
     pub history: VecDeque<LinkHistoryEntry>,
@@ -194,6 +212,7 @@ impl LinkHealth {
             handshake_failures: 0,
             silent_ms: None,
             heartbeat_worst_gap_us: 0,
+            scheduling: Scheduling::default(),
             history: VecDeque::new(),
             closed: LinkTotals::default(),
         }
@@ -266,5 +285,185 @@ impl LinkHealth {
         self.rtt_us = None;
         self.last_error = Some(reason.to_owned());
         self.note(format!("down: {reason}"));
+    }
+}
+
+/// One published state of the link: the slow-changing part and, while a
+/// session is up, its counters.
+#[derive(Debug)]
+struct Published {
+    status: Arc<LinkHealth>,
+    live: Option<SessionCounters>,
+}
+
+/// The link's side: the only writer of the link's health.
+#[derive(Debug)]
+pub(crate) struct HealthWriter {
+    /// The writer's own copy, changed in place.
+    master: LinkHealth,
+    /// The last published copy of `master`.
+    status: Arc<LinkHealth>,
+    /// The current session's counters, folded into `master` at its end.
+    live: Option<SessionCounters>,
+    shared: Arc<ArcSwap<Published>>,
+}
+
+/// A reader of the link's health (cheap to clone; never blocks the link).
+#[derive(Debug, Clone)]
+pub(crate) struct HealthReader(Arc<ArcSwap<Published>>);
+
+impl HealthWriter {
+    /// The health of a link to `target` that has not connected yet, and its reader.
+    pub(crate) fn new(target: String) -> (Self, HealthReader) {
+        let status = Arc::new(LinkHealth::new(target));
+        let shared = Arc::new(ArcSwap::from_pointee(Published {
+            status: status.clone(),
+            live: None,
+        }));
+        let writer = Self {
+            master: (*status).clone(),
+            status,
+            live: None,
+            shared: shared.clone(),
+        };
+        (writer, HealthReader(shared))
+    }
+
+    /// Change the slow-changing part (state, history …) and publish it.
+    pub(crate) fn update(&mut self, f: impl FnOnce(&mut LinkHealth)) {
+        f(&mut self.master);
+        self.status = Arc::new(self.master.clone());
+        self.publish();
+    }
+
+    /// Publish the session's counters (after every read and heartbeat).
+    pub(crate) fn live(&mut self, counters: &SessionCounters) {
+        self.live = Some(*counters);
+        self.publish();
+    }
+
+    /// The session ended with these counters: freeze them into the totals.
+    pub(crate) fn end_session(&mut self, counters: &SessionCounters) {
+        self.live = None;
+        self.update(|h| {
+            h.live(counters);
+            h.end_session();
+        });
+    }
+
+    fn publish(&self) {
+        self.shared.store(Arc::new(Published {
+            status: self.status.clone(),
+            live: self.live,
+        }));
+    }
+}
+
+impl HealthReader {
+    /// The whole state and counters, as one consistent snapshot.
+    pub(crate) fn snapshot(&self) -> LinkHealth {
+        let p = self.0.load();
+        let mut h = (*p.status).clone();
+        if let Some(c) = &p.live {
+            h.live(c);
+        }
+        h
+    }
+
+    /// Just the connection state (no copy of the rest).
+    pub(crate) fn state(&self) -> LinkState {
+        self.0.load().status.state
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    use super::*;
+
+    fn counters(rx_bytes: u64) -> SessionCounters {
+        let mut c = SessionCounters::default();
+        c.rx.bytes = rx_bytes;
+        c
+    }
+
+    /// The property the heartbeat depends on: with every reader holding a
+    /// snapshot (parked, as a preempted HTTP worker would be), the link's
+    /// publishing goes on — a writer that waited for a reader (a mutex)
+    /// would never get through, and this test would fail at the bound
+    /// below, which only tells a hang from progress (it is no speed target).
+    #[test]
+    fn publishing_never_waits_for_readers_holding_snapshots() {
+        let (mut writer, reader) = HealthWriter::new("test".into());
+        writer.live(&counters(1));
+        let (release_tx, release_rx) = mpsc::channel::<()>();
+        let release_rx = Arc::new(std::sync::Mutex::new(release_rx));
+        let (held_tx, held_rx) = mpsc::channel();
+        let readers: Vec<_> = (0..8)
+            .map(|_| {
+                let reader = reader.clone();
+                let held_tx = held_tx.clone();
+                let release_rx = release_rx.clone();
+                std::thread::spawn(move || {
+                    // Guards (arc-swap's fast, borrowed reads) beyond its
+                    // per-thread slots, and owned snapshots.
+                    let guards: Vec<_> = (0..32).map(|_| reader.0.load()).collect();
+                    let owned = reader.0.load_full();
+                    let seen = reader.snapshot().counters.rx_bytes;
+                    held_tx.send(()).expect("test alive");
+                    let _ = release_rx.lock().expect("not poisoned").recv();
+                    // What a reader holds does not change under it.
+                    assert!(guards.iter().all(|g| g.live.map(|c| c.rx.bytes) == Some(1)));
+                    assert_eq!(owned.live.map(|c| c.rx.bytes), Some(1));
+                    seen
+                })
+            })
+            .collect();
+        for _ in 0..8 {
+            held_rx.recv().expect("reader started");
+        }
+        let (done_tx, done_rx) = mpsc::channel();
+        let publisher = std::thread::spawn(move || {
+            for i in 2..=10_000 {
+                writer.live(&counters(i));
+                if i % 1000 == 0 {
+                    writer.update(|h| h.liveness(LinkState::Stale, i));
+                }
+            }
+            done_tx.send(()).expect("test alive");
+            writer
+        });
+        let published = done_rx.recv_timeout(Duration::from_secs(60));
+        drop(release_tx);
+        assert!(
+            published.is_ok(),
+            "the link's publish waited for readers holding snapshots"
+        );
+        let writer = publisher.join().expect("publisher");
+        for r in readers {
+            assert_eq!(r.join().expect("reader"), 1);
+        }
+        let now = reader.snapshot();
+        assert_eq!(now.counters.rx_bytes, 10_000);
+        assert_eq!(now.state, LinkState::Stale);
+        assert_eq!(reader.state(), LinkState::Stale);
+        drop(writer);
+    }
+
+    #[test]
+    fn a_session_end_freezes_its_counters_into_the_totals() {
+        let (mut writer, reader) = HealthWriter::new("test".into());
+        writer.live(&counters(100));
+        assert_eq!(reader.snapshot().counters.rx_bytes, 100);
+        writer.end_session(&counters(150));
+        writer.update(|h| h.disconnected("gone"));
+        let h = reader.snapshot();
+        assert_eq!(h.counters.rx_bytes, 150);
+        assert_eq!(h.state, LinkState::Disconnected);
+        // The next session counts on from the totals.
+        writer.live(&counters(7));
+        assert_eq!(reader.snapshot().counters.rx_bytes, 157);
     }
 }

@@ -30,13 +30,18 @@
 //!
 //! Commands go through the typed [`BenchClient`]; each waits for the answer
 //! of its own kind, matched by sequence number.
+//!
+//! Nothing the HTTP side does can hold the link thread: it runs under a
+//! real-time scheduling policy where the OS allows it ([`priority`]), and
+//! its health is published lock-free ([`health`]: readers never block the
+//! writer). It takes no lock that any other thread holds.
 
 mod client;
 mod health;
+pub mod priority;
 mod transport;
 
 use std::collections::VecDeque;
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use ankle_protocol::{
@@ -48,6 +53,8 @@ use tokio::sync::{mpsc, oneshot};
 
 pub use client::{BenchClient, BenchError, ChunkWindow, CommandName};
 pub use health::{FirmwareInfo, LinkHealth, LinkState, LinkTotals};
+use health::{HealthReader, HealthWriter};
+pub use priority::Scheduling;
 pub use transport::{LinkTarget, open_transport};
 
 /// Heartbeat period (wall clock).
@@ -69,6 +76,9 @@ pub const RESET_SEQ_BACK: i32 = 1_000;
 const BACKLOG_MAX: usize = 4096;
 /// `Hello` is repeated this often until answered.
 const HELLO_RESEND: Duration = Duration::from_millis(300);
+/// A gap between two heartbeats longer than this is logged (a warning: the
+/// MCU's watchdog is 90 ms by default).
+const HEARTBEAT_LATE_WARN: Duration = Duration::from_millis(40);
 /// A heartbeat also goes out whenever this much new bench time has been received, µs.
 pub const ACK_STEP_US: u64 = 10_000;
 /// How long the MCU has to answer `Hello`.
@@ -211,7 +221,7 @@ struct Command {
 #[derive(Debug, Clone)]
 pub struct LinkHandle {
     commands: mpsc::Sender<Command>,
-    health: Arc<Mutex<LinkHealth>>,
+    health: HealthReader,
 }
 
 impl std::fmt::Debug for Command {
@@ -239,7 +249,7 @@ impl LinkHandle {
         waiter: Waiter,
         rx: oneshot::Receiver<Result<T, LinkError>>,
     ) -> Result<T, LinkError> {
-        if !self.health().state.is_up() {
+        if !self.state().is_up() {
             return Err(LinkError::NotConnected);
         }
         self.commands
@@ -253,30 +263,42 @@ impl LinkHandle {
         }
     }
 
-    /// Snapshot of the link's state and counters.
+    /// Snapshot of the link's state and counters (lock-free: never delays
+    /// the link).
     pub fn health(&self) -> LinkHealth {
-        self.health
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .clone()
+        self.health.snapshot()
+    }
+
+    /// The link's connection state alone (lock-free, no copy of the rest).
+    pub fn state(&self) -> LinkState {
+        self.health.state()
     }
 }
 
 /// Start the link task on `target`; its events go to `events`.
 pub fn spawn_link(target: LinkTarget, events: mpsc::Sender<LinkEvent>) -> LinkHandle {
-    let health = Arc::new(Mutex::new(LinkHealth::new(target.to_string())));
+    let (writer, health) = HealthWriter::new(target.to_string());
     let (commands, command_rx) = mpsc::channel(256);
-    let task = LinkTask {
+    let mut task = LinkTask {
         target,
         events,
         commands: command_rx,
-        health: health.clone(),
+        health: writer,
     };
-    // The link runs on a thread of its own: whatever the rest of the daemon
-    // does (SQLite, HTTP, CSV), the heartbeat keeps its period.
+    // The link runs on a thread of its own, real-time where permitted:
+    // whatever the rest of the daemon does (SQLite, HTTP, SSE, CSV) and
+    // whatever else the machine runs, the heartbeat keeps its period.
     let spawned = std::thread::Builder::new()
         .name("bench-link".into())
         .spawn(move || {
+            let scheduling = priority::raise_current_thread(priority::LINK_RT_PRIORITY);
+            match &scheduling {
+                Scheduling::Fifo { .. } => tracing::info!("link thread: {scheduling}"),
+                Scheduling::Normal { .. } => tracing::warn!(
+                    "link thread: {scheduling}; the heartbeat may come late on a loaded machine"
+                ),
+            }
+            task.health.update(|h| h.scheduling = scheduling);
             match tokio::runtime::Builder::new_current_thread()
                 .enable_all()
                 .build()
@@ -295,7 +317,7 @@ struct LinkTask {
     target: LinkTarget,
     events: mpsc::Sender<LinkEvent>,
     commands: mpsc::Receiver<Command>,
-    health: Arc<Mutex<LinkHealth>>,
+    health: HealthWriter,
 }
 
 enum SessionEnd {
@@ -306,8 +328,8 @@ enum SessionEnd {
 }
 
 impl LinkTask {
-    fn update(&self, f: impl FnOnce(&mut LinkHealth)) {
-        f(&mut self.health.lock().unwrap_or_else(|e| e.into_inner()));
+    fn update(&mut self, f: impl FnOnce(&mut LinkHealth)) {
+        self.health.update(f);
     }
 
     async fn run(mut self) {
@@ -350,10 +372,7 @@ impl LinkTask {
         let mut session = Session::new(reader, writer);
         let end = self.session_inner(&mut session).await;
         // Counted from the first byte, handshake included.
-        self.update(|h| {
-            h.live(&session.counters());
-            h.end_session();
-        });
+        self.health.end_session(&session.counters());
         if let SessionEnd::Lost(reason) = &end
             && session.handshaken
             && self
@@ -371,11 +390,8 @@ impl LinkTask {
         &mut self,
         session: &mut Session<R, W>,
     ) -> SessionEnd {
-        let health = self.health.clone();
-        let hello = match session
-            .handshake(|c| health.lock().unwrap_or_else(|e| e.into_inner()).live(c))
-            .await
-        {
+        let health = &mut self.health;
+        let hello = match session.handshake(|c| health.live(c)).await {
             Ok(hello) => hello,
             Err(reason) => {
                 self.update(|h| h.handshake_failed());
@@ -428,10 +444,10 @@ impl LinkTask {
                     if now != liveness {
                         liveness = now;
                         let silent_ms = silent.as_millis() as u64;
-                        self.update(|h| h.liveness(now, silent_ms));
+                        self.health.update(|h| h.liveness(now, silent_ms));
                         backlog.push_back(Delivery::Event(LinkEvent::Liveness { state: now, silent_ms }));
                     }
-                    self.update(|h| h.live(&s.counters()));
+                    self.health.live(&s.counters());
                 }
                 cmd = self.commands.recv() => {
                     let Some(cmd) = cmd else { return SessionEnd::Shutdown };
@@ -485,7 +501,7 @@ impl LinkTask {
                             break;
                         }
                     }
-                    self.update(|h| h.live(&s.counters()));
+                    self.health.live(&s.counters());
                     if let Some(why) = ended {
                         break SessionEnd::Lost(why);
                     }
@@ -628,9 +644,16 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
     async fn heartbeat(&mut self) -> Result<(), String> {
         let now = Instant::now();
         if let Some(last) = self.last_heartbeat {
-            self.heartbeat_worst_gap_us = self
-                .heartbeat_worst_gap_us
-                .max(now.duration_since(last).as_micros() as u64);
+            let gap = now.duration_since(last);
+            let gap_us = gap.as_micros() as u64;
+            // Logged when late and a new worst of the session (bounded).
+            if gap >= HEARTBEAT_LATE_WARN && gap_us > self.heartbeat_worst_gap_us {
+                tracing::warn!(
+                    "heartbeat late: {:.1} ms since the previous one (period {HEARTBEAT_PERIOD:?})",
+                    gap.as_secs_f64() * 1e3
+                );
+            }
+            self.heartbeat_worst_gap_us = self.heartbeat_worst_gap_us.max(gap_us);
         }
         self.last_heartbeat = Some(now);
         let ack = self.newest_mcu_time_us;
