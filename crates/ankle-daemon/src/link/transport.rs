@@ -1,11 +1,36 @@
-//! Opening the byte stream to the MCU: a serial device (or pseudo-terminal)
-//! through tokio-serial, or a TCP connection.
+//! Opening the byte stream to the MCU: a serial device (or pseudo-terminal),
+//! or a TCP connection.
+//!
+//! A serial device is served by two threads of blocking I/O of its own
+//! ([`serial_bridge`]), and the link's runtime sees only an in-memory pipe:
+//! the thread that sends the heartbeat never polls or reads a tty. That is
+//! deliberate. On Linux, `poll` and `read` on a tty (`n_tty_poll`,
+//! `n_tty_read`) wait for the tty's receive work (`flush_to_ldisc`, run by an
+//! `events_unbound` kworker at the normal priority) — measured: a real-time
+//! link thread sat in that wait (`__flush_work`, state D) for up to 400 ms
+//! with the machine's cores saturated, so the heartbeat was late although
+//! the thread had the CPU whenever it could run. A plain `write(2)` to the tty
+//! never waits for that work, so the writer thread (real-time, like the
+//! link) sends each frame when the link hands it over.
 
 use std::fmt;
+use std::io::{Read, Write};
+use std::os::unix::fs::OpenOptionsExt;
 use std::pin::Pin;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
-use tokio::io::{AsyncRead, AsyncWrite};
-use tokio_serial::SerialPortBuilderExt;
+use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt, DuplexStream};
+
+use super::priority::{LINK_RT_PRIORITY, raise_current_thread};
+
+/// How long the serial reader waits for bytes before it looks whether the
+/// session ended (its thread then exits and closes its descriptor).
+const SERIAL_READ_TIMEOUT: Duration = Duration::from_millis(50);
+/// Bytes the in-memory pipe between the serial threads and the link holds
+/// in each direction (the tty's own buffers come behind it).
+const BRIDGE_BUFFER: usize = 64 * 1024;
 
 /// Where the bench is.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -40,17 +65,119 @@ pub async fn open_transport(target: &LinkTarget) -> std::io::Result<Pin<Box<dyn 
         LinkTarget::Serial { path, baud } => {
             // Not exclusive: a virtual MCU keeps its own handle on the slave
             // side of its pseudo-terminal, and a restarted daemon must be
-            // able to open it again.
-            let port = tokio_serial::new(path, *baud)
+            // able to open it again. This open sets the line (raw, 8N1, baud).
+            let reader = tokio_serial::new(path, *baud)
                 .exclusive(false)
-                .open_native_async()
+                .timeout(SERIAL_READ_TIMEOUT)
+                .open_native()
                 .map_err(std::io::Error::other)?;
-            Ok(Box::pin(port))
+            // A second, plain descriptor of the same line for writing: its
+            // writes are bare write(2) calls, never preceded by a poll.
+            let writer = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .custom_flags(nix::fcntl::OFlag::O_NOCTTY.bits())
+                .open(path)?;
+            Ok(Box::pin(serial_bridge(reader, writer)?))
         }
         LinkTarget::Tcp(addr) => {
             let stream = tokio::net::TcpStream::connect(addr).await?;
             stream.set_nodelay(true)?;
             Ok(Box::pin(stream))
         }
+    }
+}
+
+/// Serve a serial line through two threads of blocking I/O, returning the
+/// link's end of an in-memory pipe. The reader thread forwards what the line
+/// receives; the writer thread writes what the link sends, frame by frame as
+/// handed over. When the link drops its end, the writer thread ends, and the
+/// reader thread within [`SERIAL_READ_TIMEOUT`]; when the line fails or
+/// closes, the link reads EOF (the reason is logged here).
+fn serial_bridge(
+    mut line_in: impl Read + Send + 'static,
+    mut line_out: impl Write + Send + 'static,
+) -> std::io::Result<DuplexStream> {
+    let (link_end, bridge_end) = tokio::io::duplex(BRIDGE_BUFFER);
+    let (mut from_link, mut to_link) = tokio::io::split(bridge_end);
+    let ended = Arc::new(AtomicBool::new(false));
+    let writer_ended = ended.clone();
+    std::thread::Builder::new()
+        .name("bench-link-tx".into())
+        .spawn(move || {
+            raise_current_thread(LINK_RT_PRIORITY);
+            let mut buf = vec![0u8; 4096];
+            loop {
+                let n = match futures::executor::block_on(from_link.read(&mut buf)) {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => n,
+                };
+                if let Err(e) = line_out.write_all(&buf[..n]) {
+                    tracing::warn!("serial write failed: {e}");
+                    break;
+                }
+            }
+            writer_ended.store(true, Ordering::Release);
+        })?;
+    std::thread::Builder::new()
+        .name("bench-link-rx".into())
+        .spawn(move || {
+            raise_current_thread(LINK_RT_PRIORITY);
+            let mut buf = vec![0u8; 4096];
+            while !ended.load(Ordering::Acquire) {
+                let n = match line_in.read(&mut buf) {
+                    Ok(0) => break,
+                    Ok(n) => n,
+                    Err(e)
+                        if matches!(
+                            e.kind(),
+                            std::io::ErrorKind::TimedOut
+                                | std::io::ErrorKind::WouldBlock
+                                | std::io::ErrorKind::Interrupted
+                        ) =>
+                    {
+                        continue;
+                    }
+                    Err(e) => {
+                        tracing::warn!("serial read failed: {e}");
+                        break;
+                    }
+                };
+                if futures::executor::block_on(to_link.write_all(&buf[..n])).is_err() {
+                    break;
+                }
+            }
+        })?;
+    Ok(link_end)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bridge carries both directions, in order, and ends the link's
+    /// stream (EOF) when the line closes.
+    #[tokio::test]
+    async fn the_serial_bridge_carries_both_ways_and_ends_with_the_line() {
+        let (line_rx, mut mcu_tx) = std::io::pipe().expect("pipe");
+        let (mut mcu_rx, line_tx) = std::io::pipe().expect("pipe");
+        let mut link = serial_bridge(line_rx, line_tx).expect("bridge");
+        mcu_tx.write_all(b"from the mcu").expect("write");
+        let mut got = [0u8; 12];
+        link.read_exact(&mut got).await.expect("read");
+        assert_eq!(&got, b"from the mcu");
+        link.write_all(b"heartbeat").await.expect("write");
+        let mut sent = [0u8; 9];
+        tokio::task::spawn_blocking(move || {
+            mcu_rx.read_exact(&mut sent).expect("read");
+            sent
+        })
+        .await
+        .map(|sent| assert_eq!(&sent, b"heartbeat"))
+        .expect("reader");
+        drop(mcu_tx);
+        let mut rest = Vec::new();
+        link.read_to_end(&mut rest).await.expect("eof");
+        assert!(rest.is_empty());
     }
 }
