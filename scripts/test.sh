@@ -3,8 +3,11 @@
 # from PyPI, into .venv/), checks the no_std crates, fuzzes the wire for a
 # bounded time, cross-builds the firmware (installing the Debian cross
 # toolchain and QEMU when missing; STM32F103C8 budget check), builds the
-# binaries the end-to-end tests spawn, then runs every test of the workspace
-# and schemathesis (pinned, from PyPI, into .venv/) against the live daemon.
+# binaries the end-to-end tests spawn, starts a throw-away PostgreSQL server
+# (Debian's postgresql, installed when missing; stopped at the end, also on
+# failure), then runs every test of the workspace, the daemon-facing
+# end-to-end tests a second time with every daemon on PostgreSQL, and
+# schemathesis (pinned, from PyPI, into .venv/) against the live daemon.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,8 +28,19 @@ echo "== building the binaries the end-to-end tests spawn, and the tests"
 # dependency-unified) features as the tests and `cargo test` rebuilds nothing.
 cargo build --workspace --bins --tests
 
+echo "== PostgreSQL for the lab tests (scripts/postgres.sh; a failure to start fails the run)"
+trap 'bash scripts/postgres.sh stop' EXIT
+ANKLE_TEST_PG_URL="$(bash scripts/postgres.sh start)"
+export ANKLE_TEST_PG_URL
+
 echo "== cargo test --workspace"
 cargo test --workspace
+
+echo "== the daemon-facing end-to-end tests again, every daemon on PostgreSQL (ANKLE_TEST_DB=postgres)"
+pg_start=$(date +%s)
+ANKLE_TEST_DB=postgres cargo test --workspace \
+    --test e2e_api --test e2e_http_records --test e2e_abort_estop --test e2e_shutdown_disk
+echo "== the PostgreSQL pass took $(( $(date +%s) - pg_start )) s"
 
 echo "== schemathesis: the OpenAPI document against the live daemon"
 bash scripts/schemathesis.sh

@@ -18,6 +18,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 pub mod fake_mcu;
+pub mod pg;
 
 /// The workspace root.
 pub fn workspace() -> PathBuf {
@@ -204,7 +205,39 @@ pub struct Daemon {
     pub stderr: Lines,
     /// Bearer token sent with every request, if any.
     pub token: Option<String>,
+    /// The PostgreSQL database given as `--db` under `ANKLE_TEST_DB=postgres`.
+    pub db: Option<Arc<pg::PgDatabase>>,
     http: reqwest::blocking::Client,
+}
+
+/// With `ANKLE_TEST_DB=postgres`, every daemon started without `--db` gets
+/// `--db` on a PostgreSQL database of its own on `ANKLE_TEST_PG_URL` — one per
+/// data directory, so a daemon restarted on the same directory finds the
+/// records of the one before (the database lives while a [`Daemon`] of that
+/// directory does). Unset (or `sqlite`): the daemon's SQLite default.
+pub const DB_VAR: &str = "ANKLE_TEST_DB";
+
+fn postgres_for(data_dir: &Path) -> Option<Arc<pg::PgDatabase>> {
+    use std::collections::HashMap;
+    use std::sync::Weak;
+    static DATABASES: Mutex<Option<HashMap<PathBuf, Weak<pg::PgDatabase>>>> = Mutex::new(None);
+    match std::env::var(DB_VAR).as_deref() {
+        Ok("postgres") => {}
+        Ok("") | Ok("sqlite") | Err(_) => return None,
+        Ok(other) => panic!("{DB_VAR}={other}: expected `postgres` or `sqlite`"),
+    }
+    let mut map = DATABASES.lock().unwrap_or_else(|e| e.into_inner());
+    let map = map.get_or_insert_with(HashMap::new);
+    if let Some(db) = map.get(data_dir).and_then(Weak::upgrade) {
+        return Some(db);
+    }
+    let label = data_dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let db = Arc::new(pg::PgDatabase::create(&label));
+    map.insert(data_dir.to_owned(), Arc::downgrade(&db));
+    Some(db)
 }
 
 /// An HTTP answer.
@@ -237,9 +270,16 @@ impl Daemon {
     /// [`Daemon::start`] with extra environment variables.
     pub fn start_with_env(data_dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Self {
         let port = free_port();
+        let db = if args.iter().any(|a| *a == "--db" || a.starts_with("--db=")) {
+            None
+        } else {
+            postgres_for(data_dir)
+        };
+        let db_args: Vec<&str> = db.iter().flat_map(|d| ["--db", d.url.as_str()]).collect();
         let mut child = Command::new(bin("ankle-daemon"))
             .arg("--data-dir")
             .arg(data_dir)
+            .args(&db_args)
             .arg("--listen")
             .arg(format!("127.0.0.1:{port}"))
             .arg("--profiles")
@@ -261,6 +301,7 @@ impl Daemon {
             data_dir: data_dir.to_owned(),
             stderr,
             token: None,
+            db,
             http: reqwest::blocking::Client::builder()
                 .timeout(Duration::from_secs(30))
                 .build()
@@ -352,6 +393,17 @@ impl Daemon {
                 .body(body.to_owned()),
         )
         .unwrap_or_else(|e| panic!("POST {path}: {e}"))
+    }
+
+    /// `DELETE path` with a JSON body.
+    pub fn delete(&self, path: &str, body: &str) -> Answer {
+        self.request(
+            self.http
+                .delete(format!("{}{path}", self.url))
+                .header("content-type", "application/json")
+                .body(body.to_owned()),
+        )
+        .unwrap_or_else(|e| panic!("DELETE {path}: {e}"))
     }
 
     /// `POST /api/v1/runs` with `body`; asserts 201 and returns the run id.

@@ -25,6 +25,10 @@ pub enum Command {
     /// Submit a run to a daemon, optionally wait for it with a progress bar;
     /// exits non-zero when the run does not pass.
     Run(RunArgs),
+    /// Submit a suite file (bench-configs/suites/*.toml) to a daemon of the
+    /// lab, optionally wait for it and print its table of results; exits 0
+    /// when it passed, 1 when it failed, 2 on usage or I/O errors.
+    Suite(SuiteArgs),
 }
 
 /// How fast the emulated bench runs.
@@ -165,6 +169,26 @@ pub struct RunArgs {
     #[arg(long)]
     pub controller: Option<String>,
     /// Wait for the run to end, with a progress bar.
+    #[arg(long)]
+    pub wait: bool,
+}
+
+/// Options of `ankle-daemon suite`.
+#[derive(Debug, Clone, Args)]
+pub struct SuiteArgs {
+    /// The suite file (TOML), e.g. bench-configs/suites/paper.toml.
+    pub file: PathBuf,
+    /// Daemon URL (any daemon of the lab).
+    #[arg(
+        long,
+        env = "ANKLE_DAEMON_URL",
+        default_value = "http://127.0.0.1:8080"
+    )]
+    pub url: String,
+    /// Bearer token.
+    #[arg(long, env = "ANKLE_DAEMON_TOKEN", hide_env_values = true)]
+    pub token: Option<String>,
+    /// Wait until every run has ended and print the table of results.
     #[arg(long)]
     pub wait: bool,
 }

@@ -14,6 +14,8 @@
 //! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
 //! * [`rerun`]: the rerun recording of every run (`.rrd`, `--rerun` live viewer).
 //! * [`client`]: `ankle-daemon run …`, the operator's command-line client.
+//! * [`suite_file`]: suite files (`bench-configs/suites/*.toml`) → the
+//!   `POST /api/v1/suites` body; [`suite_client`]: `ankle-daemon suite FILE`.
 
 pub mod api;
 pub mod cli;
@@ -26,3 +28,5 @@ pub mod rerun;
 pub mod runs;
 pub mod server;
 pub mod store;
+pub mod suite_client;
+pub mod suite_file;

@@ -1,4 +1,5 @@
-//! `ankle-daemon`: serve the bench (default) or `run` a trajectory on a daemon.
+//! `ankle-daemon`: serve the bench (default), `run` a trajectory or submit a
+//! `suite` to a daemon.
 
 use std::process::ExitCode;
 
@@ -17,6 +18,7 @@ async fn main() -> anyhow::Result<ExitCode> {
         .init();
     match cli.command {
         Some(Command::Run(args)) => ankle_daemon::client::run(args).await,
+        Some(Command::Suite(args)) => Ok(ankle_daemon::suite_client::run(args).await),
         None => {
             let recorder = ankle_daemon::rerun::observer_factory(cli.serve.rerun.as_deref())?;
             ankle_daemon::server::serve(cli.serve, vec![recorder]).await?;

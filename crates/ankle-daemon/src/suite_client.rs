@@ -1,0 +1,323 @@
+//! `ankle-daemon suite FILE`: submit a suite file to a daemon of the lab
+//! (`POST /api/v1/suites`), with `--wait` follow it (`GET
+//! /api/v1/suites/{id}`) and print its table of results.
+//!
+//! Exit codes: 0 the suite was submitted (without `--wait`) or passed, 1 it
+//! failed, 2 a usage, file or I/O error, or the daemon refused the suite.
+
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use serde::Deserialize;
+
+use crate::api::error::ErrorBody;
+use crate::cli::SuiteArgs;
+use crate::suite_file;
+
+/// `POST /api/v1/suites` answer.
+#[derive(Debug, Clone, Deserialize)]
+pub struct SuiteCreated {
+    /// Suite id.
+    pub id: i64,
+    /// Suite name.
+    pub name: String,
+    /// Each run's name and first run id.
+    pub runs: Vec<SuiteCreatedRun>,
+}
+
+/// A run of [`SuiteCreated`].
+#[derive(Debug, Clone, Deserialize)]
+pub struct SuiteCreatedRun {
+    /// Run name.
+    pub name: String,
+    /// Run id.
+    pub run_id: i64,
+}
+
+/// `GET /api/v1/suites/{id}`, the fields the client shows.
+#[derive(Debug, Clone, Deserialize)]
+pub struct SuiteStatus {
+    /// Suite id.
+    pub id: i64,
+    /// Suite name.
+    pub name: String,
+    /// `requeue` or `report`.
+    #[serde(default)]
+    pub on_interrupt: String,
+    /// `running` or `finished`.
+    pub state: String,
+    /// `pending`, `passed` or `failed`.
+    pub verdict: String,
+    /// Runs by state.
+    pub counts: SuiteCounts,
+    /// Each run's latest attempt.
+    pub runs: Vec<SuiteRunStatus>,
+}
+
+/// Runs of a suite by state.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(default)]
+pub struct SuiteCounts {
+    /// All runs (entries) of the suite.
+    pub total: u64,
+    /// Waiting for a bench.
+    pub queued: u64,
+    /// On a bench.
+    pub running: u64,
+    /// Finished with verdict pass.
+    pub passed: u64,
+    /// Finished with verdict fail.
+    pub failed: u64,
+    /// Aborted by an operator.
+    pub aborted: u64,
+    /// Their daemon died.
+    pub interrupted: u64,
+    /// Re-queued after an interruption.
+    pub requeued: u64,
+}
+
+/// One run of [`SuiteStatus`].
+#[derive(Debug, Clone, Deserialize)]
+pub struct SuiteRunStatus {
+    /// Run name.
+    pub name: String,
+    /// Id of its latest attempt.
+    pub run_id: i64,
+    /// Bench that took it (none while queued).
+    pub bench_id: Option<String>,
+    /// Run state.
+    pub state: String,
+    /// `pass` / `fail` once finished.
+    pub verdict: Option<String>,
+    /// Why it failed, was aborted or interrupted.
+    pub reason: Option<String>,
+    /// Tracking RMSE, degrees.
+    pub rmse_deg: Option<f64>,
+    /// Attempt, from 1.
+    pub attempt: u32,
+}
+
+impl SuiteStatus {
+    /// Whether every run has ended.
+    pub fn is_finished(&self) -> bool {
+        self.state == "finished"
+    }
+}
+
+/// Run the client (see the module docs for the exit codes).
+pub async fn run(args: SuiteArgs) -> ExitCode {
+    match submit_and_follow(&args).await {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("ankle-daemon suite: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+async fn submit_and_follow(args: &SuiteArgs) -> anyhow::Result<ExitCode> {
+    let suite = suite_file::load(&args.file)?;
+    let http = reqwest::Client::builder()
+        .timeout(Duration::from_secs(30))
+        .build()
+        .context("HTTP client")?;
+    let base = args.url.trim_end_matches('/').to_owned();
+    let started = Instant::now();
+    let mut post = http.post(format!("{base}/api/v1/suites")).json(&suite);
+    if let Some(t) = &args.token {
+        post = post.bearer_auth(t);
+    }
+    let response = post
+        .send()
+        .await
+        .with_context(|| format!("cannot reach the daemon at {base}"))?;
+    if !response.status().is_success() {
+        let status = response.status();
+        let text = response.text().await.unwrap_or_default();
+        match serde_json::from_str::<ErrorBody>(&text) {
+            Ok(e) => bail!(
+                "the daemon refused the suite ({status}): {}{}",
+                e.field.map(|f| format!("{f}: ")).unwrap_or_default(),
+                e.message
+            ),
+            Err(_) => bail!("the daemon refused the suite ({status}): {text}"),
+        }
+    }
+    let created: SuiteCreated = response
+        .json()
+        .await
+        .context("unexpected answer to POST /suites")?;
+    println!(
+        "suite {} {:?} submitted: {} runs ({base}/api/v1/suites/{})",
+        created.id,
+        created.name,
+        created.runs.len(),
+        created.id
+    );
+    if !args.wait {
+        return Ok(ExitCode::SUCCESS);
+    }
+    let status = follow(&http, &base, args.token.as_deref(), created.id).await?;
+    print!("{}", render_table(&status, started.elapsed()));
+    Ok(if status.verdict == "passed" {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+async fn follow(
+    http: &reqwest::Client,
+    base: &str,
+    token: Option<&str>,
+    id: i64,
+) -> anyhow::Result<SuiteStatus> {
+    let url = format!("{base}/api/v1/suites/{id}");
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} [{bar:40}] {pos}/{len} runs  {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let mut failures = 0;
+    loop {
+        let mut get = http.get(&url);
+        if let Some(t) = token {
+            get = get.bearer_auth(t);
+        }
+        let status: SuiteStatus = match get.send().await {
+            Ok(r) if r.status().is_success() => {
+                failures = 0;
+                r.json()
+                    .await
+                    .with_context(|| format!("unexpected answer to GET {url}"))?
+            }
+            Ok(r) => bail!("GET {url}: {}", r.status()),
+            Err(e) => {
+                failures += 1;
+                if failures > 20 {
+                    bail!("lost the daemon at {base}: {e}");
+                }
+                tokio::time::sleep(Duration::from_millis(250)).await;
+                continue;
+            }
+        };
+        let c = status.counts;
+        bar.set_length(c.total);
+        bar.set_position(c.passed + c.failed + c.aborted);
+        bar.set_message(format!(
+            "{} running, {} queued, {} failed, {} requeued",
+            c.running, c.queued, c.failed, c.requeued
+        ));
+        if status.is_finished() {
+            bar.finish_and_clear();
+            return Ok(status);
+        }
+        tokio::time::sleep(Duration::from_millis(300)).await;
+    }
+}
+
+/// The results table of a finished (or running) suite.
+pub fn render_table(status: &SuiteStatus, wall: Duration) -> String {
+    let header = [
+        "RUN", "ID", "BENCH", "ATTEMPT", "STATE", "VERDICT", "RMSE_DEG", "REASON",
+    ];
+    let rows: Vec<[String; 8]> = status
+        .runs
+        .iter()
+        .map(|r| {
+            [
+                r.name.clone(),
+                r.run_id.to_string(),
+                r.bench_id.clone().unwrap_or_else(|| "-".into()),
+                r.attempt.to_string(),
+                r.state.clone(),
+                r.verdict.clone().unwrap_or_else(|| "-".into()),
+                r.rmse_deg.map_or_else(|| "-".into(), |v| format!("{v:.4}")),
+                r.reason.clone().unwrap_or_else(|| "-".into()),
+            ]
+        })
+        .collect();
+    let mut width = header.map(str::len);
+    for row in &rows {
+        for (w, cell) in width.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let line = |cells: &[String]| {
+        let mut s = String::new();
+        for (i, (cell, w)) in cells.iter().zip(width).enumerate() {
+            if i + 1 == cells.len() {
+                s.push_str(cell);
+            } else {
+                s.push_str(&format!("{cell:<w$}  "));
+            }
+        }
+        s.trim_end().to_owned() + "\n"
+    };
+    let mut out = line(&header.map(str::to_owned));
+    for row in &rows {
+        out.push_str(&line(row));
+    }
+    let c = status.counts;
+    out.push_str(&format!(
+        "suite {} {:?}: {} — {} runs: {} passed, {} failed, {} aborted, {} interrupted \
+         ({} requeued), {} queued, {} running; {:.1} s\n",
+        status.id,
+        status.name,
+        status.verdict,
+        c.total,
+        c.passed,
+        c.failed,
+        c.aborted,
+        c.interrupted,
+        c.requeued,
+        c.queued,
+        c.running,
+        wall.as_secs_f64()
+    ));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_has_a_row_per_run_and_a_verdict_line() {
+        let status: SuiteStatus = serde_json::from_value(serde_json::json!({
+            "id": 7, "name": "paper", "on_interrupt": "requeue", "state": "finished",
+            "verdict": "failed",
+            "counts": {"total": 2, "queued": 0, "running": 0, "passed": 1, "failed": 1,
+                       "aborted": 0, "interrupted": 1, "requeued": 1},
+            "runs": [
+                {"name": "case-1", "run_id": 12, "bench_id": "rig-1", "state": "completed",
+                 "verdict": "pass", "reason": null, "rmse_deg": 1.23456, "attempt": 1},
+                {"name": "case-2-long-name", "run_id": 15, "bench_id": null, "state": "failed",
+                 "verdict": "fail", "reason": "limit: rmse_deg 3.1 > 2.6", "rmse_deg": null,
+                 "attempt": 2}
+            ]
+        }))
+        .expect("status");
+        let table = render_table(&status, Duration::from_millis(12_340));
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(lines.len(), 4, "{table}");
+        assert!(lines[0].starts_with("RUN"), "{table}");
+        assert!(lines[1].starts_with("case-1 "), "{table}");
+        assert!(
+            lines[1].contains("rig-1") && lines[1].contains("1.2346"),
+            "{table}"
+        );
+        assert!(lines[2].contains("limit: rmse_deg 3.1 > 2.6"), "{table}");
+        // Columns line up: BENCH starts at the same offset in every row.
+        let col = lines[0].find("BENCH").expect("BENCH");
+        assert_eq!(&lines[1][col..col + 5], "rig-1");
+        assert_eq!(&lines[2][col..col + 1], "-");
+        assert!(
+            lines[3].contains("failed — 2 runs: 1 passed, 1 failed"),
+            "{table}"
+        );
+        assert!(lines[3].ends_with("12.3 s"), "{table}");
+    }
+}
