@@ -129,7 +129,7 @@ const HOST_ONLY: &[&str] = &[
     "serialport",
     "axum",
     "reqwest",
-    "rusqlite",
+    "sqlx",
     "rerun",
     "serde_json",
     "toml",

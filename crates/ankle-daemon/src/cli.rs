@@ -110,8 +110,34 @@ pub struct ServeArgs {
     #[arg(long, value_name = "MB", default_value_t = 256)]
     pub min_free_mb: u64,
     /// Directory of the run records (SQLite database, samples CSV per run).
+    /// Each run's file locations are recorded, so it may be a path several
+    /// daemons share.
     #[arg(long, default_value = "ankle-data")]
     pub data_dir: PathBuf,
+    /// The records' database: `sqlite://PATH` (default
+    /// `<data-dir>/ankle.sqlite3`: one bench) or
+    /// `postgres://user@host:port/db` (a lab: benches share the records,
+    /// the queue and leases).
+    #[arg(
+        long,
+        value_name = "URL",
+        env = "ANKLE_DAEMON_DB",
+        hide_env_values = true
+    )]
+    pub db: Option<String>,
+    /// This bench's id in the records and the lab (default
+    /// `<hostname>:<serial path>`, `<hostname>:emulated` with --emulate,
+    /// `<hostname>:pil` with --emulate-pil, `<hostname>:<tcp addr>`).
+    #[arg(long, value_name = "ID")]
+    pub bench_id: Option<String>,
+    /// How other daemons and clients reach this daemon's API (default
+    /// `http://<listen addr>`); kept in the bench's row of the lab.
+    #[arg(long, value_name = "URL")]
+    pub advertise_url: Option<String>,
+    /// A profile this bench serves (repeatable): runs for any bench of it
+    /// are taken here. Default: every profile of --profiles.
+    #[arg(long = "bench-profile", value_name = "NAME")]
+    pub bench_profiles: Vec<String>,
     /// Directory of the bench profiles (default: ./bench-configs, else the
     /// source tree's bench-configs).
     #[arg(long, value_name = "DIR")]

@@ -67,6 +67,8 @@ pub fn request_of(args: &RunArgs) -> anyhow::Result<RunRequest> {
         controller: args.controller.clone(),
         limits: Default::default(),
         faults: Vec::new(),
+        bench: None,
+        submitted_by: None,
     })
 }
 

@@ -7,8 +7,10 @@
 //!   process on a pseudo-terminal and use it as the bench.
 //! * [`runs`]: the run manager (one bench, one run at a time, a queue), the
 //!   run model exposed over HTTP, measurements with limits and the verdict.
-//! * [`store`]: durable records — SQLite under `--data-dir`, one samples CSV
-//!   per run beside it.
+//! * [`store`]: durable records — SQLite under `--data-dir` or a lab's
+//!   PostgreSQL (sqlx), one samples CSV per run under `--data-dir`.
+//! * [`lab`]: the bench's heartbeat row, the reaper of runs of benches that
+//!   stopped answering, the lab queue's wake-ups (PostgreSQL LISTEN/NOTIFY).
 //! * [`api`]: the axum HTTP API under `/api/v1`, SSE `/events`, OpenAPI
 //!   generated from the handlers (utoipa), bearer-token guard.
 //! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
@@ -20,6 +22,7 @@ pub mod cli;
 pub mod client;
 pub mod emulate;
 pub mod events;
+pub mod lab;
 pub mod link;
 pub mod observer;
 pub mod rerun;

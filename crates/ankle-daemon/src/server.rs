@@ -10,12 +10,13 @@ use tokio::sync::{broadcast, mpsc, watch};
 use crate::api::{self, Access, AppState, Exposure, SiteGuard, Token};
 use crate::cli::ServeArgs;
 use crate::emulate::{EmulatorMode, EmulatorSpec, locate_emulator, supervise_emulator};
+use crate::lab::BenchIdentity;
 use crate::link::{LinkTarget, spawn_link};
 use crate::observer::ObserverFactory;
-use crate::runs::manager::spawn_manager;
+use crate::runs::manager::{Planning, spawn_manager};
 use crate::runs::plan::{PlanOptions, ProfileCatalog};
-use crate::store::Store;
 use crate::store::disk::DiskGuard;
+use crate::store::{Store, default_db_url};
 
 /// Capacity of the link → run manager channel (messages); when full the
 /// link stops reading and acknowledging (backpressure).
@@ -49,15 +50,53 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
     if protect_reads && token.is_none() {
         bail!("--protect-reads needs a bearer token: --token or ANKLE_DAEMON_TOKEN");
     }
-    let store = Arc::new(
-        Store::open(&args.data_dir)
-            .with_context(|| format!("cannot open the records in {}", args.data_dir.display()))?,
-    );
     let dir = profiles_dir(args.profiles.as_deref());
-    let profiles = ProfileCatalog::load_dir(&dir)
-        .with_context(|| format!("cannot load the bench profiles in {}", dir.display()))?;
+    let profiles = Arc::new(
+        ProfileCatalog::load_dir(&dir)
+            .with_context(|| format!("cannot load the bench profiles in {}", dir.display()))?,
+    );
     tracing::info!(profiles = ?profiles.names(), dir = %dir.display(), "profiles loaded");
+    let serves = if args.bench_profiles.is_empty() {
+        profiles.names().into_iter().map(str::to_owned).collect()
+    } else {
+        for p in &args.bench_profiles {
+            if profiles.get(p).is_none() {
+                bail!(
+                    "--bench-profile {p}: no such profile (known: {})",
+                    profiles.names().join(", ")
+                );
+            }
+        }
+        args.bench_profiles.clone()
+    };
+    let bench_id = args
+        .bench_id
+        .clone()
+        .unwrap_or_else(|| crate::lab::default_bench_id(&args));
+    if bench_id.is_empty() || bench_id.len() > 128 || bench_id.chars().any(char::is_control) {
+        bail!("--bench-id must be 1 to 128 printable characters");
+    }
+    let db_url = match &args.db {
+        Some(url) => url.clone(),
+        None => default_db_url(&args.data_dir)
+            .with_context(|| format!("cannot create {}", args.data_dir.display()))?,
+    };
+    let store = Arc::new(
+        Store::open(&db_url, &args.data_dir, &bench_id)
+            .await
+            .with_context(|| {
+                format!(
+                    "cannot open the records ({}) in {}",
+                    crate::store::Backend::of_url(&db_url).map_or("?", |b| b.name()),
+                    args.data_dir.display()
+                )
+            })?,
+    );
+    tracing::info!(bench = %bench_id, backend = store.backend().name(), "records open");
 
+    let plan_options = Arc::new(PlanOptions {
+        heartbeat_timeout_ms: (args.heartbeat_timeout_ms > 0).then_some(args.heartbeat_timeout_ms),
+    });
     let (stop_tx, stop_rx) = watch::channel(false);
     let (closing_tx, closing_rx) = watch::channel(false);
     let (target, emulator) = bench_target(&args, stop_rx).await?;
@@ -72,7 +111,31 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
         bus.clone(),
         observers,
         disk.clone(),
+        Planning {
+            profiles: profiles.clone(),
+            options: plan_options.clone(),
+            serves: serves.clone(),
+        },
     );
+    let identity = BenchIdentity {
+        api_url: args
+            .advertise_url
+            .clone()
+            .unwrap_or_else(|| format!("http://{}", args.listen)),
+        serves,
+    };
+    let (beat_stop_tx, beat_stop) = watch::channel(false);
+    let heartbeat = tokio::spawn(crate::lab::heartbeat(
+        store.clone(),
+        identity,
+        manager.clone(),
+        link.clone(),
+        beat_stop,
+    ));
+    tokio::spawn(crate::lab::reaper(store.clone()));
+    if store.is_lab() {
+        tokio::spawn(crate::lab::listen(store.clone(), manager.wake_handle()));
+    }
     let stopping = manager.clone();
     if let Err(e) = disk.check() {
         tracing::warn!("{e}: runs will be refused until space is freed");
@@ -84,11 +147,8 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
         store,
         manager,
         link,
-        profiles: Arc::new(profiles),
-        plan_options: Arc::new(PlanOptions {
-            heartbeat_timeout_ms: (args.heartbeat_timeout_ms > 0)
-                .then_some(args.heartbeat_timeout_ms),
-        }),
+        profiles,
+        plan_options,
         bus,
         closing: closing_rx,
         disk,
@@ -116,6 +176,9 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
                 "the runs were not closed within {SHUTDOWN_RUNS_WITHIN:?}; the next start marks them interrupted"
             ),
         }
+        // The bench leaves the lab (its row expires now).
+        let _ = beat_stop_tx.send(true);
+        let _ = heartbeat.await;
         // Ends the event streams, which would otherwise hold the shutdown.
         let _ = closing_tx.send(true);
     };

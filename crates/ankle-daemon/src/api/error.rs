@@ -183,9 +183,9 @@ impl From<PlanError> for ApiError {
 impl From<ManagerError> for ApiError {
     fn from(e: ManagerError) -> Self {
         match e {
-            ManagerError::EStopLatched | ManagerError::AlreadyFinished(..) => {
-                Self::Conflict(e.to_string())
-            }
+            ManagerError::EStopLatched
+            | ManagerError::AlreadyFinished(..)
+            | ManagerError::OnOtherBench(..) => Self::Conflict(e.to_string()),
             ManagerError::Refused(_) => Self::Conflict(e.to_string()),
             ManagerError::NotFound(_) => Self::NotFound(e.to_string()),
             ManagerError::NotConnected | ManagerError::Link(_) | ManagerError::Stopped => {

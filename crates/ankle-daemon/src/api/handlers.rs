@@ -13,6 +13,7 @@ use super::extract::{ApiJson, ApiQuery, RunId};
 pub use super::model::{BenchStatus, Health};
 use crate::runs::model::{Run, RunPage, RunRequest};
 use crate::runs::plan::{ProfileSummary, build_plan};
+use crate::store::NewRun;
 
 fn bench_status(s: &AppState) -> BenchStatus {
     BenchStatus {
@@ -60,13 +61,15 @@ pub async fn get_profile(
     })
 }
 
-/// Submit a run: validated against its profile, queued, started when the bench is free.
+/// Submit a run: validated against its profile, queued, started when its
+/// bench (or, in a lab, the first free bench serving its profile) is free.
 #[utoipa::path(post, path = "/runs", tag = "runs", request_body = RunRequest,
     responses(
         (status = 201, body = Run, headers(("location" = String, description = "URL of the run"))),
         (status = 400, body = ErrorBody, description = "Malformed JSON"),
         (status = 401, body = ErrorBody),
-        (status = 409, body = ErrorBody, description = "E-stop latched"),
+        (status = 404, body = ErrorBody, description = "No such bench"),
+        (status = 409, body = ErrorBody, description = "E-stop latched, or the bench is leased by someone else"),
         (status = 422, body = ErrorBody, description = "Invalid request; `field` names the culprit"),
         (status = 503, body = ErrorBody, description = "The run manager is stopping"),
         (status = 507, body = ErrorBody, description = "Disk full: the data directory has less than --min-free-mb free"),
@@ -76,9 +79,19 @@ pub async fn create_run(
     State(s): State<AppState>,
     ApiJson(request): ApiJson<RunRequest>,
 ) -> Result<Response, ApiError> {
-    let (resolved, plan) = build_plan(&s.profiles, &s.plan_options, request)?;
+    let (resolved, _plan) = build_plan(&s.profiles, &s.plan_options, request)?;
     s.disk.check_before_run()?;
-    let run = s.manager.submit(resolved, plan).await?;
+    let bench = super::lab::admit(&s, &resolved, "").await?;
+    let id = s
+        .store
+        .insert_run(NewRun {
+            request: &resolved,
+            bench_id: bench.as_deref(),
+            suite_id: None,
+        })
+        .await?;
+    super::lab::queued(&s, id);
+    let run = load_run(&s, RunId(id)).await?;
     let location = format!("/api/v1/runs/{}", run.id);
     Ok((
         StatusCode::CREATED,
@@ -98,7 +111,7 @@ pub async fn create_run(
 pub async fn list_runs(State(s): State<AppState>, q: ApiQuery) -> Result<Json<RunPage>, ApiError> {
     let page = q.u64("page", 1, 1..=MAX_PAGE)?;
     let per_page = q.u64("per_page", 20, 1..=200)?;
-    let mut runs = s.store.list_runs(page, per_page)?;
+    let mut runs = s.store.list_runs(page, per_page).await?;
     runs.runs = runs
         .runs
         .into_iter()
@@ -118,9 +131,10 @@ fn with_progress(s: &AppState, mut run: Run) -> Run {
     run
 }
 
-fn load_run(s: &AppState, RunId(id): RunId) -> Result<Run, ApiError> {
+pub(super) async fn load_run(s: &AppState, RunId(id): RunId) -> Result<Run, ApiError> {
     s.store
-        .get_run(id)?
+        .get_run(id)
+        .await?
         .map(|r| with_progress(s, r))
         .ok_or_else(|| ApiError::NotFound(format!("no run {id}")))
 }
@@ -130,16 +144,18 @@ fn load_run(s: &AppState, RunId(id): RunId) -> Result<Run, ApiError> {
     params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses((status = 200, body = Run), (status = 404, body = ErrorBody)))]
 pub async fn get_run(State(s): State<AppState>, id: RunId) -> Result<Json<Run>, ApiError> {
-    load_run(&s, id).map(Json)
+    load_run(&s, id).await.map(Json)
 }
 
 /// The run's telemetry samples as CSV, one row per sample, streamed from
-/// disk (HTTP `Range` supported; a queued run's CSV is empty).
+/// disk (HTTP `Range` supported; a queued run's CSV is empty). A run whose
+/// file another daemon of the lab holds is a redirect to that daemon.
 #[utoipa::path(get, path = "/runs/{id}/samples", tag = "runs",
     params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses(
         (status = 200, content_type = "text/csv", body = String),
         (status = 206, content_type = "text/csv", body = String, description = "The requested range"),
+        (status = 307, description = "The file is held by the daemon of another bench", headers(("location" = String, description = "The same resource on that daemon"))),
         (status = 404, body = ErrorBody),
         (status = 416, body = ErrorBody, description = "Range not satisfiable")))]
 pub async fn get_samples(
@@ -147,9 +163,18 @@ pub async fn get_samples(
     id: RunId,
     request: Request,
 ) -> Result<Response, ApiError> {
-    let run = load_run(&s, id)?;
-    let path = s.store.samples_path(run.id);
+    let run = load_run(&s, id).await?;
+    let files = s.store.run_files(run.id).await?;
+    let path = files
+        .as_ref()
+        .map_or_else(|| s.store.samples_path(run.id), |f| f.samples.clone());
     if !path.exists() {
+        if let Some(elsewhere) =
+            super::lab::held_elsewhere(&s, files.as_ref(), &format!("runs/{}/samples", run.id))
+                .await?
+        {
+            return Ok(elsewhere);
+        }
         return Ok(([(header::CONTENT_TYPE, CSV)], "").into_response());
     }
     serve_file(path, request, CSV).await
@@ -162,6 +187,7 @@ pub async fn get_samples(
     responses(
         (status = 200, content_type = "application/octet-stream", body = Vec<u8>),
         (status = 206, content_type = "application/octet-stream", body = Vec<u8>, description = "The requested range"),
+        (status = 307, description = "The file is held by the daemon of another bench", headers(("location" = String, description = "The same resource on that daemon"))),
         (status = 404, body = ErrorBody, description = "No such run, or the run has no recording (yet)"),
         (status = 416, body = ErrorBody, description = "Range not satisfiable")))]
 pub async fn get_recording(
@@ -169,9 +195,21 @@ pub async fn get_recording(
     id: RunId,
     request: Request,
 ) -> Result<Response, ApiError> {
-    let run = load_run(&s, id)?;
-    let path = s.store.recording_path(run.id);
+    let run = load_run(&s, id).await?;
+    let files = s.store.run_files(run.id).await?;
+    let path = files
+        .as_ref()
+        .map_or_else(|| s.store.recording_path(run.id), |f| f.recording.clone());
     if !path.exists() {
+        if let Some(elsewhere) = super::lab::held_elsewhere(
+            &s,
+            files.as_ref(),
+            &format!("runs/{}/recording.rrd", run.id),
+        )
+        .await?
+        {
+            return Ok(elsewhere);
+        }
         return Err(ApiError::NotFound(format!(
             "run {} has no recording",
             run.id
@@ -209,14 +247,14 @@ async fn serve_file(
         (status = 202, body = Run, description = "Abort sent; the run ends `aborted`"),
         (status = 401, body = ErrorBody),
         (status = 404, body = ErrorBody),
-        (status = 409, body = ErrorBody, description = "The run has already ended")),
+        (status = 409, body = ErrorBody, description = "The run has already ended, or runs on another bench")),
     security((), ("bearer" = [])))]
 pub async fn abort_run(
     State(s): State<AppState>,
     id: RunId,
 ) -> Result<(StatusCode, Json<Run>), ApiError> {
     s.manager.abort(id.0).await?;
-    let run = load_run(&s, id)?;
+    let run = load_run(&s, id).await?;
     Ok((StatusCode::ACCEPTED, Json(run)))
 }
 

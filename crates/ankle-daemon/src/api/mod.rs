@@ -11,9 +11,11 @@ pub mod extract;
 pub mod guard;
 mod handlers;
 pub mod json;
+pub mod lab;
 pub mod model;
 pub mod normalize;
 mod sse;
+pub mod suites;
 #[cfg(test)]
 mod tests;
 
@@ -97,6 +99,7 @@ pub struct Exposure {
         (name = "profiles", description = "Bench profiles"),
         (name = "runs", description = "Runs and their records"),
         (name = "events", description = "Live server-sent events"),
+        (name = "lab", description = "The lab: benches, leases, suites"),
     )
 )]
 struct ApiDoc;
@@ -189,7 +192,11 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(handlers::abort_run))
         .routes(routes!(handlers::estop))
         .routes(routes!(handlers::estop_reset))
-        .routes(routes!(sse::events));
+        .routes(routes!(sse::events))
+        .routes(routes!(lab::list_benches))
+        .routes(routes!(lab::take_lease, lab::release_lease))
+        .routes(routes!(suites::create_suite))
+        .routes(routes!(suites::get_suite));
     let (router, mut openapi) = OpenApiRouter::with_openapi(ApiDoc::openapi())
         .nest("/api/v1", v1)
         .split_for_parts();
@@ -248,7 +255,7 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
     Some(
         CorsLayer::new()
             .allow_origin(AllowOrigin::list(origins))
-            .allow_methods([Method::GET, Method::POST])
+            .allow_methods([Method::GET, Method::POST, Method::DELETE])
             .allow_headers([
                 header::CONTENT_TYPE,
                 header::AUTHORIZATION,

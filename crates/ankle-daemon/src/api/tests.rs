@@ -14,25 +14,37 @@ use tower::ServiceExt;
 
 use super::{Access, AppState, Exposure, MAX_BODY_BYTES, SiteGuard, Token, router};
 use crate::link::{LinkTarget, spawn_link};
-use crate::runs::manager::spawn_manager;
+use crate::runs::manager::{Planning, spawn_manager};
 use crate::runs::plan::{PlanOptions, ProfileCatalog};
 use crate::store::Store;
 use crate::store::disk::DiskGuard;
 
 struct Fixture {
     app: Router,
+    store: Arc<Store>,
     _dir: tempfile::TempDir,
     _closing: watch::Sender<bool>,
 }
 
-fn fixture_with(token: Option<&str>, protect_reads: bool, min_free_mb: u64) -> Fixture {
+async fn fixture_with(token: Option<&str>, protect_reads: bool, min_free_mb: u64) -> Fixture {
     let dir = tempfile::tempdir().expect("temp dir");
-    let store = Arc::new(Store::open(dir.path()).expect("store"));
+    let store = Arc::new(
+        Store::open_sqlite(dir.path(), "test-bench")
+            .await
+            .expect("store"),
+    );
     let (link_tx, link_rx) = mpsc::channel(16);
     // Port 9 (discard) on loopback: nothing listens, the link never connects.
     let link = spawn_link(LinkTarget::Tcp("127.0.0.1:9".into()), link_tx);
     let (bus, _) = broadcast::channel(16);
     let disk = Arc::new(DiskGuard::new(dir.path(), min_free_mb));
+    let profiles = Arc::new(
+        ProfileCatalog::load_dir(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench-configs"),
+        )
+        .expect("profiles"),
+    );
+    let plan_options = Arc::new(PlanOptions::default());
     let manager = spawn_manager(
         store.clone(),
         link.clone(),
@@ -40,18 +52,19 @@ fn fixture_with(token: Option<&str>, protect_reads: bool, min_free_mb: u64) -> F
         bus.clone(),
         Vec::new(),
         disk.clone(),
+        Planning {
+            profiles: profiles.clone(),
+            options: plan_options.clone(),
+            serves: profiles.names().into_iter().map(str::to_owned).collect(),
+        },
     );
-    let profiles = ProfileCatalog::load_dir(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bench-configs"),
-    )
-    .expect("profiles");
     let (closing_tx, closing) = watch::channel(false);
     let state = AppState {
-        store,
+        store: store.clone(),
         manager,
         link,
-        profiles: Arc::new(profiles),
-        plan_options: Arc::new(PlanOptions::default()),
+        profiles,
+        plan_options,
         bus,
         closing,
         disk,
@@ -69,13 +82,14 @@ fn fixture_with(token: Option<&str>, protect_reads: bool, min_free_mb: u64) -> F
     };
     Fixture {
         app: router(state, exposure),
+        store,
         _dir: dir,
         _closing: closing_tx,
     }
 }
 
-fn fixture() -> Fixture {
-    fixture_with(None, false, 0)
+async fn fixture() -> Fixture {
+    fixture_with(None, false, 0).await
 }
 
 fn request(method: &str, uri: &str) -> axum::http::request::Builder {
@@ -130,7 +144,7 @@ fn assert_error(got: &(StatusCode, Option<String>, Value), status: StatusCode, c
 
 #[tokio::test]
 async fn a_cross_site_simple_request_cannot_press_the_estop() {
-    let f = fixture();
+    let f = fixture().await;
     // The curl of the report: text/plain from a foreign origin.
     let req = request("POST", "/api/v1/estop")
         .header(header::ORIGIN, "http://evil.example")
@@ -187,7 +201,7 @@ async fn a_cross_site_simple_request_cannot_press_the_estop() {
 
 #[tokio::test]
 async fn allowed_and_own_origins_pass_and_only_they_get_cors() {
-    let f = fixture();
+    let f = fixture().await;
     let req = request("GET", "/api/v1/health")
         .header(header::ORIGIN, "http://dash.lab")
         .body(Body::empty())
@@ -214,7 +228,7 @@ async fn allowed_and_own_origins_pass_and_only_they_get_cors() {
 
 #[tokio::test]
 async fn a_rebound_host_is_misdirected() {
-    let f = fixture();
+    let f = fixture().await;
     for host in ["evil.example", "evil.example:8080", "10.1.2.3:8080"] {
         let req = Request::builder()
             .method("POST")
@@ -240,7 +254,7 @@ async fn a_rebound_host_is_misdirected() {
 
 #[tokio::test]
 async fn bodies_malformed_duplicated_or_invalid() {
-    let f = fixture();
+    let f = fixture().await;
     assert_error(
         &send(&f.app, post_json("/api/v1/runs", "{\"profile\": ")).await,
         StatusCode::BAD_REQUEST,
@@ -300,7 +314,7 @@ async fn bodies_malformed_duplicated_or_invalid() {
 
 #[tokio::test]
 async fn the_largest_point_table_fits_and_a_larger_body_is_a_json_413() {
-    let f = fixture();
+    let f = fixture().await;
     let points: Vec<Value> = (0..100_000)
         .map(|i| json!({"t_s": f64::from(i) * 0.001, "angle_deg": -12.345_678}))
         .collect();
@@ -320,7 +334,7 @@ async fn the_largest_point_table_fits_and_a_larger_body_is_a_json_413() {
 
 #[tokio::test]
 async fn ids_are_canonical_and_never_echoed() {
-    let f = fixture();
+    let f = fixture().await;
     let long = "9".repeat(10_000);
     for id in ["+1", "01", "1.0", "-1", long.as_str()] {
         let got = send(
@@ -358,7 +372,7 @@ async fn ids_are_canonical_and_never_echoed() {
 
 #[tokio::test]
 async fn other_statuses_are_json_too() {
-    let f = fixture();
+    let f = fixture().await;
     let got = send(
         &f.app,
         request("DELETE", "/api/v1/estop")
@@ -379,7 +393,7 @@ async fn other_statuses_are_json_too() {
 
 #[tokio::test]
 async fn the_token_guards_writes_and_with_protect_reads_everything_but_health() {
-    let f = fixture_with(Some("s3cret"), false, 0);
+    let f = fixture_with(Some("s3cret"), false, 0).await;
     let estop = || {
         request("POST", "/api/v1/estop")
             .body(Body::empty())
@@ -397,7 +411,7 @@ async fn the_token_guards_writes_and_with_protect_reads_everything_but_health() 
     };
     assert_eq!(send(&f.app, bench()).await.0, StatusCode::OK);
 
-    let f = fixture_with(Some("s3cret"), true, 0);
+    let f = fixture_with(Some("s3cret"), true, 0).await;
     assert_error(
         &send(&f.app, bench()).await,
         StatusCode::UNAUTHORIZED,
@@ -424,7 +438,7 @@ async fn the_token_guards_writes_and_with_protect_reads_everything_but_health() 
 
 #[tokio::test]
 async fn a_full_disk_refuses_runs_with_507() {
-    let f = fixture_with(None, false, u64::MAX);
+    let f = fixture_with(None, false, u64::MAX).await;
     let got = send(&f.app, post_json("/api/v1/runs", sine(2.0).to_string())).await;
     assert_error(&got, StatusCode::INSUFFICIENT_STORAGE, "disk_full");
 }
@@ -432,7 +446,7 @@ async fn a_full_disk_refuses_runs_with_507() {
 #[tokio::test]
 async fn the_openapi_document_states_the_bounds_the_daemon_enforces() {
     use crate::runs::model::bounds;
-    let f = fixture();
+    let f = fixture().await;
     let (_, _, doc) = send(
         &f.app,
         request("GET", "/api/v1/openapi.json")
@@ -488,4 +502,154 @@ async fn the_openapi_document_states_the_bounds_the_daemon_enforces() {
             "GET /runs/{{id}} documents {code}"
         );
     }
+}
+
+fn json_request(method: &str, uri: &str, body: &Value) -> Request<Body> {
+    request(method, uri)
+        .header(header::CONTENT_TYPE, "application/json")
+        .body(Body::from(body.to_string()))
+        .expect("request")
+}
+
+fn get(uri: &str) -> Request<Body> {
+    request("GET", uri).body(Body::empty()).expect("request")
+}
+
+async fn beat(store: &Store) {
+    store
+        .beat(&crate::store::lab::Heartbeat {
+            profile: "multi-pma-4,s-pma".into(),
+            firmware: None,
+            state: "unknown".into(),
+            link: "disconnected".into(),
+            api_url: "http://127.0.0.1:8080".into(),
+            current_run: None,
+        })
+        .await
+        .expect("beat");
+}
+
+#[tokio::test]
+async fn leases_refuse_other_submitters_with_409_naming_the_holder() {
+    let f = fixture().await;
+    beat(&f.store).await;
+    let (status, _, benches) = send(&f.app, get("/api/v1/benches")).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(benches["benches"][0]["id"], "test-bench");
+    assert_eq!(benches["benches"][0]["alive"], true);
+    assert_eq!(benches["benches"][0]["lease"], Value::Null);
+    let lease = json!({"holder": "alice", "why": "calibration", "duration_s": 3600});
+    let uri = "/api/v1/benches/test-bench/lease";
+    let got = send(&f.app, json_request("POST", uri, &lease)).await;
+    assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2);
+    assert_eq!(got.2["holder"], "alice");
+    let got = send(&f.app, json_request("POST", uri, &lease)).await;
+    assert_eq!(got.0, StatusCode::OK, "renewed: {:?}", got.2);
+    let bob = json!({"holder": "bob", "duration_s": 60});
+    let got = send(&f.app, json_request("POST", uri, &bob)).await;
+    assert_error(&got, StatusCode::CONFLICT, "conflict");
+    assert!(
+        got.2["message"].as_str().is_some_and(|m| m
+            .starts_with("bench test-bench is leased by alice until ")
+            && m.ends_with("(calibration)")),
+        "{:?}",
+        got.2
+    );
+    // Runs: bob's (and an anonymous one) refused, alice's queued.
+    let mut run = sine(2.0);
+    run["submitted_by"] = json!("bob");
+    let got = send(&f.app, post_json("/api/v1/runs", run.to_string())).await;
+    assert_error(&got, StatusCode::CONFLICT, "conflict");
+    let got = send(&f.app, post_json("/api/v1/runs", sine(2.0).to_string())).await;
+    assert_error(&got, StatusCode::CONFLICT, "conflict");
+    run["submitted_by"] = json!("alice");
+    let got = send(&f.app, post_json("/api/v1/runs", run.to_string())).await;
+    assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2);
+    assert_eq!(got.2["submitted_by"], "alice");
+    assert_eq!(got.2["bench_id"], Value::Null);
+    assert_eq!(got.2["suite_id"], Value::Null);
+    // Release: bob may not, alice may.
+    let got = send(
+        &f.app,
+        json_request("DELETE", uri, &json!({"holder": "bob"})),
+    )
+    .await;
+    assert_error(&got, StatusCode::CONFLICT, "conflict");
+    let got = send(
+        &f.app,
+        json_request("DELETE", uri, &json!({"holder": "alice"})),
+    )
+    .await;
+    assert_eq!(got.0, StatusCode::NO_CONTENT);
+    run["submitted_by"] = json!("bob");
+    let got = send(&f.app, post_json("/api/v1/runs", run.to_string())).await;
+    assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2);
+    // Unknown benches and bad bodies.
+    let got = send(
+        &f.app,
+        json_request("POST", "/api/v1/benches/nope/lease", &lease),
+    )
+    .await;
+    assert_error(&got, StatusCode::NOT_FOUND, "not_found");
+    let got = send(
+        &f.app,
+        json_request("POST", uri, &json!({"holder": "", "duration_s": 1})),
+    )
+    .await;
+    assert_error(&got, StatusCode::UNPROCESSABLE_ENTITY, "validation_failed");
+    let got = send(
+        &f.app,
+        json_request("POST", uri, &json!({"holder": "a", "duration_s": 0})),
+    )
+    .await;
+    assert_error(&got, StatusCode::UNPROCESSABLE_ENTITY, "validation_failed");
+    run["bench"] = json!("rig-9");
+    let got = send(&f.app, post_json("/api/v1/runs", run.to_string())).await;
+    assert_error(&got, StatusCode::NOT_FOUND, "not_found");
+    run["bench"] = json!("test-bench");
+    let got = send(&f.app, post_json("/api/v1/runs", run.to_string())).await;
+    assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2);
+}
+
+#[tokio::test]
+async fn a_suite_is_queued_in_one_request_and_reports_its_entries() {
+    let f = fixture().await;
+    let suite = json!({"name": "paper", "on_interrupt": "requeue", "runs": [
+        {"name": "case-1", "request": sine(2.0)},
+        {"name": "case-2", "request": sine(3.0)},
+    ]});
+    let got = send(&f.app, post_json("/api/v1/suites", suite.to_string())).await;
+    assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2);
+    let id = got.2["id"].as_i64().expect("id");
+    assert_eq!(got.2["runs"][1]["name"], "case-2");
+    let run_id = got.2["runs"][0]["run_id"].as_i64().expect("run id");
+    let (status, _, view) = send(&f.app, get(&format!("/api/v1/suites/{id}"))).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(view["state"], "running");
+    assert_eq!(view["verdict"], "pending");
+    assert_eq!(view["counts"]["total"], 2);
+    assert_eq!(view["counts"]["queued"], 2);
+    assert_eq!(view["runs"][0]["attempt"], 1);
+    assert_eq!(view["runs"][0]["run_id"], run_id);
+    let (_, _, run) = send(&f.app, get(&format!("/api/v1/runs/{run_id}"))).await;
+    assert_eq!(run["suite_id"], id);
+    // Validation names the entry; duplicate names; limits.
+    let bad = json!({"name": "x", "runs": [
+        {"name": "a", "request": sine(2.0)},
+        {"name": "b", "request": {"profile": "nope", "trajectory": sine(1.0)["trajectory"]}},
+    ]});
+    let got = send(&f.app, post_json("/api/v1/suites", bad.to_string())).await;
+    assert_error(&got, StatusCode::UNPROCESSABLE_ENTITY, "validation_failed");
+    assert_eq!(got.2["field"], "runs[1].request.profile");
+    let dup = json!({"name": "x", "runs": [
+        {"name": "a", "request": sine(2.0)}, {"name": "a", "request": sine(2.0)}]});
+    let got = send(&f.app, post_json("/api/v1/suites", dup.to_string())).await;
+    assert_eq!(got.2["field"], "runs[1].name");
+    let empty = json!({"name": "x", "runs": []});
+    let got = send(&f.app, post_json("/api/v1/suites", empty.to_string())).await;
+    assert_error(&got, StatusCode::UNPROCESSABLE_ENTITY, "validation_failed");
+    let got = send(&f.app, get("/api/v1/suites/999")).await;
+    assert_error(&got, StatusCode::NOT_FOUND, "not_found");
+    let got = send(&f.app, get("/api/v1/suites/01")).await;
+    assert_error(&got, StatusCode::NOT_FOUND, "not_found");
 }

@@ -114,11 +114,11 @@ impl ActiveRun {
     }
 
     /// Write the pending events in one transaction.
-    pub(super) fn flush_events(&mut self, store: &Store) {
+    pub(super) async fn flush_events(&mut self, store: &Store) {
         if self.pending_events.is_empty() {
             return;
         }
-        if let Err(e) = store.append_events(self.id, &self.pending_events) {
+        if let Err(e) = store.append_events(self.id, &self.pending_events).await {
             tracing::error!(run = self.id, "cannot record events: {e}");
         }
         self.pending_events.clear();

@@ -1,12 +1,24 @@
 //! The run manager's actor: a single task owns the bench. It consumes the
-//! link's events in order, takes the handle's commands (submit, abort,
-//! e-stop), starts the next queued run when the bench is connected and
-//! free (through [`super::sequence`]), takes each sample of the running run
-//! into its [`ActiveRun`], and ends it through [`super::finish`].
+//! link's events in order, takes the handle's commands (abort, e-stop),
+//! claims the next queued run from the store when the bench is connected
+//! and free ([`Store::claim_next`]: the lab's queue with PostgreSQL, this
+//! bench's with SQLite) and starts it (through [`super::sequence`]), takes
+//! each sample of the running run into its [`ActiveRun`], and ends it
+//! through [`super::finish`].
+//!
+//! The queue is looked at when something may have changed — a run was
+//! submitted (the handle's wake-up; with PostgreSQL a `NOTIFY` from any
+//! daemon), a run ended, the bench (re)connected, the e-stop was reset —
+//! and every [`QUEUE_RECHECK`] as a safety net (a lease that expired, a
+//! lost notification). The handlers are synchronous; what they record
+//! (a run's end, its event log) is written by the loop right after, before
+//! the next run can start and before the end is announced.
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+
+use tokio::sync::Notify;
 
 use ankle_analysis::{MetricsAccumulator, SampleAccounting};
 use ankle_protocol::{BenchState, FaultInjection, McuToHost, Reason, StateFlags, Telemetry};
@@ -15,14 +27,18 @@ use tokio::sync::mpsc;
 use super::active::{ActiveRun, EVENT_BATCH, Phase, RunFault};
 use super::finish::{END_GRACE, TELEMETRY_SILENCE, fault_words, sample_period_us};
 use super::manager::{BenchView, Command, ManagerError};
-use super::model::{Run, RunEvent, RunRequest, RunState};
-use super::plan::RunPlan;
+use super::model::{RunEvent, RunRequest, RunState};
+use super::plan::{PlanOptions, ProfileCatalog, RunPlan, build_plan};
 use super::sequence::set_up_and_start;
 use crate::events::{DaemonEvent, EventBus};
 use crate::link::{BenchClient, LinkEvent, LinkState};
 use crate::observer::{ObserverFactory, RunObserver, RunStart};
 use crate::store::disk::DiskGuard;
-use crate::store::{SampleWriter, Store, now_rfc3339};
+use crate::store::lab::Claimed;
+use crate::store::{RunOutcome, SampleWriter, Store, now_rfc3339};
+
+/// The slow safety re-check of the queue (wake-ups do the real work).
+pub const QUEUE_RECHECK: Duration = Duration::from_secs(2);
 
 pub(super) struct Queued {
     pub(super) id: i64,
@@ -30,13 +46,33 @@ pub(super) struct Queued {
     pub(super) plan: Box<RunPlan>,
 }
 
+/// A run's end, decided by a synchronous handler, recorded by the loop.
+pub(super) struct Ending {
+    pub(super) id: i64,
+    pub(super) outcome: RunOutcome,
+    /// Its event log not written yet.
+    pub(super) events: Vec<RunEvent>,
+}
+
 pub(super) struct Manager {
     pub(super) store: Arc<Store>,
+    pub(super) profiles: Arc<ProfileCatalog>,
+    pub(super) plan_options: Arc<PlanOptions>,
+    /// The profiles this bench serves.
+    pub(super) serves: Vec<String>,
+    /// Woken by submissions (and with PostgreSQL by the lab's notifications).
+    pub(super) wake: Arc<Notify>,
+    /// The queue may have changed: look at it when the bench is free.
+    pub(super) claim_due: bool,
+    pub(super) last_recheck: Instant,
+    /// Ends to record.
+    pub(super) endings: Vec<Ending>,
     pub(super) bench: BenchClient,
     pub(super) bus: EventBus,
     pub(super) observers: Vec<ObserverFactory>,
     pub(super) view: Arc<Mutex<BenchView>>,
-    pub(super) queue: VecDeque<Queued>,
+    /// The queued runs this bench could take (for the view).
+    pub(super) queued: Vec<i64>,
     pub(super) active: Option<ActiveRun>,
     pub(super) estop_latched: bool,
     /// Whether `estop_latched` reflects the connected MCU yet.
@@ -54,6 +90,7 @@ impl Manager {
     pub(super) async fn run(mut self, mut commands: mpsc::Receiver<Command>) {
         let mut tick = tokio::time::interval(Duration::from_millis(50));
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        let wake = self.wake.clone();
         loop {
             tokio::select! {
                 ev = self.link_events.recv() => match ev {
@@ -65,9 +102,62 @@ impl Manager {
                     None => return,
                 },
                 _ = tick.tick() => self.on_tick().await,
+                _ = wake.notified() => self.queue_changed(),
             }
+            if self.last_recheck.elapsed() >= QUEUE_RECHECK {
+                self.queue_changed();
+            }
+            self.record_pending().await;
             self.start_next_if_idle().await;
             self.publish_view();
+        }
+    }
+
+    pub(super) fn queue_changed(&mut self) {
+        self.claim_due = true;
+        self.last_recheck = Instant::now();
+    }
+
+    /// Write what the handlers decided: a full batch of the running run's
+    /// events, then every run's end (its remaining events, its outcome),
+    /// each announced once recorded.
+    pub(super) async fn record_pending(&mut self) {
+        if let Some(active) = &mut self.active
+            && active.pending_events.len() >= EVENT_BATCH
+        {
+            active.flush_events(&self.store).await;
+        }
+        for ending in std::mem::take(&mut self.endings) {
+            if !ending.events.is_empty()
+                && let Err(e) = self.store.append_events(ending.id, &ending.events).await
+            {
+                tracing::error!(run = ending.id, "cannot record events: {e}");
+            }
+            let outcome = &ending.outcome;
+            match self.store.finish_run(ending.id, outcome).await {
+                Ok(done) => {
+                    if !done.recorded {
+                        tracing::warn!(
+                            run = ending.id,
+                            "the run had already been closed (by the lab); this end is not recorded"
+                        );
+                    }
+                    if let Some(new) = done.requeued {
+                        tracing::info!(run = ending.id, new, "re-queued by its suite");
+                        self.broadcast_state(new, RunState::Queued, None);
+                    }
+                }
+                Err(e) => tracing::error!(run = ending.id, "cannot record the end of the run: {e}"),
+            }
+            tracing::info!(
+                run = ending.id,
+                state = outcome.state.as_str(),
+                verdict = outcome.verdict.as_str(),
+                reason = outcome.reason.as_deref().unwrap_or(""),
+                "run ended"
+            );
+            self.broadcast_state(ending.id, outcome.state, outcome.reason.clone());
+            self.claim_due = true;
         }
     }
 
@@ -78,7 +168,7 @@ impl Manager {
         v.estop_latched = self.estop_latched;
         v.current_run = self.active.as_ref().map(|a| a.id);
         v.progress = self.active.as_ref().map(ActiveRun::progress);
-        v.queued = self.queue.iter().map(|q| q.id).collect();
+        v.queued.clone_from(&self.queued);
     }
 
     // ----- commands ------------------------------------------------------
@@ -94,13 +184,6 @@ impl Manager {
 
     pub(super) async fn on_command(&mut self, cmd: Command) {
         match cmd {
-            Command::Submit {
-                request,
-                plan,
-                reply,
-            } => {
-                let _ = reply.send(self.submit(request, plan));
-            }
             Command::Abort { id, reply } => {
                 let _ = reply.send(self.abort(id).await);
             }
@@ -112,6 +195,7 @@ impl Manager {
             }
             Command::EStopReset { reply } => {
                 let result = self.estop_reset().await;
+                self.queue_changed();
                 self.publish_view();
                 let _ = reply.send(result);
             }
@@ -127,12 +211,13 @@ impl Manager {
     /// (never `failed` for the daemon's own shutdown), with their records.
     pub(super) async fn shutdown(&mut self) -> Result<(), ManagerError> {
         self.shutting_down = true;
-        while let Some(q) = self.queue.pop_front() {
+        // With PostgreSQL the queued runs stay queued: they are the lab's.
+        for id in self.store.queued_interrupted_by_stop().await? {
             let outcome = self.outcome_without_samples(
                 RunState::Interrupted,
                 "interrupted: the daemon shut down before the run started",
             );
-            self.record_outcome(q.id, &outcome);
+            self.record_outcome(id, outcome);
         }
         let interrupted = "interrupted: the daemon shut down during the run";
         if let Some(active) = &mut self.active {
@@ -152,30 +237,15 @@ impl Manager {
                 self.finish(RunState::Interrupted, Some(interrupted.to_owned()));
             }
         }
+        self.record_pending().await;
         Ok(())
     }
 
-    pub(super) fn submit(
-        &mut self,
-        request: RunRequest,
-        plan: Box<RunPlan>,
-    ) -> Result<Run, ManagerError> {
-        if self.estop_latched {
-            return Err(ManagerError::EStopLatched);
-        }
-        let id = self.store.insert_run(&request, &now_rfc3339())?;
-        self.queue.push_back(Queued { id, request, plan });
-        self.broadcast_state(id, RunState::Queued, None);
-        self.store.get_run(id)?.ok_or(ManagerError::NotFound(id))
-    }
-
     pub(super) async fn abort(&mut self, id: i64) -> Result<(), ManagerError> {
-        if let Some(pos) = self.queue.iter().position(|q| q.id == id) {
-            self.queue.remove(pos);
-            let outcome =
-                self.outcome_without_samples(RunState::Aborted, "aborted before it started");
-            self.store.finish_run(id, &outcome)?;
+        let outcome = self.outcome_without_samples(RunState::Aborted, "aborted before it started");
+        if self.store.abort_queued(id, &outcome).await? {
             self.broadcast_state(id, RunState::Aborted, outcome.reason);
+            self.queue_changed();
             return Ok(());
         }
         match &mut self.active {
@@ -187,7 +257,11 @@ impl Manager {
                 self.bench.abort().await?;
                 Ok(())
             }
-            _ => match self.store.get_run(id)? {
+            _ => match self.store.get_run(id).await? {
+                Some(run) if run.state == RunState::Running => Err(ManagerError::OnOtherBench(
+                    id,
+                    run.bench_id.unwrap_or_default(),
+                )),
                 Some(run) => Err(ManagerError::AlreadyFinished(id, run.state)),
                 None => Err(ManagerError::NotFound(id)),
             },
@@ -232,6 +306,7 @@ impl Manager {
             LinkEvent::Connected(hello) => {
                 self.connected = true;
                 self.latch_known = false;
+                self.queue_changed();
                 let _ = self.bus.send(DaemonEvent::Link {
                     connected: true,
                     state: LinkState::Connected,
@@ -454,7 +529,7 @@ impl Manager {
         }
         if let Some(active) = &mut self.active {
             active.flush_observers();
-            active.flush_events(&self.store);
+            active.flush_events(&self.store).await;
             if active.last_link_report.elapsed() >= Duration::from_millis(100) {
                 active.last_link_report = Instant::now();
                 let health = self.bench.health();
@@ -493,26 +568,57 @@ impl Manager {
         }
     }
 
-    /// Start the next queued run when the bench is connected and free.
+    /// When the queue may have changed: refresh the view of it, and if the
+    /// bench is connected and free claim the next run and start it.
     pub(super) async fn start_next_if_idle(&mut self) {
-        if self.active.is_none()
-            && self.connected
-            && !self.estop_latched
-            && !self.shutting_down
-            && let Some(next) = self.queue.pop_front()
-        {
-            self.start(next).await;
+        if !self.claim_due || self.shutting_down {
+            return;
+        }
+        let idle = self.active.is_none() && self.connected && !self.estop_latched;
+        if idle {
+            self.claim_due = false;
+            match self.store.claim_next(&self.serves).await {
+                Ok(Some(claimed)) => {
+                    // Another may be waiting: look again when this one ends.
+                    self.claim_due = true;
+                    self.start_claimed(claimed).await;
+                    self.record_pending().await;
+                }
+                Ok(None) => {}
+                Err(e) => tracing::error!("cannot claim the next run: {e}"),
+            }
+        }
+        match self.store.queue_for_bench(&self.serves).await {
+            Ok(ids) => self.queued = ids,
+            Err(e) => tracing::warn!("cannot read the queue: {e}"),
+        }
+    }
+
+    /// Plan a claimed run (its request was validated at submission) and start it.
+    async fn start_claimed(&mut self, c: Claimed) {
+        self.broadcast_state(c.id, RunState::Running, None);
+        match build_plan(&self.profiles, &self.plan_options, c.request) {
+            Ok((request, plan)) => {
+                self.start(Queued {
+                    id: c.id,
+                    request,
+                    plan: Box::new(plan),
+                })
+                .await;
+            }
+            Err(e) => {
+                let outcome = self.outcome_without_samples(
+                    RunState::Failed,
+                    &format!("the request cannot be planned on this bench: {e}"),
+                );
+                self.record_outcome(c.id, outcome);
+            }
         }
     }
 
     // ----- starting and finishing ---------------------------------------
 
     pub(super) async fn start(&mut self, q: Queued) {
-        let started_at = now_rfc3339();
-        if let Err(e) = self.store.set_running(q.id, &started_at) {
-            tracing::error!(run = q.id, "cannot record the start: {e}");
-        }
-        self.broadcast_state(q.id, RunState::Running, None);
         let writer = match SampleWriter::create(&self.store.samples_path(q.id)) {
             Ok(w) => w,
             Err(e) => {
@@ -520,7 +626,7 @@ impl Manager {
                     RunState::Failed,
                     &format!("cannot create the samples file: {e}"),
                 );
-                self.record_outcome(q.id, &outcome);
+                self.record_outcome(q.id, outcome);
                 return;
             }
         };
@@ -624,8 +730,5 @@ impl Manager {
             kind: kind.to_owned(),
             text: text.to_owned(),
         });
-        if active.pending_events.len() >= EVENT_BATCH {
-            active.flush_events(&self.store);
-        }
     }
 }

@@ -13,7 +13,7 @@ use std::time::Duration;
 use ankle_analysis::MetricsAccumulator;
 use ankle_protocol::{Configure, FaultInjection, FaultText, Reason};
 
-use super::actor::Manager;
+use super::actor::{Ending, Manager};
 use super::model::{RunMetricsView, RunState, Verdict};
 use super::verdict::{evaluate, verdict};
 use crate::link::FirmwareInfo;
@@ -63,7 +63,6 @@ impl Manager {
         // The samples the accounting still holds belong to the record.
         active.close_accounting(&self.bus);
         active.flush_observers();
-        active.flush_events(&self.store);
         if let Err(e) = active.writer.flush() {
             tracing::error!(run = active.id, "cannot flush samples: {e}");
         }
@@ -137,21 +136,21 @@ impl Manager {
             });
         }
         let _ = active.request;
-        self.record_outcome(active.id, &outcome);
+        self.endings.push(Ending {
+            id: active.id,
+            outcome,
+            events: std::mem::take(&mut active.pending_events),
+        });
     }
 
-    pub(super) fn record_outcome(&mut self, id: i64, outcome: &RunOutcome) {
-        if let Err(e) = self.store.finish_run(id, outcome) {
-            tracing::error!(run = id, "cannot record the end of the run: {e}");
-        }
-        tracing::info!(
-            run = id,
-            state = outcome.state.as_str(),
-            verdict = outcome.verdict.as_str(),
-            reason = outcome.reason.as_deref().unwrap_or(""),
-            "run ended"
-        );
-        self.broadcast_state(id, outcome.state, outcome.reason.clone());
+    /// The end of a run that never took samples; recorded (and announced)
+    /// by the loop ([`Manager::record_pending`]).
+    pub(super) fn record_outcome(&mut self, id: i64, outcome: RunOutcome) {
+        self.endings.push(Ending {
+            id,
+            outcome,
+            events: Vec::new(),
+        });
     }
 
     pub(super) fn outcome_without_samples(&self, state: RunState, reason: &str) -> RunOutcome {

@@ -3,22 +3,26 @@
 //! behind it is [`super::actor`]; the bench sequencing of a run is
 //! [`super::sequence`], its ending and record [`super::finish`].
 //!
-//! One bench, one run at a time, a FIFO queue. States: `queued → running →
+//! One bench, one run at a time, the queue in the store (the lab's with
+//! PostgreSQL: runs for any bench of a profile go to the first free one).
+//! Submissions are recorded by the HTTP layer and wake the manager
+//! ([`ManagerHandle::wake`]). States: `queued → running →
 //! completed | failed | aborted | interrupted` (`interrupted`: the daemon
 //! shut down before or during the run, or — given by the store at the next
 //! start — it stopped without finishing it).
 
-use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use ankle_protocol::ErrorCode;
 use serde::Serialize;
-use tokio::sync::{mpsc, oneshot};
+use tokio::sync::{Notify, mpsc, oneshot};
 use utoipa::ToSchema;
 
 use super::actor::Manager;
-use super::model::{Progress, Run, RunRequest, RunState};
-use super::plan::RunPlan;
+pub use super::actor::QUEUE_RECHECK;
+use super::model::{Progress, RunState};
+use super::plan::{PlanOptions, ProfileCatalog};
 use crate::events::EventBus;
 use crate::link::{BenchClient, BenchError, LinkError, LinkEvent};
 use crate::observer::ObserverFactory;
@@ -37,6 +41,9 @@ pub enum ManagerError {
     /// The run has already ended.
     #[error("run {0} has already ended ({1:?})")]
     AlreadyFinished(i64, RunState),
+    /// The run is running on another bench of the lab.
+    #[error("run {0} is running on bench {1}: abort it through that bench's daemon")]
+    OnOtherBench(i64, String),
     /// The bench is not connected.
     #[error("the bench is not connected")]
     NotConnected,
@@ -81,11 +88,6 @@ pub struct BenchView {
 }
 
 pub(super) enum Command {
-    Submit {
-        request: RunRequest,
-        plan: Box<RunPlan>,
-        reply: oneshot::Sender<Result<Run, ManagerError>>,
-    },
     Abort {
         id: i64,
         reply: oneshot::Sender<Result<(), ManagerError>>,
@@ -106,6 +108,7 @@ pub(super) enum Command {
 pub struct ManagerHandle {
     commands: mpsc::Sender<Command>,
     view: Arc<Mutex<BenchView>>,
+    wake: Arc<Notify>,
 }
 
 impl std::fmt::Debug for Command {
@@ -127,14 +130,15 @@ impl ManagerHandle {
         rx.await.map_err(|_| ManagerError::Stopped)?
     }
 
-    /// Queue a validated run.
-    pub async fn submit(&self, request: RunRequest, plan: RunPlan) -> Result<Run, ManagerError> {
-        self.call(|reply| Command::Submit {
-            request,
-            plan: Box::new(plan),
-            reply,
-        })
-        .await
+    /// The queue changed (a run was recorded queued, a lease went): the
+    /// manager looks at it when the bench is free.
+    pub fn wake(&self) {
+        self.wake.notify_one();
+    }
+
+    /// The wake-up the lab's notifications ring too.
+    pub fn wake_handle(&self) -> Arc<Notify> {
+        self.wake.clone()
     }
 
     /// Abort run `id` (queued: dropped from the queue; running: the MCU goes
@@ -166,6 +170,18 @@ impl ManagerHandle {
     }
 }
 
+/// What the run manager plans runs with and which runs it takes.
+#[derive(Debug, Clone)]
+pub struct Planning {
+    /// The bench profiles.
+    pub profiles: Arc<ProfileCatalog>,
+    /// Daemon-wide plan options.
+    pub options: Arc<PlanOptions>,
+    /// The profiles this bench serves (runs for any bench of one of them
+    /// are taken here).
+    pub serves: Vec<String>,
+}
+
 /// Start the run manager.
 pub fn spawn_manager(
     store: Arc<Store>,
@@ -174,16 +190,25 @@ pub fn spawn_manager(
     bus: EventBus,
     observers: Vec<ObserverFactory>,
     disk: Arc<DiskGuard>,
+    planning: Planning,
 ) -> ManagerHandle {
     let (commands, command_rx) = mpsc::channel(64);
     let view = Arc::new(Mutex::new(BenchView::default()));
+    let wake = Arc::new(Notify::new());
     let manager = Manager {
         store,
+        profiles: planning.profiles,
+        plan_options: planning.options,
+        serves: planning.serves,
+        wake: wake.clone(),
+        claim_due: true,
+        last_recheck: Instant::now(),
+        endings: Vec::new(),
         bench: BenchClient::new(link),
         bus,
         observers,
         view: view.clone(),
-        queue: VecDeque::new(),
+        queued: Vec::new(),
         active: None,
         estop_latched: false,
         latch_known: false,
@@ -194,5 +219,9 @@ pub fn spawn_manager(
         shutting_down: false,
     };
     tokio::spawn(manager.run(command_rx));
-    ManagerHandle { commands, view }
+    ManagerHandle {
+        commands,
+        view,
+        wake,
+    }
 }

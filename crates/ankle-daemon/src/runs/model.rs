@@ -65,6 +65,17 @@ pub struct RunRequest {
     /// Faults to inject into a virtual bench (emulator only).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<FaultRequest>,
+    /// The bench to run on (`GET /api/v1/benches`). Without it: this
+    /// daemon's bench (SQLite), or the first free bench of the lab serving
+    /// `profile` (PostgreSQL).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "rig-2", min_length = 1, max_length = 128)]
+    pub bench: Option<String>,
+    /// Who submits the run (a bench leased by someone else refuses it);
+    /// default `anonymous`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "alice", min_length = 1, max_length = 128)]
+    pub submitted_by: Option<String>,
 }
 
 /// A reference trajectory, tagged by `kind`. Angles in degrees, times in seconds.
@@ -427,6 +438,13 @@ pub struct Run {
     pub verdict: Option<Verdict>,
     /// Why it failed, was aborted or interrupted.
     pub reason: Option<String>,
+    /// The bench that runs or ran it (`null` while queued for any bench of
+    /// its profile).
+    pub bench_id: Option<String>,
+    /// Who submitted it.
+    pub submitted_by: String,
+    /// Its suite, if it is part of one.
+    pub suite_id: Option<i64>,
     /// Event log of the run.
     pub events: Vec<RunEvent>,
 }

@@ -15,17 +15,12 @@ pub async fn run(store: Arc<Store>, keep: u64) {
     let mut tick = tokio::time::interval(RETENTION_PERIOD);
     loop {
         tick.tick().await;
-        let pass = {
-            let store = store.clone();
-            tokio::task::spawn_blocking(move || store.prune_finished(keep)).await
-        };
-        match pass {
-            Ok(Ok(deleted)) if !deleted.is_empty() => {
+        match store.prune_finished(keep).await {
+            Ok(deleted) if !deleted.is_empty() => {
                 tracing::info!(?deleted, keep, "retention: deleted old runs");
             }
-            Ok(Ok(_)) => {}
-            Ok(Err(e)) => tracing::warn!(error = %e, "retention pass failed"),
-            Err(e) => tracing::warn!(error = %e, "retention task failed"),
+            Ok(_) => {}
+            Err(e) => tracing::warn!(error = %e, "retention pass failed"),
         }
     }
 }

@@ -1,0 +1,273 @@
+//! Suites: `POST /suites` queues a named list of runs in one transaction
+//! (each validated like `POST /runs`, the first refusal answers for all),
+//! `GET /suites/{id}` tells where each entry is and the suite's verdict.
+
+use axum::Json;
+use axum::extract::{Path, State};
+use axum::http::{StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::AppState;
+use super::error::{ApiError, ErrorBody};
+use super::extract::{ApiJson, canonical_id};
+use super::lab::{admit, check_name, queued};
+use crate::runs::model::RunRequest;
+use crate::runs::plan::build_plan;
+use crate::store::suites::{NewEntry, OnInterrupt, StoredSuite};
+
+/// Most runs in one suite.
+pub const MAX_SUITE_RUNS: usize = 1000;
+
+/// `POST /suites` body.
+#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SuiteRequest {
+    /// Suite name.
+    #[schema(example = "paper", min_length = 1, max_length = 128)]
+    pub name: String,
+    /// What a run that ends `interrupted` (its daemon died) does: `requeue`
+    /// (a new attempt) or `report` (the entry fails). Default `report`.
+    #[serde(default = "default_on_interrupt")]
+    pub on_interrupt: OnInterrupt,
+    /// The runs, in order (1 to 1000).
+    #[schema(min_items = 1, max_items = 1000)]
+    pub runs: Vec<SuiteEntryRequest>,
+}
+
+fn default_on_interrupt() -> OnInterrupt {
+    OnInterrupt::Report
+}
+
+/// One run of a suite.
+#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SuiteEntryRequest {
+    /// Entry name, unique in the suite.
+    #[schema(example = "case-1-sine", min_length = 1, max_length = 128)]
+    pub name: String,
+    /// The run (as `POST /runs` takes it).
+    pub request: RunRequest,
+}
+
+/// `POST /suites` answer.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct SuiteCreated {
+    /// Suite id.
+    pub id: i64,
+    /// Suite name.
+    pub name: String,
+    /// Each entry and its run.
+    pub runs: Vec<SuiteRunRef>,
+}
+
+/// An entry and its run.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct SuiteRunRef {
+    /// Entry name.
+    pub name: String,
+    /// Run id.
+    pub run_id: i64,
+}
+
+/// Where a suite is: `GET /suites/{id}`.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct SuiteView {
+    /// Suite id.
+    pub id: i64,
+    /// Name.
+    pub name: String,
+    /// `requeue` or `report`.
+    pub on_interrupt: String,
+    /// `running` until every entry's run has ended, then `finished`.
+    pub state: String,
+    /// `pending` until finished; `passed` when every entry passed, else `failed`.
+    pub verdict: String,
+    /// Entries by where their current run is.
+    pub counts: SuiteCounts,
+    /// The entries, in order.
+    pub runs: Vec<SuiteEntryView>,
+}
+
+/// Entries by state of their current run (`requeued`: re-queues made).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, ToSchema)]
+pub struct SuiteCounts {
+    /// Entries.
+    pub total: u64,
+    /// Queued.
+    pub queued: u64,
+    /// Running.
+    pub running: u64,
+    /// Completed with a passing verdict.
+    pub passed: u64,
+    /// Failed, or completed out of its limits.
+    pub failed: u64,
+    /// Aborted.
+    pub aborted: u64,
+    /// Interrupted and not re-queued (policy `report`, or attempts used up).
+    pub interrupted: u64,
+    /// Re-queues made (attempts beyond the first, over all entries).
+    pub requeued: u64,
+}
+
+/// One entry of a suite and its current run.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct SuiteEntryView {
+    /// Entry name.
+    pub name: String,
+    /// Its current run.
+    pub run_id: i64,
+    /// The run's bench.
+    pub bench_id: Option<String>,
+    /// The run's state (`deleted` when retention removed it).
+    pub state: String,
+    /// `pass` / `fail` once ended.
+    pub verdict: Option<String>,
+    /// Why it failed, was aborted or interrupted.
+    pub reason: Option<String>,
+    /// RMSE of the angle, degrees.
+    pub rmse_deg: Option<f64>,
+    /// Attempt of this run, from 1.
+    pub attempt: i64,
+}
+
+/// The view of a stored suite.
+pub fn suite_view(suite: StoredSuite) -> SuiteView {
+    let mut counts = SuiteCounts::default();
+    let mut all_passed = true;
+    let runs: Vec<SuiteEntryView> = suite
+        .entries
+        .into_iter()
+        .map(|e| {
+            let state = e.state.unwrap_or_else(|| "deleted".into());
+            counts.total += 1;
+            counts.requeued += u64::try_from(e.attempt.saturating_sub(1)).unwrap_or(0);
+            let passed = state == "completed" && e.verdict.as_deref() == Some("pass");
+            match state.as_str() {
+                "queued" => counts.queued += 1,
+                "running" => counts.running += 1,
+                "aborted" => counts.aborted += 1,
+                "interrupted" => counts.interrupted += 1,
+                _ if passed => counts.passed += 1,
+                _ => counts.failed += 1,
+            }
+            all_passed &= passed;
+            SuiteEntryView {
+                name: e.name,
+                run_id: e.run_id,
+                bench_id: e.bench_id,
+                state,
+                verdict: e.verdict,
+                reason: e.reason,
+                rmse_deg: e.rmse_deg,
+                attempt: e.attempt,
+            }
+        })
+        .collect();
+    let finished = counts.queued == 0 && counts.running == 0;
+    SuiteView {
+        id: suite.id,
+        name: suite.name,
+        on_interrupt: suite.on_interrupt,
+        state: if finished { "finished" } else { "running" }.into(),
+        verdict: match (finished, all_passed) {
+            (false, _) => "pending",
+            (true, true) => "passed",
+            (true, false) => "failed",
+        }
+        .into(),
+        counts,
+        runs,
+    }
+}
+
+/// Submit a suite: every run validated (as `POST /runs`), then all queued
+/// together, fanned out over the free benches serving their profiles.
+#[utoipa::path(post, path = "/suites", tag = "lab", request_body = SuiteRequest,
+    responses(
+        (status = 201, body = SuiteCreated, headers(("location" = String, description = "URL of the suite"))),
+        (status = 400, body = ErrorBody, description = "Malformed JSON"),
+        (status = 401, body = ErrorBody),
+        (status = 404, body = ErrorBody, description = "A run names no known bench"),
+        (status = 409, body = ErrorBody, description = "A run's bench is leased by someone else, or e-stopped"),
+        (status = 422, body = ErrorBody, description = "Invalid suite; `field` names the culprit (e.g. `runs[3].request.trajectory`)"),
+        (status = 507, body = ErrorBody, description = "Disk full"),
+    ),
+    security((), ("bearer" = [])))]
+pub async fn create_suite(
+    State(s): State<AppState>,
+    ApiJson(req): ApiJson<SuiteRequest>,
+) -> Result<Response, ApiError> {
+    check_name("name", &req.name)?;
+    if req.runs.is_empty() || req.runs.len() > MAX_SUITE_RUNS {
+        return Err(ApiError::validation(
+            "runs",
+            format!("a suite has 1 to {MAX_SUITE_RUNS} runs"),
+        ));
+    }
+    s.disk.check_before_run()?;
+    let mut names = std::collections::BTreeSet::new();
+    let mut resolved = Vec::with_capacity(req.runs.len());
+    for (i, entry) in req.runs.into_iter().enumerate() {
+        check_name(&format!("runs[{i}].name"), &entry.name)?;
+        if !names.insert(entry.name.clone()) {
+            return Err(ApiError::validation(
+                format!("runs[{i}].name"),
+                "names must be unique in the suite",
+            ));
+        }
+        let prefix = format!("runs[{i}].request.");
+        let (request, _plan) = build_plan(&s.profiles, &s.plan_options, entry.request)
+            .map_err(|e| ApiError::validation(format!("{prefix}{}", e.field), e.message))?;
+        let bench = admit(&s, &request, &prefix).await?;
+        resolved.push((entry.name, request, bench));
+    }
+    let entries: Vec<NewEntry<'_>> = resolved
+        .iter()
+        .map(|(name, request, bench)| NewEntry {
+            name,
+            request,
+            bench_id: bench.as_deref(),
+        })
+        .collect();
+    let (id, run_ids) = s
+        .store
+        .create_suite(&req.name, req.on_interrupt, &entries)
+        .await?;
+    for run in &run_ids {
+        queued(&s, *run);
+    }
+    let created = SuiteCreated {
+        id,
+        name: req.name,
+        runs: resolved
+            .into_iter()
+            .zip(run_ids)
+            .map(|((name, _, _), run_id)| SuiteRunRef { name, run_id })
+            .collect(),
+    };
+    Ok((
+        StatusCode::CREATED,
+        [(header::LOCATION, format!("/api/v1/suites/{id}"))],
+        Json(created),
+    )
+        .into_response())
+}
+
+/// A suite: its state, verdict, counts and each entry's current run.
+#[utoipa::path(get, path = "/suites/{id}", tag = "lab",
+    params(("id" = i64, Path, minimum = 1, description = "Suite id (a canonical decimal integer)")),
+    responses((status = 200, body = SuiteView), (status = 404, body = ErrorBody)))]
+pub async fn get_suite(
+    State(s): State<AppState>,
+    Path(raw): Path<String>,
+) -> Result<Json<SuiteView>, ApiError> {
+    let id = canonical_id(&raw)
+        .ok_or_else(|| ApiError::NotFound("no such suite: ids are decimal integers".into()))?;
+    s.store
+        .get_suite(id)
+        .await?
+        .map(|suite| Json(suite_view(suite)))
+        .ok_or_else(|| ApiError::NotFound(format!("no suite {id}")))
+}
