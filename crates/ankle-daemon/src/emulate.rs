@@ -9,21 +9,33 @@
 //! like any serial device. If the child exits it is started again after a
 //! second (the link reconnects by itself); it is killed when the daemon stops.
 //!
-//! A realtime `serve` child is the virtual MCU: it runs under `SCHED_FIFO`
-//! at [`EMULATOR_RT_PRIORITY`] where the OS permits it (started from a
-//! short-lived thread of that policy, which the child and all its threads
-//! inherit), so a loaded host cannot starve the emulator's reading of the
-//! heartbeats and trip its watchdog for a stall no real MCU has. At `--speed
-//! max` (it runs flat out, paced by the host) and for the PIL bench (QEMU)
-//! the child keeps the normal policy.
+//! A realtime `serve` child is the virtual MCU, and the host must not be able
+//! to stall it in ways a real MCU cannot be stalled:
+//! * it runs under `SCHED_FIFO` at [`EMULATOR_RT_PRIORITY`] where the OS
+//!   permits it (started from a short-lived thread of that policy, which the
+//!   child and all its threads inherit);
+//! * its link is a loopback TCP connection, not a PTY ([`EmulatorLink`]): on
+//!   a PTY every byte the host writes reaches the emulator only when the
+//!   kernel's tty receive work (`flush_to_ldisc`, an `events_unbound`
+//!   kworker at the normal priority) has run — measured, with both cores
+//!   saturated, heartbeats sent on time reached the emulator > 90 ms late and
+//!   tripped its watchdog. A real MCU's UART receives the host's bytes with
+//!   no host kernel work in between (the host's `write` goes to the driver
+//!   directly), so the PTY was the emulation's artefact, not the bench's.
+//!
+//! At `--speed max` (host-paced: a late byte only pauses it; it runs flat
+//! out, so it keeps the normal policy) and for the PIL bench (QEMU) the
+//! child stays on the PTY, which also keeps the daemon's serial path under
+//! test end to end.
 
+use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::Duration;
 
 use anyhow::{Context, bail};
 use tokio::io::{AsyncBufReadExt, BufReader};
-use tokio::process::{Child, Command};
+use tokio::process::{Child, ChildStdout, Command};
 use tokio::sync::watch;
 
 use crate::cli::EmulateSpeed;
@@ -153,14 +165,32 @@ fn build_under_cargo(exe: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Where the daemon finds the emulated bench.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum EmulatorLink {
+    /// The PTY's slave side (symlink), a serial device for the link.
+    Pty(PathBuf),
+    /// The emulator's loopback TCP listener (a realtime `serve`).
+    Tcp(SocketAddr),
+}
+
+impl EmulatorSpec {
+    /// A realtime `serve` child: real-time priority and a TCP link.
+    fn is_realtime_serve(&self) -> bool {
+        self.mode == EmulatorMode::Serve && self.speed == EmulateSpeed::Realtime
+    }
+}
+
 /// Start the emulator and keep it running until `stop` turns true. Returns
-/// once the first instance has created its PTY link.
+/// once the first instance has its link ready, with where that link is (a
+/// restarted emulator listens on the same address).
 pub async fn supervise_emulator(
     spec: EmulatorSpec,
     mut stop: watch::Receiver<bool>,
-) -> anyhow::Result<tokio::task::JoinHandle<()>> {
-    let first = start(&spec).await?;
-    Ok(tokio::spawn(async move {
+) -> anyhow::Result<(tokio::task::JoinHandle<()>, EmulatorLink)> {
+    let (first, link) = start(&spec, None).await?;
+    let again = link.clone();
+    let task = tokio::spawn(async move {
         let mut child = first;
         loop {
             tokio::select! {
@@ -176,25 +206,38 @@ pub async fn supervise_emulator(
             if *stop.borrow() {
                 return;
             }
-            match start(&spec).await {
-                Ok(c) => child = c,
+            match start(&spec, Some(&again)).await {
+                Ok((c, _)) => child = c,
                 Err(e) => {
                     tracing::error!("cannot restart ankle-emulator: {e:#}");
                     return;
                 }
             }
         }
-    }))
+    });
+    Ok((task, link))
 }
 
-async fn start(spec: &EmulatorSpec) -> anyhow::Result<Child> {
-    // A link left by a previous emulator would point at a dead PTY.
-    let _ = tokio::fs::remove_file(&spec.link_path).await;
+/// Start one emulator; `previous` is the link of the instance it replaces.
+async fn start(
+    spec: &EmulatorSpec,
+    previous: Option<&EmulatorLink>,
+) -> anyhow::Result<(Child, EmulatorLink)> {
     let mut cmd = Command::new(&spec.bin);
-    cmd.args(spec.mode.args())
-        .arg("--link")
-        .arg(&spec.link_path)
-        .arg("--speed")
+    cmd.args(spec.mode.args());
+    let realtime = spec.is_realtime_serve();
+    if realtime {
+        let addr = match previous {
+            Some(EmulatorLink::Tcp(addr)) => addr.to_string(),
+            _ => "127.0.0.1:0".to_owned(),
+        };
+        cmd.arg("--tcp").arg(addr);
+    } else {
+        // A link left by a previous emulator would point at a dead PTY.
+        let _ = tokio::fs::remove_file(&spec.link_path).await;
+        cmd.arg("--link").arg(&spec.link_path);
+    }
+    cmd.arg("--speed")
         .arg(spec.speed.as_arg())
         .arg("--exit-with-parent")
         .args(&spec.extra_args)
@@ -202,19 +245,23 @@ async fn start(spec: &EmulatorSpec) -> anyhow::Result<Child> {
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .kill_on_drop(true);
-    let realtime = spec.mode == EmulatorMode::Serve && spec.speed == EmulateSpeed::Realtime;
     let mut child = if realtime {
         spawn_real_time(&mut cmd, EMULATOR_RT_PRIORITY)
     } else {
         cmd.spawn()
     }
     .with_context(|| format!("cannot start {}", spec.bin.display()))?;
-    forward_lines(child.stdout.take(), "stdout");
-    forward_lines(child.stderr.take(), "stderr");
+    forward_lines(child.stderr.take().map(BufReader::new), "stderr");
+    if realtime {
+        let addr = listening_on(child.stdout.take()).await?;
+        tracing::info!(link = %addr, "emulated bench started (TCP)");
+        return Ok((child, EmulatorLink::Tcp(addr)));
+    }
+    forward_lines(child.stdout.take().map(BufReader::new), "stdout");
     for _ in 0..200 {
         if tokio::fs::symlink_metadata(&spec.link_path).await.is_ok() {
             tracing::info!(link = %spec.link_path.display(), "emulated bench started");
-            return Ok(child);
+            return Ok((child, EmulatorLink::Pty(spec.link_path.clone())));
         }
         if let Some(status) = child.try_wait()? {
             bail!("ankle-emulator exited at start ({status})");
@@ -257,13 +304,30 @@ fn spawn_real_time(cmd: &mut Command, priority: u8) -> std::io::Result<Child> {
     }
 }
 
-fn forward_lines<R: tokio::io::AsyncRead + Unpin + Send + 'static>(
+/// The address a `serve --tcp` child listens on: the first line it prints
+/// (within 10 s); the rest of its stdout is forwarded to the log.
+async fn listening_on(stdout: Option<ChildStdout>) -> anyhow::Result<SocketAddr> {
+    let mut out = BufReader::new(stdout.context("no stdout of ankle-emulator")?);
+    let mut first = String::new();
+    tokio::time::timeout(Duration::from_secs(10), out.read_line(&mut first))
+        .await
+        .context("ankle-emulator did not say where it listens within 10 s")?
+        .context("reading ankle-emulator's stdout")?;
+    let addr = first
+        .trim()
+        .parse()
+        .with_context(|| format!("ankle-emulator's first line is not an address: {first:?}"))?;
+    forward_lines(Some(out), "stdout");
+    Ok(addr)
+}
+
+fn forward_lines<R: tokio::io::AsyncBufRead + Unpin + Send + 'static>(
     stream: Option<R>,
     which: &'static str,
 ) {
     let Some(stream) = stream else { return };
     tokio::spawn(async move {
-        let mut lines = BufReader::new(stream).lines();
+        let mut lines = stream.lines();
         while let Ok(Some(line)) = lines.next_line().await {
             tracing::info!(target: "ankle_emulator", stream = which, "{line}");
         }

@@ -9,7 +9,9 @@ use tokio::sync::{broadcast, mpsc, watch};
 
 use crate::api::{self, Access, AppState, Exposure, SiteGuard, Token};
 use crate::cli::ServeArgs;
-use crate::emulate::{EmulatorMode, EmulatorSpec, locate_emulator, supervise_emulator};
+use crate::emulate::{
+    EmulatorLink, EmulatorMode, EmulatorSpec, locate_emulator, supervise_emulator,
+};
 use crate::link::{LinkTarget, spawn_link};
 use crate::observer::ObserverFactory;
 use crate::runs::manager::spawn_manager;
@@ -158,10 +160,13 @@ async fn bench_target(
             extra_args: args.emulator_args.clone(),
         };
         tracing::info!(bin = %spec.bin.display(), speed = spec.speed.as_arg(), "starting the emulated bench");
-        let task = supervise_emulator(spec.clone(), stop).await?;
-        let target = LinkTarget::Serial {
-            path: spec.link_path.display().to_string(),
-            baud: args.baud,
+        let (task, link) = supervise_emulator(spec, stop).await?;
+        let target = match link {
+            EmulatorLink::Pty(path) => LinkTarget::Serial {
+                path: path.display().to_string(),
+                baud: args.baud,
+            },
+            EmulatorLink::Tcp(addr) => LinkTarget::Tcp(addr.to_string()),
         };
         return Ok((target, Some(task)));
     }
