@@ -16,8 +16,9 @@ use super::{Access, AppState, Exposure, MAX_BODY_BYTES, SiteGuard, Token, router
 use crate::link::{LinkTarget, spawn_link};
 use crate::runs::manager::{Planning, spawn_manager};
 use crate::runs::plan::{PlanOptions, ProfileCatalog};
-use crate::store::Store;
 use crate::store::disk::DiskGuard;
+use crate::store::testdb::{TestDb, test_dbs};
+use crate::store::{Backend, Store};
 
 struct Fixture {
     app: Router,
@@ -27,12 +28,22 @@ struct Fixture {
 }
 
 async fn fixture_with(token: Option<&str>, protect_reads: bool, min_free_mb: u64) -> Fixture {
+    fixture_on(None, token, protect_reads, min_free_mb).await
+}
+
+/// The router over the database `db` (`None`: SQLite in the fixture's directory).
+async fn fixture_on(
+    db: Option<&str>,
+    token: Option<&str>,
+    protect_reads: bool,
+    min_free_mb: u64,
+) -> Fixture {
     let dir = tempfile::tempdir().expect("temp dir");
-    let store = Arc::new(
-        Store::open_sqlite(dir.path(), "test-bench")
-            .await
-            .expect("store"),
-    );
+    let store = match db {
+        Some(url) => Store::open(url, dir.path(), "test-bench").await,
+        None => Store::open_sqlite(dir.path(), "test-bench").await,
+    };
+    let store = Arc::new(store.expect("store"));
     let (link_tx, link_rx) = mpsc::channel(16);
     // Port 9 (discard) on loopback: nothing listens, the link never connects.
     let link = spawn_link(LinkTarget::Tcp("127.0.0.1:9".into()), link_tx);
@@ -531,7 +542,13 @@ async fn beat(store: &Store) {
 
 #[tokio::test]
 async fn leases_refuse_other_submitters_with_409_naming_the_holder() {
-    let f = fixture().await;
+    for db in test_dbs().await {
+        leases_on(&db).await;
+    }
+}
+
+async fn leases_on(db: &TestDb) {
+    let f = fixture_on(Some(&db.url), None, false, 0).await;
     beat(&f.store).await;
     let (status, _, benches) = send(&f.app, get("/api/v1/benches")).await;
     assert_eq!(status, StatusCode::OK);
@@ -558,15 +575,21 @@ async fn leases_refuse_other_submitters_with_409_naming_the_holder() {
     // Runs: bob's (and an anonymous one) refused, alice's queued.
     let mut run = sine(2.0);
     run["submitted_by"] = json!("bob");
+    run["bench"] = json!("test-bench");
     let got = send(&f.app, post_json("/api/v1/runs", run.to_string())).await;
     assert_error(&got, StatusCode::CONFLICT, "conflict");
     let got = send(&f.app, post_json("/api/v1/runs", sine(2.0).to_string())).await;
-    assert_error(&got, StatusCode::CONFLICT, "conflict");
+    match db.backend {
+        // One bench: the run is this (leased) bench's.
+        Backend::Sqlite => assert_error(&got, StatusCode::CONFLICT, "conflict"),
+        // The lab queue: queued; no leased bench will take it.
+        Backend::Postgres => assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2),
+    }
     run["submitted_by"] = json!("alice");
     let got = send(&f.app, post_json("/api/v1/runs", run.to_string())).await;
     assert_eq!(got.0, StatusCode::CREATED, "{:?}", got.2);
     assert_eq!(got.2["submitted_by"], "alice");
-    assert_eq!(got.2["bench_id"], Value::Null);
+    assert_eq!(got.2["bench_id"], "test-bench", "the bench it asked for");
     assert_eq!(got.2["suite_id"], Value::Null);
     // Release: bob may not, alice may.
     let got = send(
@@ -613,7 +636,13 @@ async fn leases_refuse_other_submitters_with_409_naming_the_holder() {
 
 #[tokio::test]
 async fn a_suite_is_queued_in_one_request_and_reports_its_entries() {
-    let f = fixture().await;
+    for db in test_dbs().await {
+        let f = fixture_on(Some(&db.url), None, false, 0).await;
+        suite_on(&f).await;
+    }
+}
+
+async fn suite_on(f: &Fixture) {
     let suite = json!({"name": "paper", "on_interrupt": "requeue", "runs": [
         {"name": "case-1", "request": sine(2.0)},
         {"name": "case-2", "request": sine(3.0)},

@@ -64,6 +64,8 @@ pub(super) struct Manager {
     pub(super) wake: Arc<Notify>,
     /// The queue may have changed: look at it when the bench is free.
     pub(super) claim_due: bool,
+    /// The view's list of queued runs is to be read again.
+    pub(super) queue_view_due: bool,
     pub(super) last_recheck: Instant,
     /// Ends to record.
     pub(super) endings: Vec<Ending>,
@@ -115,6 +117,7 @@ impl Manager {
 
     pub(super) fn queue_changed(&mut self) {
         self.claim_due = true;
+        self.queue_view_due = true;
         self.last_recheck = Instant::now();
     }
 
@@ -157,7 +160,7 @@ impl Manager {
                 "run ended"
             );
             self.broadcast_state(ending.id, outcome.state, outcome.reason.clone());
-            self.claim_due = true;
+            self.queue_changed();
         }
     }
 
@@ -571,12 +574,13 @@ impl Manager {
     /// When the queue may have changed: refresh the view of it, and if the
     /// bench is connected and free claim the next run and start it.
     pub(super) async fn start_next_if_idle(&mut self) {
-        if !self.claim_due || self.shutting_down {
+        if self.shutting_down {
             return;
         }
         let idle = self.active.is_none() && self.connected && !self.estop_latched;
-        if idle {
+        if idle && self.claim_due {
             self.claim_due = false;
+            self.queue_view_due = true;
             match self.store.claim_next(&self.serves).await {
                 Ok(Some(claimed)) => {
                     // Another may be waiting: look again when this one ends.
@@ -588,9 +592,12 @@ impl Manager {
                 Err(e) => tracing::error!("cannot claim the next run: {e}"),
             }
         }
-        match self.store.queue_for_bench(&self.serves).await {
-            Ok(ids) => self.queued = ids,
-            Err(e) => tracing::warn!("cannot read the queue: {e}"),
+        if self.queue_view_due {
+            self.queue_view_due = false;
+            match self.store.queue_for_bench(&self.serves).await {
+                Ok(ids) => self.queued = ids,
+                Err(e) => tracing::warn!("cannot read the queue: {e}"),
+            }
         }
     }
 

@@ -202,6 +202,7 @@ pub fn spawn_manager(
         serves: planning.serves,
         wake: wake.clone(),
         claim_due: true,
+        queue_view_due: true,
         last_recheck: Instant::now(),
         endings: Vec::new(),
         bench: BenchClient::new(link),

@@ -37,6 +37,8 @@ pub mod samples;
 pub mod schema;
 pub mod suites;
 #[cfg(test)]
+pub(crate) mod testdb;
+#[cfg(test)]
 mod tests;
 
 pub use samples::{SampleRow, SampleWriter};
