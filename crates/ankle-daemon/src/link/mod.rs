@@ -33,6 +33,8 @@
 
 mod client;
 mod health;
+#[cfg(test)]
+mod tests;
 mod transport;
 
 use std::collections::VecDeque;
@@ -67,6 +69,10 @@ pub const RESET_SEQ_BACK: i32 = 1_000;
 /// Messages from the MCU held for a consumer that falls behind; when full
 /// the link stops reading (heartbeats go on).
 const BACKLOG_MAX: usize = 4096;
+/// Bytes queued for the MCU beyond which the session ends ("link write
+/// stalled"): the MCU has stopped taking bytes (at 10 ms heartbeats, half a
+/// minute of them) — long after [`LOST_AFTER`] has ended it for silence.
+const UNSENT_MAX: usize = 64 * 1024;
 /// `Hello` is repeated this often until answered.
 const HELLO_RESEND: Duration = Duration::from_millis(300);
 /// A heartbeat also goes out whenever this much new bench time has been received, µs.
@@ -414,7 +420,7 @@ impl LinkTask {
             tokio::select! {
                 biased;
                 _ = heartbeat.tick() => {
-                    if let Err(e) = s.heartbeat().await {
+                    if let Err(e) = s.heartbeat() {
                         break SessionEnd::Lost(e);
                     }
                     let silent = s.last_answer.elapsed();
@@ -435,8 +441,21 @@ impl LinkTask {
                 }
                 cmd = self.commands.recv() => {
                     let Some(cmd) = cmd else { return SessionEnd::Shutdown };
-                    if let Err(e) = s.command(cmd).await {
+                    if let Err(e) = s.command(cmd) {
                         break SessionEnd::Lost(e);
+                    }
+                }
+                // Writes go out from their own arm, so that a peer that
+                // stops taking bytes never stops the reading (nor the
+                // liveness checks): a blocking write on each side — ours to
+                // the bench, the bench's (QEMU's UART) to us — was a deadlock.
+                written = s.writer.write(s.unsent.as_slices().0), if !s.unsent.is_empty() => {
+                    match written {
+                        Ok(0) => break SessionEnd::Lost("link closed by the MCU side (write)".into()),
+                        Ok(n) => {
+                            s.unsent.drain(..n);
+                        }
+                        Err(e) => break SessionEnd::Lost(format!("link write failed: {e}")),
                     }
                 }
                 permit = self.events.reserve(), if !backlog.is_empty() => {
@@ -490,7 +509,7 @@ impl LinkTask {
                         break SessionEnd::Lost(why);
                     }
                     if s.newest_mcu_time_us.saturating_sub(s.acked_mcu_time_us) >= ACK_STEP_US
-                        && let Err(e) = s.heartbeat().await
+                        && let Err(e) = s.heartbeat()
                     {
                         break SessionEnd::Lost(e);
                     }
@@ -517,6 +536,8 @@ impl LinkTask {
 struct Session<R, W> {
     reader: R,
     writer: W,
+    /// Encoded frames not yet taken by the port, in order.
+    unsent: VecDeque<u8>,
     decoder: HostDecoder,
     seq: SeqCounter,
     /// Frames waiting for their `Ack`/`Nack`/`ChunkAck` (heartbeats too,
@@ -545,6 +566,7 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
         Self {
             reader,
             writer,
+            unsent: VecDeque::new(),
             decoder: HostDecoder::new(),
             seq: SeqCounter::new(),
             pending: VecDeque::new(),
@@ -607,25 +629,25 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
         }
     }
 
-    /// Encode and write one message; returns its sequence number.
-    async fn write(&mut self, msg: HostToMcu) -> Result<u32, String> {
+    /// Encode one message and queue it for the port (the session's write
+    /// arm sends it); returns its sequence number.
+    fn write(&mut self, msg: HostToMcu) -> Result<u32, String> {
+        if self.unsent.len() > UNSENT_MAX {
+            return Err(format!(
+                "link write stalled ({} bytes the MCU side does not take)",
+                self.unsent.len()
+            ));
+        }
         let env = self.seq.envelope(msg);
         let mut buf = [0u8; ankle_protocol::MAX_FRAME_LEN];
         let frame = encode_frame(&env, &mut buf).map_err(|e| format!("encode: {e}"))?;
-        self.writer
-            .write_all(frame)
-            .await
-            .map_err(|e| format!("link write failed: {e}"))?;
-        self.writer
-            .flush()
-            .await
-            .map_err(|e| format!("link write failed: {e}"))?;
+        self.unsent.extend(frame.iter().copied());
         self.tx_frames += 1;
         self.tx_bytes += frame.len() as u64;
         Ok(env.seq)
     }
 
-    async fn heartbeat(&mut self) -> Result<(), String> {
+    fn heartbeat(&mut self) -> Result<(), String> {
         let now = Instant::now();
         if let Some(last) = self.last_heartbeat {
             self.heartbeat_worst_gap_us = self
@@ -639,7 +661,6 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             host_time_us,
             ack_mcu_time_us: ack,
         })
-        .await
         .map(|seq| self.expect_answer(seq, Waiter::Heartbeat))?;
         self.acked_mcu_time_us = ack;
         Ok(())
@@ -653,8 +674,8 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
         }
     }
 
-    async fn command(&mut self, cmd: Command) -> Result<(), String> {
-        let seq = self.write(cmd.msg).await?;
+    fn command(&mut self, cmd: Command) -> Result<(), String> {
+        let seq = self.write(cmd.msg)?;
         self.expect_answer(seq, cmd.waiter);
         Ok(())
     }
@@ -707,6 +728,24 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
 }
 
 impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
+    /// Write the queued bytes (the handshake's `Hello`) by `until`; what
+    /// the port did not take by then stays queued.
+    async fn send_unsent(&mut self, until: Instant) -> Result<(), String> {
+        while !self.unsent.is_empty() {
+            let left = until.saturating_duration_since(Instant::now());
+            let chunk = self.unsent.as_slices().0;
+            match tokio::time::timeout(left, self.writer.write(chunk)).await {
+                Err(_) => return Ok(()),
+                Ok(Ok(0)) => return Err("link closed during the handshake".into()),
+                Ok(Ok(n)) => {
+                    self.unsent.drain(..n);
+                }
+                Ok(Err(e)) => return Err(format!("link write failed: {e}")),
+            }
+        }
+        Ok(())
+    }
+
     /// `Hello` until a `HelloReply` with our version and fingerprint
     /// arrives; `progress` sees the counters after every read (a wrong baud
     /// rate shows as bytes and bad frames, not as a dead wire).
@@ -718,9 +757,10 @@ impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
         let mut buf = vec![0u8; 1024];
         while Instant::now() < deadline {
             let sent = Instant::now();
-            let hello_seq = self.write(HostToMcu::hello()).await?;
-            progress(&self.counters());
             let resend = sent + HELLO_RESEND;
+            let hello_seq = self.write(HostToMcu::hello())?;
+            self.send_unsent(resend.min(deadline)).await?;
+            progress(&self.counters());
             while Instant::now() < resend.min(deadline) {
                 let wait = resend
                     .min(deadline)
