@@ -99,11 +99,12 @@ async fn a_bench_writing_without_reading_does_not_stop_the_reading() {
     let (host, mcu) = tokio::io::duplex(PIPE_BYTES);
     let (events_tx, mut events) = mpsc::channel(16_384);
     let (_commands_tx, commands) = mpsc::channel(1);
+    let (health, _reader) = HealthWriter::new("pipe".into());
     let mut task = LinkTask {
         target: LinkTarget::Tcp("pipe".into()),
         events: events_tx,
         commands,
-        health: Arc::new(Mutex::new(LinkHealth::new("pipe".into()))),
+        health,
     };
     tokio::spawn(bench(mcu));
     tokio::spawn(async move { task.session(host).await });
