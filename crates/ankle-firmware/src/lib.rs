@@ -45,26 +45,28 @@
 //!
 //! # Cost on the Cortex-M3 (measured)
 //! 1 kHz control at 72 MHz → 72 000 cycles per period (STM32F103C8: 64 KiB
-//! flash, 20 KiB RAM). Instructions per control step, measured on the
-//! target ISA under QEMU (`lm3s6965evb`, `-icount shift=0`, SysTick) with
-//! this core against the `ankle-emulator plant` (multi-pma-4, 20 sin t,
-//! 12 s, 3 kg, seed 1; 11 760 control and 241 recruitment periods per law;
+//! flash, 20 KiB RAM). Instructions per control step — `wire::Mcu::step`:
+//! this core's step, the telemetry mapping and the frame encoding (not the
+//! UART) — measured on the target ISA under QEMU (`lm3s6965evb`,
+//! `-icount shift=0`, SysTick) by the PIL firmware driven through the
+//! daemon (multi-pma-4, 20 sin t, 12 s, seed 1; 11 760 control and 240
+//! recruitment periods per law; `cargo run -p ankle-e2e --bin pil-bench`,
 //! `docs/firmware.md`):
 //!
-//! | law | every period: median / p99 / max | recruitment period: median / p99 / max |
+//! | law | control periods: median / p99 / max | recruitment periods: median / p99 / max |
 //! |---|---|---|
-//! | paper | 6 250 / 7 860 / 7 930 | 9 530 / 11 150 / 11 185 |
-//! | model-based | 20 090 / 23 280 / 23 395 | 45 225 / 53 200 / 53 360 |
+//! | paper | 8 195 / 9 820 / 9 895 | 11 465 / 13 100 / 13 135 |
+//! | model-based | 22 025 / 25 240 / 25 340 | 47 150 / 55 155 / 55 300 |
 //!
 //! Instructions are not cycles: at 1.2–1.5 cycles per instruction (two
-//! flash wait states at 72 MHz) the paper law's worst period is ≈ 13–17 k
-//! cycles (< 25 % of the period), the model-based law's worst recruitment
-//! period ≈ 64–80 k — **it may overrun the 1 ms period on a real F103** (the
+//! flash wait states at 72 MHz) the paper law's worst period is ≈ 16–20 k
+//! cycles (< 28 % of the period), the model-based law's worst recruitment
+//! period ≈ 66–83 k — **it may overrun the 1 ms period on a real F103** (the
 //! earlier hand count said < 37 000 cycles). Flash / RAM of the board
 //! binary (`scripts/firmware-size.sh`): 47.6 KiB flash (74 %), 6.0 KiB static
 //! RAM; the [`Controller`] is ≈ 2.7 KiB of it, 2 KiB the point table
-//! ([`TABLE_CAPACITY`] vertices); the PIL binary's painted stack peaks at
-//! 6.7 KiB (no recursion, no heap).
+//! ([`TABLE_CAPACITY`] vertices). The PIL binary's painted stack peaks at
+//! 20.4 KiB (its 2 KiB host receive ring included; no recursion, no heap).
 //!
 //! Host figure (criterion, `cargo bench -p ankle-firmware --bench step`,
 //! shared 2-core x86 machine, medians): one step ≈ 140 ns (Multi-PMA N = 4,
