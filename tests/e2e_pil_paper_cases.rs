@@ -7,7 +7,8 @@
 //! error range and stall time within 1e-6°, the same recruitment
 //! histogram, no sample lost — and, sample for sample, the same control
 //! outputs (valve mask, PMAs recruited per side, PWM duties, flags) and
-//! angles (desired, measured, error).
+//! angles (desired, measured, error). The firmware files its instructions
+//! per control step on the Cortex-M3 with the run (an end-of-run `Log`).
 //!
 //! Why the Cortex-M3 agrees with x86 to the bit: the plant sends the sensor
 //! values as the `f32`s the core reads (the conversions happen once, in the
@@ -163,8 +164,20 @@ fn the_seven_paper_cases_on_the_cortex_m3_equal_simulate() {
                 "one CSV row per sample"
             );
             assert_same_samples(case, &csv, &offline_csv);
+            // The firmware's end-of-run `Log`: its instructions per step.
+            let cost = run["events"]
+                .as_array()
+                .and_then(|events| {
+                    events.iter().find_map(|e| {
+                        e["text"]
+                            .as_str()
+                            .filter(|t| t.starts_with("Info: step instructions ctl "))
+                    })
+                })
+                .unwrap_or_else(|| panic!("no instruction counts logged with the run: {run}"))
+                .to_owned();
             eprintln!(
-                "PIL {}: {} samples, RMSE {} °, largest metric difference to x86 {worst:e}",
+                "PIL {}: {} samples, RMSE {} °, largest metric difference to x86 {worst:e}; {cost}",
                 case.label(),
                 run["metrics"]["samples"],
                 run["metrics"]["rmse_deg"]

@@ -3,7 +3,7 @@
 //! copies of supervisor events and the end-of-run report for the plant.
 
 use ankle_firmware::wire::Outbox;
-use ankle_protocol::plant_link::{PlantToMcu, TraceEvent};
+use ankle_protocol::plant_link::{PlantToMcu, RunReport, TraceEvent};
 use ankle_protocol::{Envelope, MAX_FRAME_LEN, McuToHost, McuToPlant, PlantReport, encode_frame};
 
 use crate::hw::Uart;
@@ -153,6 +153,7 @@ impl BenchOut {
             last_heartbeat_mcu_us,
             pending: heapless::Vec::new(),
             plant_io: false,
+            run_report: None,
         }
     }
 }
@@ -168,6 +169,8 @@ pub struct Sink<'a> {
     pending: heapless::Vec<Envelope<McuToHost>, PENDING>,
     /// The plant link was used during the call (its step cost is not the MCU's).
     pub plant_io: bool,
+    /// The plant's report of the run that is ending (for the end-of-run `Log`).
+    run_report: Option<RunReport>,
 }
 
 /// Most messages one call into the `Mcu` produces (telemetry, fault, state,
@@ -218,8 +221,29 @@ impl Outbox for Sink<'_> {
         match self.plant.request(McuToPlant::RunEnded {
             stack_peak_bytes: crate::hw::stack_peak_bytes(),
         }) {
-            PlantToMcu::Report(r) => Some(r.plant),
+            PlantToMcu::Report(r) => {
+                self.run_report = Some(r);
+                Some(r.plant)
+            }
             _ => None,
         }
+    }
+
+    /// The instructions per control step of the run on this Cortex-M3
+    /// (median / p99 / max of the control and of the recruitment periods),
+    /// as the plant summed them up: e.g.
+    /// `step instructions ctl 8195/9820/9895 rec 11465/13100/13135`.
+    fn end_of_run_log(&mut self) -> Option<heapless::String<{ ankle_protocol::LOG_TEXT_LEN }>> {
+        use core::fmt::Write as _;
+        let r = self.run_report.take()?;
+        let (c, k) = (r.control, r.recruitment);
+        let mut text = heapless::String::new();
+        // A line longer than the Log's capacity is cut (six-digit counts).
+        let _ = write!(
+            text,
+            "step instructions ctl {}/{}/{} rec {}/{}/{}",
+            c.median, c.p99, c.max, k.median, k.p99, k.max
+        );
+        Some(text)
     }
 }

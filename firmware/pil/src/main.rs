@@ -23,7 +23,7 @@ mod hw;
 mod link;
 mod plant;
 
-use ankle_firmware::wire::{Dispatch, Identity, Mcu};
+use ankle_firmware::wire::{Dispatch, Identity, Mcu, SETTLE_PERIODS};
 use ankle_protocol::plant_link::{Actuation, Pacing, PeriodKind, PlantToMcu};
 use ankle_protocol::{
     EmulatorCommand, ErrorCode, FaultInjection, HostToMcu, McuDecoder, McuToPlant,
@@ -41,11 +41,6 @@ const IDENTITY: Identity = Identity {
     firmware_version: env!("CARGO_PKG_VERSION"),
     is_virtual: true,
 };
-
-/// Idle control periods run after an accepted `ResetPlant`, as the virtual
-/// bench does: longer than the core's encoder rate window, so its history is
-/// the rest position and not where the previous run left the ankle.
-const SETTLE_PERIODS: usize = ankle_firmware::pid::RATE_WINDOW_SAMPLES + 4;
 
 /// The firmware's state between control periods.
 struct Pil {

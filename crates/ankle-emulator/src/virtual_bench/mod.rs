@@ -40,9 +40,7 @@ const IDENTITY: Identity = Identity {
     is_virtual: true,
 };
 
-/// Idle control periods run after `ResetPlant`: longer than the core's
-/// encoder rate window, so its history is the rest position.
-pub const SETTLE_PERIODS: usize = ankle_firmware::pid::RATE_WINDOW_SAMPLES + 4;
+pub use ankle_firmware::wire::SETTLE_PERIODS;
 
 /// What the virtual MCU sends: messages in their envelopes, numbered by the
 /// MCU ([`Mcu`]), in order.

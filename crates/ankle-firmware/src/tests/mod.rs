@@ -31,6 +31,7 @@ mod resources;
 mod run_flow;
 mod safety;
 mod trajectory;
+mod wire_log;
 
 // ----------------------------------------------------------------- test board
 

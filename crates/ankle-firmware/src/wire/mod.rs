@@ -37,7 +37,21 @@ pub trait Outbox {
     fn plant_report(&mut self) -> Option<PlantReport> {
         None
     }
+
+    /// A line about the run that is ending (the PIL firmware: the
+    /// instructions its control steps took on the Cortex-M3), sent as an
+    /// `Info` `Log` after `PlantReport` and before `RunFinished`, so that the
+    /// host files it with the run; `None` (the default): no line.
+    fn end_of_run_log(&mut self) -> Option<heapless::String<{ proto::LOG_TEXT_LEN }>> {
+        None
+    }
 }
+
+/// Idle control periods a bench runs after an accepted `ResetPlant`: longer
+/// than the core's encoder rate window, so that its history is the rest
+/// position and not where the previous run left the ankle. The virtual
+/// bench and the PIL firmware run the same settle from this one constant.
+pub const SETTLE_PERIODS: usize = crate::pid::RATE_WINDOW_SAMPLES + 4;
 
 impl<F: FnMut(Envelope<McuToHost>)> Outbox for F {
     fn send(&mut self, envelope: Envelope<McuToHost>) {
@@ -211,6 +225,16 @@ impl Mcu {
     fn send(&mut self, msg: McuToHost, out: &mut impl Outbox) {
         self.announce(out);
         out.send(self.tx.envelope(msg));
+    }
+
+    /// Send a `Log` line (`text` cut to [`proto::LOG_TEXT_LEN`] bytes at a
+    /// character boundary), numbered like every other message; nothing
+    /// before the handshake.
+    pub fn log(&mut self, level: proto::LogLevel, text: &str, out: &mut impl Outbox) {
+        if self.handshake == Handshake::Done {
+            let text = proto::samples::truncated_string(text);
+            self.send(McuToHost::Log { level, text }, out);
+        }
     }
 
     fn ack(&mut self, seq: u32, result: Result<(), ErrorCode>, out: &mut impl Outbox) {
@@ -425,6 +449,10 @@ impl Mcu {
         let Some(run) = self.run.take() else { return };
         if let Some(report) = out.plant_report() {
             self.send(McuToHost::PlantReport(report), out);
+        }
+        if let Some(text) = out.end_of_run_log() {
+            let level = proto::LogLevel::Info;
+            self.send(McuToHost::Log { level, text }, out);
         }
         let reason = self.controller.reason();
         self.send(
