@@ -197,6 +197,7 @@ pub async fn list_benches(State(s): State<AppState>) -> Result<Json<BenchList>, 
     responses(
         (status = 200, body = Lease, description = "The holder's lease, renewed"),
         (status = 201, body = Lease, description = "Leased"),
+        (status = 400, body = ErrorBody, description = "Malformed JSON"),
         (status = 401, body = ErrorBody),
         (status = 404, body = ErrorBody, description = "No such bench"),
         (status = 409, body = ErrorBody, description = "Leased by someone else (named)"),
@@ -251,6 +252,7 @@ pub async fn take_lease(
     params(("id" = String, Path, description = "Bench id")),
     responses(
         (status = 204, description = "Released"),
+        (status = 400, body = ErrorBody, description = "Malformed JSON"),
         (status = 401, body = ErrorBody),
         (status = 404, body = ErrorBody, description = "No such bench"),
         (status = 409, body = ErrorBody, description = "Leased by someone else (named)"),
