@@ -53,12 +53,16 @@ curl -fsS -X POST "http://127.0.0.1:$port/api/v1/runs" -H 'content-type: applica
 
 mkdir -p "$report_dir"
 status=0
+# One worker: with two, Hypothesis' concurrent ast.parse calls (describing
+# its strategies) trip CPython 3.11's shared AST recursion-depth counter
+# ("SystemError: AST constructor recursion depth mismatch") on a random
+# operation — a runtime error of the tool, not of the API.
 (cd "$repo_root" && "$venv/bin/schemathesis" --config-file "$repo_root/scripts/schemathesis.toml" run \
     "http://127.0.0.1:$port/api/v1/openapi.json" \
     --url "http://127.0.0.1:$port" \
     --checks all \
     --max-examples "$max_examples" \
-    --workers 2 \
+    --workers 1 \
     --request-timeout 15 \
     --seed 1 \
     --report junit --report-dir "$report_dir") || status=$?
