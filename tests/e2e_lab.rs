@@ -16,17 +16,26 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 use ankle_e2e::pg::PgDatabase;
-use ankle_e2e::{Daemon, RELAXED_WATCHDOG, bin, profile_path};
+use ankle_e2e::{Daemon, RELAXED_WATCHDOG, bin, profile_path, wait_for};
 use serde_json::{Value, json};
+
+/// The two tests start ten daemons between them: one at a time, so that
+/// neither starves the other of the machine's cores.
+static ONE_LAB_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// The lab's profiles; bench `rig-N` serves `PROFILES[N % 4]`.
 const PROFILES: [&str; 4] = ["s-pma", "d-pma", "multi-pma-2", "multi-pma-4"];
 const BENCHES: usize = 8;
 const RUNS: usize = 60;
 /// Bench time of each run, s.
-const RUN_S: f64 = 2.0;
+const RUN_S: f64 = 1.0;
 
-/// `ankle-daemon --emulate --emulate-speed max` as bench `id` of the lab in `db`.
+/// `ankle-daemon --emulate` as bench `id` of the lab in `db`. The benches run
+/// in real time, as a lab's do: at `--emulate-speed max` eight daemons and
+/// their emulators on two cores starve each other (runs then fail
+/// "Configure: no reply from the MCU within 2s" or "no telemetry from the
+/// bench for 5 s": the daemon's link deadlines are wall-clock), and the
+/// ratio would only measure the CPU.
 fn start_bench(root: &Path, db: &PgDatabase, id: &str, profile: &str) -> Daemon {
     let emulator_profile = format!(
         "--emulator-arg=--profile={}",
@@ -36,8 +45,6 @@ fn start_bench(root: &Path, db: &PgDatabase, id: &str, profile: &str) -> Daemon 
         &root.join(id),
         &[
             "--emulate",
-            "--emulate-speed",
-            "max",
             &emulator_profile,
             "--bench-profile",
             profile,
@@ -215,7 +222,7 @@ fn run_suite(
         };
         kill(&victim);
     }
-    let (status, lines) = cli.finish(Duration::from_secs(240));
+    let (status, lines) = cli.finish(Duration::from_secs(400));
     let wall = t0.elapsed();
     assert!(
         status.success(),
@@ -227,6 +234,7 @@ fn run_suite(
 
 #[test]
 fn sixty_runs_fan_out_over_eight_benches_and_survive_a_killed_daemon() {
+    let _one = ONE_LAB_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let root = tempfile::tempdir().expect("temp dir");
     let db = PgDatabase::create("lab");
     let benches: Vec<(String, &'static str)> = (0..BENCHES)
@@ -234,14 +242,22 @@ fn sixty_runs_fan_out_over_eight_benches_and_survive_a_killed_daemon() {
         .collect();
     let lab = start_lab(root.path(), &db, &benches);
 
-    let listed = lab[0].get("/api/v1/benches").json();
-    let ids: BTreeSet<&str> = listed["benches"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter_map(|b| b["id"].as_str())
-        .collect();
-    assert_eq!(ids.len(), BENCHES, "every bench listed: {listed}");
+    // Every bench is listed by any daemon (from its heartbeat row) and alive.
+    wait_for(
+        Duration::from_secs(15),
+        "every bench listed as connected",
+        || {
+            let listed = lab[BENCHES - 1].get("/api/v1/benches").json();
+            let live: BTreeSet<String> = listed["benches"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter(|b| b["alive"] == true && b["link"] == "connected")
+                .filter_map(|b| b["id"].as_str().map(str::to_owned))
+                .collect();
+            live.len() == BENCHES
+        },
+    );
 
     // Mid-suite, kill the daemon of a bench holding a running run (SIGKILL:
     // no goodbye); the CLI talks to rig-0, which is never the one.
@@ -258,8 +274,22 @@ fn sixty_runs_fan_out_over_eight_benches_and_survive_a_killed_daemon() {
         killed = Some((bench, victim["run_id"].as_i64().expect("run id")));
     };
     let (id, lines, wall) = run_suite(root.path(), "lab", &lab[0], "rig-0", Some(&mut kill));
-    let (killed_bench, killed_run) = killed.expect("a daemon was killed");
+    let (killed_bench, victim_run) = killed.expect("a daemon was killed");
     let daemon = &lab[0];
+    // The run the dead bench held: the one seen running when it was killed
+    // (or, had that just ended, the next one it took) — exactly one.
+    let all = runs_of_suite(daemon, id);
+    let held: Vec<i64> = all
+        .iter()
+        .filter(|r| r["bench_id"] == killed_bench.as_str() && r["state"] == "interrupted")
+        .filter_map(|r| r["id"].as_i64())
+        .collect();
+    assert_eq!(
+        held.len(),
+        1,
+        "one run interrupted on {killed_bench} (seen running: {victim_run}): {held:?}"
+    );
+    let killed_run = held[0];
 
     // The suite as the lab records it.
     let suite = suite_status(daemon, id);
@@ -315,7 +345,6 @@ fn sixty_runs_fan_out_over_eight_benches_and_survive_a_killed_daemon() {
 
     // Every run of the suite in the records: the 60 entries' runs, plus only
     // interrupted attempts — nothing lost, nothing run twice.
-    let all = runs_of_suite(daemon, id);
     let mut per_bench: BTreeMap<String, usize> = BTreeMap::new();
     let mut interrupted_runs = 0;
     for r in &all {
@@ -376,8 +405,6 @@ fn sixty_runs_fan_out_over_eight_benches_and_survive_a_killed_daemon() {
         &root.path().join("solo"),
         &[
             "--emulate",
-            "--emulate-speed",
-            "max",
             "--db",
             &solo_db.url,
             "--bench-id",
@@ -403,6 +430,7 @@ fn sixty_runs_fan_out_over_eight_benches_and_survive_a_killed_daemon() {
 
 #[test]
 fn a_lease_refuses_other_holders_and_every_daemon_lists_it() {
+    let _one = ONE_LAB_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let root = tempfile::tempdir().expect("temp dir");
     let db = PgDatabase::create("lease");
     let lab = start_lab(

@@ -100,7 +100,7 @@ fn check_simulate_passes(label: &str, r: &RunRequest) {
 }
 
 #[test]
-fn the_paper_suite_is_reproduces_seven_cases_with_its_tolerances() {
+fn the_paper_suite_is_reproduces_seven_cases_within_its_tolerances() {
     let (suite, runs) = suite("paper");
     let cases = paper_cases();
     assert_eq!(runs.len(), cases.len(), "one run per paper case");

@@ -29,25 +29,12 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use crate::api::json::parse_json;
+pub use crate::api::suites::MAX_SUITE_RUNS;
 use crate::runs::model::RunRequest;
-
-/// Most runs one suite may hold (the server's limit too).
-pub const MAX_SUITE_RUNS: usize = 1000;
+pub use crate::store::suites::OnInterrupt;
 
 /// Keys of a `[[run]]` that are not request keys.
 const RUN_KEYS: [&str; 2] = ["name", "repeat"];
-/// The lab's request keys (beside [`RunRequest`]'s own), both strings.
-const LAB_KEYS: [&str; 2] = ["bench", "submitted_by"];
-
-/// What a suite does with a run whose daemon died (`interrupted`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum OnInterrupt {
-    /// Run it again on another bench (attempt + 1).
-    Requeue,
-    /// Count it as failed.
-    Report,
-}
 
 /// One run of a suite: its name and its request (JSON, as `POST /runs` takes it).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -253,19 +240,9 @@ fn merge(base: &mut Value, over: Value) {
     }
 }
 
-/// The request as the daemon parses it (the lab's keys `bench` and
-/// `submitted_by` checked to be strings and left out): `Err((key, message))`.
+/// The request as the daemon's `POST /runs` parses it: `Err((key, message))`.
 pub fn run_request(request: &Value) -> Result<RunRequest, (String, String)> {
-    let mut request = request.clone();
-    if let Value::Object(m) = &mut request {
-        for key in LAB_KEYS {
-            match m.remove(key) {
-                None | Some(Value::String(_)) => {}
-                Some(_) => return Err((key.to_owned(), "must be a string".into())),
-            }
-        }
-    }
-    let bytes = serde_json::to_vec(&request).map_err(|e| ("request".to_owned(), e.to_string()))?;
+    let bytes = serde_json::to_vec(request).map_err(|e| ("request".to_owned(), e.to_string()))?;
     parse_json::<RunRequest>(&bytes).map_err(|e| {
         let body = e.body();
         (body.field.unwrap_or_else(|| "request".into()), body.message)
