@@ -16,7 +16,7 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 use ankle_e2e::pg::PgDatabase;
-use ankle_e2e::{Daemon, RELAXED_WATCHDOG, bin, profile_path, wait_for};
+use ankle_e2e::{Daemon, bin, profile_path, wait_for};
 use serde_json::{Value, json};
 
 /// The two tests start ten daemons between them: one at a time, so that
@@ -52,8 +52,10 @@ fn start_bench(root: &Path, db: &PgDatabase, id: &str, profile: &str) -> Daemon 
             &db.url,
             "--bench-id",
             id,
-            RELAXED_WATCHDOG[0],
-            RELAXED_WATCHDOG[1],
+            // Ten daemons and their emulators on two cores: a 1 s MCU
+            // watchdog (the default is tested in e2e_link_loss).
+            "--heartbeat-timeout-ms",
+            "1000",
         ],
     )
 }
@@ -224,12 +226,47 @@ fn run_suite(
     }
     let (status, lines) = cli.finish(Duration::from_secs(400));
     let wall = t0.elapsed();
+    one_run_per_bench_at_a_time(&runs_of_suite(daemon, id));
     assert!(
         status.success(),
         "the suite CLI exits 0 for a passed suite ({status}):\n{}",
         lines.join("\n")
     );
     (id, lines, wall)
+}
+
+/// A bench runs one run at a time: on each bench, the runs' `[started_at,
+/// finished_at]` intervals do not overlap (RFC 3339 UTC with the same
+/// format sort as text).
+fn one_run_per_bench_at_a_time(runs: &[Value]) {
+    let mut by_bench: BTreeMap<&str, Vec<(&str, &str, i64)>> = BTreeMap::new();
+    for r in runs {
+        if let (Some(b), Some(s), Some(f)) = (
+            r["bench_id"].as_str(),
+            r["started_at"].as_str(),
+            r["finished_at"].as_str(),
+        ) {
+            by_bench
+                .entry(b)
+                .or_default()
+                .push((s, f, r["id"].as_i64().unwrap_or(-1)));
+        }
+    }
+    for (bench, mut spans) in by_bench {
+        spans.sort();
+        for w in spans.windows(2) {
+            assert!(
+                w[1].0 >= w[0].1,
+                "bench {bench} ran two runs at once: run {} {}..{} and run {} {}..{}",
+                w[0].2,
+                w[0].0,
+                w[0].1,
+                w[1].2,
+                w[1].0,
+                w[1].1
+            );
+        }
+    }
 }
 
 #[test]
@@ -409,8 +446,8 @@ fn sixty_runs_fan_out_over_eight_benches_and_survive_a_killed_daemon() {
             &solo_db.url,
             "--bench-id",
             "solo",
-            RELAXED_WATCHDOG[0],
-            RELAXED_WATCHDOG[1],
+            "--heartbeat-timeout-ms",
+            "1000",
         ],
     );
     solo.wait_connected(Duration::from_secs(30));
