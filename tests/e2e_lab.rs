@@ -424,7 +424,10 @@ fn sixty_runs_fan_out_over_eight_benches_and_survive_a_killed_daemon() {
         lines.join("\n")
     );
     // Every daemon of the lab sees the dead bench as not alive.
-    let benches_now = lab[1].get("/api/v1/benches").json();
+    let other = (1..BENCHES)
+        .find(|n| format!("rig-{n}") != killed_bench)
+        .expect("a live daemon besides rig-0");
+    let benches_now = lab[other].get("/api/v1/benches").json();
     let dead = benches_now["benches"]
         .as_array()
         .into_iter()
