@@ -99,7 +99,9 @@ fn estop_mid_run_fails_the_run_and_latches_until_reset() {
     // While latched, a new run conflicts with the bench state.
     let refused = daemon.post(
         "/api/v1/runs",
-        &sine_run("multi-pma-4", 10.0, 1.0, 1.0).to_string(),
+        &daemon
+            .for_this_bench(sine_run("multi-pma-4", 10.0, 1.0, 1.0))
+            .to_string(),
     );
     assert_eq!(refused.status, 409, "{}", refused.text);
     assert_eq!(refused.json()["error"], "conflict");

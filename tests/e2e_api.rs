@@ -187,7 +187,9 @@ fn bad_requests_get_their_status_and_a_json_error() {
     assert_error(
         &post(
             &daemon,
-            &sine_run("multi-pma-4", 20.0, 1.0, 1.0).to_string(),
+            &daemon
+                .for_this_bench(sine_run("multi-pma-4", 20.0, 1.0, 1.0))
+                .to_string(),
         ),
         409,
         "conflict",

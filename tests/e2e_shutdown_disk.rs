@@ -42,8 +42,21 @@ fn sigterm_interrupts_the_queue_and_the_running_run_and_keeps_the_samples() {
     let samples = run["metrics"]["samples"].as_u64().unwrap_or(0);
     assert!(samples > 500, "the samples until SIGTERM are kept: {run}");
     assert_eq!(csv_rows(&daemon.samples_csv(running)) as u64, samples);
+    // In a lab (PostgreSQL) a run that names no bench is the lab's: this
+    // daemon's shutdown leaves it queued for the next free bench (the
+    // restarted daemon may already have taken it). On one bench it was
+    // this daemon's own queue, and it ends with the daemon.
+    let lab = daemon.is_lab();
     for id in queued {
         let run = daemon.run(id);
+        if lab {
+            assert_ne!(
+                run["state"], "interrupted",
+                "the lab's run stays the lab's: {run}"
+            );
+            assert_ne!(run["state"], "failed", "{run}");
+            continue;
+        }
         assert_eq!(run["state"], "interrupted", "{run}");
         assert_eq!(
             run["reason"], "interrupted: the daemon shut down before the run started",

@@ -463,6 +463,36 @@ impl Daemon {
         }
     }
 
+    /// Whether this daemon is one of a lab (its records in PostgreSQL): a run
+    /// that names no bench then goes to the lab's queue, not to this bench.
+    pub fn is_lab(&self) -> bool {
+        self.db.is_some()
+    }
+
+    /// This daemon's own bench id, from the lab's bench list (the row whose
+    /// `api_url` is this daemon's).
+    pub fn own_bench_id(&self) -> String {
+        let benches = self.get("/api/v1/benches").json();
+        benches["benches"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .find(|b| b["api_url"] == self.url.as_str())
+            .and_then(|b| b["id"].as_str())
+            .unwrap_or_else(|| panic!("no bench row of {} in {benches}", self.url))
+            .to_owned()
+    }
+
+    /// `request` for this daemon's own bench: unchanged for one bench; in a
+    /// lab it names the bench, so the single-bench semantics the caller tests
+    /// (e-stop refusals, this daemon's queue) apply to it.
+    pub fn for_this_bench(&self, mut request: Value) -> Value {
+        if self.is_lab() {
+            request["bench"] = Value::String(self.own_bench_id());
+        }
+        request
+    }
+
     /// Wait until the bench link is connected.
     pub fn wait_connected(&self, timeout: Duration) -> Value {
         let deadline = Instant::now() + timeout;
