@@ -90,7 +90,7 @@ pub async fn create_run(
             suite_id: None,
         })
         .await?;
-    super::lab::queued(&s, id);
+    super::lab::queued(&s, &[id]).await;
     let run = load_run(&s, RunId(id)).await?;
     let location = format!("/api/v1/runs/{}", run.id);
     Ok((

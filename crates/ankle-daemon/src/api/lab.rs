@@ -144,13 +144,21 @@ pub(super) async fn admit(
     Ok(request.bench.clone())
 }
 
-/// A run was recorded queued: announce it and wake the run manager.
-pub(super) fn queued(s: &AppState, id: i64) {
-    let _ = s.bus.send(DaemonEvent::RunState {
-        run_id: id,
-        state: RunState::Queued,
-        reason: None,
-    });
+/// Runs were recorded queued: announce them, then wake the lab's daemons
+/// and this run manager — in that order, so no event stream shows a run
+/// `running` before `queued`.
+pub(super) async fn queued(s: &AppState, ids: &[i64]) {
+    for &id in ids {
+        let _ = s.bus.send(DaemonEvent::RunState {
+            run_id: id,
+            state: RunState::Queued,
+            reason: None,
+        });
+    }
+    if let Err(e) = s.store.wake_lab().await {
+        // Recorded all the same: the managers' slow re-check takes them.
+        tracing::warn!("queued runs {ids:?}: the lab was not woken: {e}");
+    }
     s.manager.wake();
 }
 

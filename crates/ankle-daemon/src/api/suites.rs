@@ -235,9 +235,8 @@ pub async fn create_suite(
         .store
         .create_suite(&req.name, req.on_interrupt, &entries)
         .await?;
-    for run in &run_ids {
-        queued(&s, *run);
-    }
+    queued(&s, &run_ids).await;
+
     let created = SuiteCreated {
         id,
         name: req.name,

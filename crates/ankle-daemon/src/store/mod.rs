@@ -274,13 +274,21 @@ impl Store {
         self.data_dir.join("runs").join(format!("{id}.rrd"))
     }
 
-    /// Record a new queued run; returns its id. With PostgreSQL the lab's
-    /// daemons are notified.
+    /// Record a new queued run; returns its id. The lab is not woken yet:
+    /// the caller announces the run first, then calls [`Store::wake_lab`], so
+    /// that nobody sees the run `running` before it was seen `queued`.
     pub async fn insert_run(&self, new: NewRun<'_>) -> Result<i64, StoreError> {
         let mut conn = self.pool.acquire().await?;
-        let id = insert_run_on(&mut conn, new).await?;
-        self.notify_queue(&mut conn).await?;
-        Ok(id)
+        insert_run_on(&mut conn, new).await
+    }
+
+    /// Wake the lab's daemons: new runs are queued (PostgreSQL `NOTIFY`;
+    /// nothing with SQLite).
+    pub async fn wake_lab(&self) -> Result<(), StoreError> {
+        if self.is_lab() {
+            self.notify_queue(&mut *self.pool.acquire().await?).await?;
+        }
+        Ok(())
     }
 
     /// Wake the lab's daemons (PostgreSQL; nothing with SQLite).

@@ -119,7 +119,8 @@ impl Store {
             .await?;
             ids.push(run_id);
         }
-        self.notify_queue(&mut tx).await?;
+        // The lab is woken by the caller once the runs are announced
+        // (`Store::wake_lab`).
         tx.commit().await?;
         Ok((suite_id, ids))
     }
