@@ -9,7 +9,8 @@
 //!   with the least-squares slope per run over the second half (after the
 //!   allocator's warm-up).
 //! * `realtime [RUNS [WATCHDOG_MS]]` — RUNS (10) 12 s runs of the emulator at realtime,
-//!   paced like a 921 600-baud UART, while the other core is kept busy
+//!   paced like a 921 600-baud UART (over the realtime emulated bench's
+//!   loopback TCP link; the link's scheduling is printed), while the other core is kept busy
 //!   (`stress-ng --cpu 1` when installed, else a spinning thread of this
 //!   benchmark): samples lost per run by the daemon's sequence accounting.
 //!
@@ -213,6 +214,11 @@ fn realtime(runs: usize, watchdog_ms: Option<&str>) {
     }
     let daemon = Daemon::start(dir.path(), &args);
     daemon.wait_connected(Duration::from_secs(15));
+    let bench = daemon.get("/api/v1/bench").json();
+    println!(
+        "realtime: link {}, the link thread scheduled {}",
+        bench["link"]["target"], bench["link"]["scheduling"]
+    );
     let mut lost = Vec::new();
     for i in 0..runs {
         let id = daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 12.0));

@@ -17,8 +17,9 @@ use std::fmt;
 use std::io::{Read, Write};
 use std::os::unix::fs::OpenOptionsExt;
 use std::pin::Pin;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
+use std::task::{Context, Poll};
 use std::time::Duration;
 
 use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt, DuplexStream};
@@ -92,16 +93,20 @@ pub async fn open_transport(target: &LinkTarget) -> std::io::Result<Pin<Box<dyn 
 /// link's end of an in-memory pipe. The reader thread forwards what the line
 /// receives; the writer thread writes what the link sends, frame by frame as
 /// handed over. When the link drops its end, the writer thread ends, and the
-/// reader thread within [`SERIAL_READ_TIMEOUT`]; when the line fails or
-/// closes, the link reads EOF (the reason is logged here).
+/// reader thread within [`SERIAL_READ_TIMEOUT`]; when the line closes
+/// the link reads EOF, when it fails the link reads the line's error.
 fn serial_bridge(
     mut line_in: impl Read + Send + 'static,
     mut line_out: impl Write + Send + 'static,
-) -> std::io::Result<DuplexStream> {
+) -> std::io::Result<BridgeEnd> {
+    // Dropping the link's end closes both directions (the writer thread
+    // reads EOF); the reader thread closes its direction by shutting it down.
     let (link_end, bridge_end) = tokio::io::duplex(BRIDGE_BUFFER);
     let (mut from_link, mut to_link) = tokio::io::split(bridge_end);
     let ended = Arc::new(AtomicBool::new(false));
     let writer_ended = ended.clone();
+    let failure = Arc::new(OnceLock::new());
+    let (read_failure, write_failure) = (failure.clone(), failure.clone());
     std::thread::Builder::new()
         .name("bench-link-tx".into())
         .spawn(move || {
@@ -113,7 +118,7 @@ fn serial_bridge(
                     Ok(n) => n,
                 };
                 if let Err(e) = line_out.write_all(&buf[..n]) {
-                    tracing::warn!("serial write failed: {e}");
+                    let _ = write_failure.set((e.kind(), format!("serial write: {e}")));
                     break;
                 }
             }
@@ -139,7 +144,7 @@ fn serial_bridge(
                         continue;
                     }
                     Err(e) => {
-                        tracing::warn!("serial read failed: {e}");
+                        let _ = read_failure.set((e.kind(), e.to_string()));
                         break;
                     }
                 };
@@ -147,8 +152,61 @@ fn serial_bridge(
                     break;
                 }
             }
+            // The link reads EOF: the line closed or failed.
+            let _ = futures::executor::block_on(to_link.shutdown());
         })?;
-    Ok(link_end)
+    Ok(BridgeEnd {
+        pipe: link_end,
+        failure,
+    })
+}
+
+/// The link's end of a served serial line: the pipe, and at its end the
+/// line's error (if it failed) instead of a plain EOF.
+#[derive(Debug)]
+pub struct BridgeEnd {
+    pipe: DuplexStream,
+    failure: Arc<OnceLock<(std::io::ErrorKind, String)>>,
+}
+
+impl AsyncRead for BridgeEnd {
+    fn poll_read(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &mut tokio::io::ReadBuf<'_>,
+    ) -> Poll<std::io::Result<()>> {
+        let before = buf.filled().len();
+        let this = &mut *self;
+        match Pin::new(&mut this.pipe).poll_read(cx, buf) {
+            Poll::Ready(Ok(())) if buf.filled().len() == before && buf.remaining() > 0 => {
+                match this.failure.get() {
+                    Some((kind, text)) => {
+                        Poll::Ready(Err(std::io::Error::new(*kind, text.clone())))
+                    }
+                    None => Poll::Ready(Ok(())),
+                }
+            }
+            other => other,
+        }
+    }
+}
+
+impl AsyncWrite for BridgeEnd {
+    fn poll_write(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &[u8],
+    ) -> Poll<std::io::Result<usize>> {
+        Pin::new(&mut self.pipe).poll_write(cx, buf)
+    }
+
+    fn poll_flush(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
+        Pin::new(&mut self.pipe).poll_flush(cx)
+    }
+
+    fn poll_shutdown(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
+        Pin::new(&mut self.pipe).poll_shutdown(cx)
+    }
 }
 
 #[cfg(test)]
@@ -178,6 +236,40 @@ mod tests {
         drop(mcu_tx);
         let mut rest = Vec::new();
         link.read_to_end(&mut rest).await.expect("eof");
+        assert!(rest.is_empty());
+    }
+
+    /// A line that fails ends the link's stream with the line's error.
+    #[tokio::test]
+    async fn a_failing_line_ends_the_stream_with_its_error() {
+        struct Broken;
+        impl Read for Broken {
+            fn read(&mut self, _: &mut [u8]) -> std::io::Result<usize> {
+                Err(std::io::Error::other("the adapter is gone"))
+            }
+        }
+        let (_mcu_rx, line_tx) = std::io::pipe().expect("pipe");
+        let mut link = serial_bridge(Broken, line_tx).expect("bridge");
+        let mut buf = [0u8; 8];
+        let err = link.read(&mut buf).await.expect_err("the line's error");
+        assert!(err.to_string().contains("the adapter is gone"), "{err}");
+    }
+
+    /// The link's end dropped (the session ended): the writer thread ends
+    /// and closes its side of the line.
+    #[tokio::test]
+    async fn dropping_the_links_end_closes_the_line() {
+        let (line_rx, _mcu_tx) = std::io::pipe().expect("pipe");
+        let (mut mcu_rx, line_tx) = std::io::pipe().expect("pipe");
+        let link = serial_bridge(line_rx, line_tx).expect("bridge");
+        drop(link);
+        let rest = tokio::task::spawn_blocking(move || {
+            let mut rest = Vec::new();
+            mcu_rx.read_to_end(&mut rest).map(|_| rest)
+        })
+        .await
+        .expect("reader")
+        .expect("EOF");
         assert!(rest.is_empty());
     }
 }
