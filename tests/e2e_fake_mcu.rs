@@ -437,3 +437,54 @@ fn an_operator_estop_quickly_reset_is_recorded_as_the_estop() {
         "{log:?}"
     );
 }
+
+#[test]
+fn a_bench_gone_quiet_mid_run_fails_it_and_is_brought_back_for_the_next_run() {
+    // The device stops its telemetry 0.3 s into the first run but keeps
+    // answering, and keeps that run going; it refuses what the protocol's
+    // state machine refuses (Configure while running, Stop while stopping).
+    let b = connected(Script {
+        telemetry_quiet_at: Some(0.3),
+        state_machine: true,
+        ..Script::default()
+    });
+    let id = b.daemon.submit(&sine_run("multi-pma-4", 10.0, 1.0, 1.0));
+    b.daemon.wait_progress(id, 0.2, Duration::from_secs(10));
+    let t0 = Instant::now();
+    let run = b.daemon.wait_finished(id, Duration::from_secs(20));
+    let took = t0.elapsed();
+    assert_eq!(run["state"], "failed", "{run}");
+    assert_eq!(
+        run["reason"], "no telemetry from the bench for 5 s",
+        "{run}"
+    );
+    // 5 s of silence, 0.5 s of confirmation with the link's deliveries
+    // taken, a tick, slack for a loaded machine.
+    assert!(
+        took >= Duration::from_secs(4) && took < Duration::from_secs(8),
+        "failed after {took:?}"
+    );
+    // The daemon brought the MCU back before anything else, and says so in
+    // the failed run's log.
+    let brought_back = |run: &Value| {
+        events(run).iter().any(|e| {
+            e.starts_with("bench brought back to a known state")
+                && e.contains("Abort → SafeState, Stop → Disarmed")
+        })
+    };
+    wait_for(Duration::from_secs(10), "the bench brought back", || {
+        brought_back(&b.daemon.run(id))
+    });
+    // The next run on the same bench passes.
+    let next = one_run(&b);
+    assert_eq!(next["state"], "completed", "{next}");
+    assert_eq!(next["verdict"], "pass", "{next}");
+    assert_eq!(next["metrics"]["samples"], 1000, "{next}");
+    let commands = b.fake.observed().commands;
+    let first_start = commands
+        .iter()
+        .position(|c| *c == "Start")
+        .expect("a Start");
+    let after: Vec<&str> = commands[first_start + 1..].to_vec();
+    assert_eq!(&after[..3], &["Abort", "Stop", "Configure"], "{commands:?}");
+}

@@ -3,7 +3,10 @@
 //! its [`Script`] says — silence, a wrong fingerprint, garbage, corrupted,
 //! cut or concatenated frames, tail loss, duplicates, reordering, a rate
 //! flood, a `Log` flood, a `Fault` without the safe state, an unannounced
-//! reset, going quiet mid-run, a lost `RunFinished`.
+//! reset, going quiet mid-run, a lost `RunFinished`, telemetry that stops
+//! mid-run while the device still answers (and, with
+//! [`Script::state_machine`], keeps its run going and refuses what the
+//! protocol's state machine refuses).
 //!
 //! The device: answers nothing but `Hello` before a handshake; then `Ack`s
 //! every command (a `ChunkAck` to point-table commands, `Nack(NotVirtual)`
@@ -68,6 +71,15 @@ pub struct Script {
     pub quiet_at: Option<f64>,
     /// The `RunFinished` of a run ended by `EStop` is lost.
     pub lose_run_finished: bool,
+    /// At this run time (s) of the first run the device stops sending
+    /// telemetry but goes on answering (heartbeats, commands); that run
+    /// never ends by itself (it stays `Running` until `Abort`/`EStop`/`Stop`).
+    pub telemetry_quiet_at: Option<f64>,
+    /// Follow protocol/SPEC.md §6.1 (ankle-firmware's state machine) for
+    /// Configure/Arm/Start/Stop/Abort: `Nack(BadState)` where it refuses;
+    /// `Stop` of a running run leaves it `Stopping` until `Abort` (a stop
+    /// that does not complete, the worst case for the host).
+    pub state_machine: bool,
 }
 
 impl Default for Script {
@@ -91,6 +103,8 @@ impl Default for Script {
             reset_at: None,
             quiet_at: None,
             lose_run_finished: false,
+            telemetry_quiet_at: None,
+            state_machine: false,
         }
     }
 }
@@ -199,6 +213,10 @@ struct Device {
     run: Option<Run>,
     telemetry_frames: u64,
     quiet: bool,
+    /// The current run sends no telemetry ([`Script::telemetry_quiet_at`]).
+    telemetry_quiet: bool,
+    /// The supervisor's state (followed with [`Script::state_machine`]).
+    state: BenchState,
     out: Vec<u8>,
 }
 
@@ -217,6 +235,8 @@ impl Device {
             run: None,
             telemetry_frames: 0,
             quiet: false,
+            telemetry_quiet: false,
+            state: BenchState::Disarmed,
             out: Vec::new(),
         }
     }
@@ -350,6 +370,13 @@ impl Device {
         if let Some(name) = name {
             self.observe(|o| o.commands.push(name));
         }
+        if self.script.state_machine && self.refused(&msg) {
+            self.send(McuToHost::Nack {
+                seq,
+                code: ErrorCode::BadState,
+            });
+            return;
+        }
         match msg {
             HostToMcu::BeginPoints { .. } | HostToMcu::PointsChunk { .. } => {
                 self.send(McuToHost::ChunkAck {
@@ -362,7 +389,23 @@ impl Device {
                 seq,
                 code: ErrorCode::NotVirtual,
             }),
+            HostToMcu::Arm => {
+                self.send(McuToHost::Ack { seq });
+                self.go(BenchState::Armed, Reason::HostCommand);
+            }
+            HostToMcu::Stop => {
+                self.send(McuToHost::Ack { seq });
+                match self.state {
+                    BenchState::Running if self.script.state_machine => {
+                        self.go(BenchState::Stopping, Reason::HostStop);
+                    }
+                    // Without the state machine a run is not stopped (as before).
+                    BenchState::Running | BenchState::Stopping => {}
+                    _ => self.go(BenchState::Disarmed, Reason::HostCommand),
+                }
+            }
             HostToMcu::Start => {
+                self.state = BenchState::Running;
                 self.send(McuToHost::Ack { seq });
                 self.send(McuToHost::State(StateChange {
                     state: BenchState::Running,
@@ -397,7 +440,33 @@ impl Device {
         }
     }
 
+    /// Whether the state machine refuses `msg` in the current state.
+    fn refused(&self, msg: &HostToMcu) -> bool {
+        use BenchState::{Armed, Disarmed, Running, SafeState, Stopping};
+        match msg {
+            HostToMcu::Configure(_)
+            | HostToMcu::SetTrajectory(_)
+            | HostToMcu::BeginPoints { .. } => self.state != Disarmed,
+            HostToMcu::PointsChunk { .. } => !matches!(self.state, Disarmed | Running | Stopping),
+            HostToMcu::Arm => self.state != Disarmed,
+            HostToMcu::Start => self.state != Armed,
+            HostToMcu::Stop => !matches!(self.state, Armed | Running | SafeState),
+            HostToMcu::Abort => !matches!(self.state, Armed | Running | Stopping),
+            _ => false,
+        }
+    }
+
+    /// A state change without a run's end (a `State` message when it changes).
+    fn go(&mut self, state: BenchState, reason: Reason) {
+        if self.state != state {
+            self.state = state;
+            self.send(McuToHost::State(StateChange { state, reason }));
+        }
+    }
+
     fn end_run(&mut self, state: BenchState, reason: Reason, report: bool) {
+        self.state = state;
+        self.telemetry_quiet = false;
         self.send(McuToHost::State(StateChange { state, reason }));
         if let Some(run) = self.run.take()
             && report
@@ -433,6 +502,14 @@ impl Device {
             let t_s = (at_us - start_us) as f64 * 1e-6;
             if self.script.quiet_at.is_some_and(|q| t_s >= q) {
                 self.quiet = true;
+            }
+            if self.script.telemetry_quiet_at.is_some_and(|q| t_s >= q) {
+                self.script.telemetry_quiet_at = None;
+                self.telemetry_quiet = true;
+            }
+            if self.telemetry_quiet {
+                // The run goes on (its clock), nothing of it is sent.
+                return;
             }
             if let Some(at) = self.script.reset_at
                 && t_s >= at
@@ -547,6 +624,7 @@ impl Device {
         if let Some(held) = self.run.as_mut().and_then(|r| r.held.take()) {
             self.telemetry(held);
         }
+        self.state = BenchState::Armed;
         self.send(McuToHost::State(StateChange {
             state: BenchState::Armed,
             reason: Reason::TrajectoryDone,
@@ -565,6 +643,7 @@ impl Device {
         self.seq = SeqCounter::new();
         self.sample_seq = 0;
         self.run = None;
+        self.state = BenchState::Disarmed;
         self.handshaken = false;
         // It sends telemetry again (idle), as MCUs do after boot.
         for i in 0..5u64 {

@@ -68,7 +68,12 @@ pub(super) struct ActiveRun {
     /// report then closes it with this state.
     pub(super) host_end: Option<(RunState, String)>,
     pub(super) estop_requested: bool,
+    /// When the newest sample of the run came off the wire (the link
+    /// thread's stamp, not when this actor got round to it), or the start.
     pub(super) last_telemetry: Instant,
+    /// Since when the run has looked silent with every frame the link
+    /// delivered taken (silence is declared [`super::finish::SILENCE_CONFIRM`] later).
+    pub(super) silent_since: Option<Instant>,
     pub(super) last_link_report: Instant,
     /// Set once the trajectory's end or a terminal MCU state was seen.
     pub(super) ending_since: Option<Instant>,

@@ -21,17 +21,19 @@ use std::time::{Duration, Instant};
 use tokio::sync::Notify;
 
 use ankle_analysis::{MetricsAccumulator, SampleAccounting};
-use ankle_protocol::{BenchState, FaultInjection, McuToHost, Reason, StateFlags, Telemetry};
+use ankle_protocol::{
+    BenchState, ErrorCode, FaultInjection, McuToHost, Reason, StateFlags, Telemetry,
+};
 use tokio::sync::mpsc;
 
 use super::active::{ActiveRun, EVENT_BATCH, Phase, RunFault};
-use super::finish::{END_GRACE, TELEMETRY_SILENCE, fault_words, sample_period_us};
+use super::finish::{END_GRACE, SILENCE_CONFIRM, TELEMETRY_SILENCE, fault_words, sample_period_us};
 use super::manager::{BenchView, Command, ManagerError};
 use super::model::{RunEvent, RunRequest, RunState};
 use super::plan::{PlanOptions, ProfileCatalog, RunPlan, build_plan};
 use super::sequence::set_up_and_start;
 use crate::events::{DaemonEvent, EventBus};
-use crate::link::{BenchClient, LinkEvent, LinkState};
+use crate::link::{BenchClient, BenchError, LinkEvent, LinkState};
 use crate::observer::{ObserverFactory, RunObserver, RunStart};
 use crate::store::disk::DiskGuard;
 use crate::store::lab::Claimed;
@@ -86,6 +88,9 @@ pub(super) struct Manager {
     pub(super) disk: Arc<DiskGuard>,
     /// The daemon is stopping: nothing starts any more.
     pub(super) shutting_down: bool,
+    /// A run (this id) ended abnormally: the MCU is brought back to a known
+    /// state ([`Manager::bring_bench_to_known_state`]) before the next claim.
+    pub(super) resync_due: Option<i64>,
 }
 
 impl Manager {
@@ -472,7 +477,8 @@ impl Manager {
             return;
         }
         active.phase = Phase::Running;
-        active.last_telemetry = received;
+        // The wire's arrival stamp: a frame taken late is not news of now.
+        active.last_telemetry = active.last_telemetry.max(received);
         active.push_frame(t, received, &self.bus);
         let violations = active.accounting.stats().rate_violations;
         if violations > active.rate_reported && active.rate_reported == 0 {
@@ -544,7 +550,11 @@ impl Manager {
             let ended_quietly = active
                 .ending_since
                 .is_some_and(|since| since.elapsed() >= END_GRACE);
-            let silent = active.last_telemetry.elapsed() >= TELEMETRY_SILENCE;
+            let silent = !ended_quietly && active.last_telemetry.elapsed() >= TELEMETRY_SILENCE;
+            if silent {
+                self.check_silence();
+                return;
+            }
             if ended_quietly {
                 let terminal = active.terminal;
                 let (state, why) = match terminal {
@@ -560,15 +570,121 @@ impl Manager {
                 };
                 self.run_event(self.bench_time(), "run", &text);
                 self.finish(state, why);
-            } else if silent {
-                let why = format!(
-                    "no telemetry from the bench for {} s",
-                    TELEMETRY_SILENCE.as_secs()
-                );
-                self.run_event(self.bench_time(), "run", &why);
-                self.finish(RunState::Failed, Some(why));
+            } else {
+                active.silent_since = None;
             }
         }
+    }
+
+    /// The newest sample the actor took came off the wire
+    /// [`TELEMETRY_SILENCE`] ago. That alone is no evidence of a silent
+    /// bench: the actor may be behind the frames the link delivered (store
+    /// writes under load). Take every frame the link has handed over (their
+    /// arrival stamps are the link thread's); if the silence stays for
+    /// [`SILENCE_CONFIRM`] with the link's deliveries taken at every tick, no
+    /// sample came off the wire: the run fails.
+    fn check_silence(&mut self) {
+        self.drain_link_events();
+        let Some(active) = &mut self.active else {
+            return; // what the link delivered ended the run
+        };
+        if active.last_telemetry.elapsed() < TELEMETRY_SILENCE {
+            active.silent_since = None;
+            return;
+        }
+        let since = *active.silent_since.get_or_insert_with(Instant::now);
+        if since.elapsed() < SILENCE_CONFIRM {
+            return;
+        }
+        let silent_ms = active.last_telemetry.elapsed().as_millis();
+        let why = format!(
+            "no telemetry from the bench for {} s",
+            TELEMETRY_SILENCE.as_secs()
+        );
+        let link = self.bench.health();
+        let text = format!(
+            "{why} (the last sample came off the wire {silent_ms} ms ago; link {:?}, {} frames received)",
+            link.state, link.counters.rx_frames
+        );
+        self.run_event(self.bench_time(), "run", &text);
+        self.finish(RunState::Failed, Some(why));
+    }
+
+    /// After a run that ended abnormally (the host's timeout or silence, a
+    /// failed set-up, a fault, an abort, link loss) the MCU may still be
+    /// running it, stopping, armed or in its safe state, and the next run's
+    /// `Configure`/`Stop` would be refused. `Abort` (Armed, Running,
+    /// Stopping → SafeState; refused `BadState` when already Disarmed or
+    /// safe) then `Stop` (SafeState → Disarmed; refused when already
+    /// Disarmed) bring it to `Disarmed` (protocol/SPEC.md §6.1). What the MCU
+    /// sent before the answers (the old run's tail) is taken with no run
+    /// active, so none of it reaches the next run. Returns what was done.
+    pub(super) async fn bring_bench_to_known_state(&mut self) -> Result<String, BenchError> {
+        fn said(
+            answer: Result<(), BenchError>,
+            done: &'static str,
+            refused: &'static str,
+        ) -> Result<&'static str, BenchError> {
+            match answer {
+                Ok(()) => Ok(done),
+                Err(e) if e.refused() == Some(ErrorCode::BadState) => Ok(refused),
+                Err(e) => Err(e),
+            }
+        }
+        let before = self.mcu_state.map(|(s, _)| s);
+        let abort = said(
+            self.bench.abort().await,
+            "Abort → SafeState",
+            "Abort refused (already safe or disarmed)",
+        );
+        self.drain_link_events();
+        let abort = abort?;
+        let stop = said(
+            self.bench.stop().await,
+            "Stop → Disarmed",
+            "Stop refused (already disarmed)",
+        );
+        self.drain_link_events();
+        let stop = stop?;
+        let before = before.map_or_else(|| "unknown".to_owned(), |s| format!("{s:?}"));
+        Ok(format!(
+            "bench brought back to a known state after the abnormal end (MCU was {before}): {abort}, {stop}"
+        ))
+    }
+
+    /// Before a claim: bring the bench back after an abnormal end, and
+    /// record it in that run's log. `false` when it could not be done (the
+    /// next look at the queue tries again).
+    async fn resync_if_due(&mut self) -> bool {
+        let Some(id) = self.resync_due else {
+            return true;
+        };
+        let (done, text) = match self.bring_bench_to_known_state().await {
+            Ok(text) => (true, text),
+            Err(e) => (
+                false,
+                format!(
+                    "could not bring the bench back to a known state after the abnormal end: {e} (tried again before the next run)"
+                ),
+            ),
+        };
+        if done {
+            self.resync_due = None;
+            tracing::info!(run = id, "{text}");
+        } else {
+            tracing::warn!(run = id, "{text}");
+        }
+        self.bus_event(None, text.clone());
+        let event = RunEvent {
+            at: now_rfc3339(),
+            bench_time_us: None,
+            kind: "bench".to_owned(),
+            text,
+        };
+        if let Err(e) = self.store.append_events(id, &[event]).await {
+            tracing::error!(run = id, "cannot record events: {e}");
+        }
+        done
     }
 
     /// When the queue may have changed: refresh the view of it, and if the
@@ -581,6 +697,12 @@ impl Manager {
         if idle && self.claim_due {
             self.claim_due = false;
             self.queue_view_due = true;
+            if !self.resync_if_due().await {
+                return;
+            }
+            if self.active.is_some() || !self.connected || self.estop_latched {
+                return; // what the MCU said meanwhile changed the picture
+            }
             match self.store.claim_next(&self.serves).await {
                 Ok(Some(claimed)) => {
                     // Another may be waiting: look again when this one ends.
@@ -671,6 +793,7 @@ impl Manager {
             host_end: None,
             estop_requested: false,
             last_telemetry: Instant::now(),
+            silent_since: None,
             last_link_report: Instant::now(),
             ending_since: None,
             terminal: None,
@@ -688,6 +811,8 @@ impl Manager {
             Ok(started) => {
                 if let Some(a) = self.active.as_mut() {
                     a.stream = started.stream;
+                    // Silence counts from the `Start`, however long the set-up took.
+                    a.last_telemetry = a.last_telemetry.max(Instant::now());
                 }
                 for f in started.injected {
                     self.run_event(None, "fault", &format!("fault injected: {f:?}"));

@@ -24,7 +24,17 @@ use crate::store::RunOutcome;
 /// waits for the MCU's `RunFinished` before it is closed without it.
 pub const END_GRACE: Duration = Duration::from_millis(1500);
 /// A running run that receives no telemetry for this long fails.
+/// A running run that receives no telemetry for this long fails — judged
+/// on the arrival stamps the link thread puts on the frames as they come
+/// off the wire, once every frame the link has handed over is taken.
 pub const TELEMETRY_SILENCE: Duration = Duration::from_secs(5);
+/// How long the silence must last with the link's deliveries taken at
+/// every tick before it is declared: the link thread's own backlog (frames
+/// it holds while the channel is full) reaches the channel meanwhile. A
+/// silent bench thus fails within `TELEMETRY_SILENCE + SILENCE_CONFIRM`
+/// (plus a tick); one that stops answering at all is lost far sooner
+/// ([`crate::link::LOST_AFTER`]).
+pub const SILENCE_CONFIRM: Duration = Duration::from_millis(500);
 
 impl Manager {
     /// The run's final state and reason for the MCU's end-of-run `reason`:
@@ -136,6 +146,12 @@ impl Manager {
             });
         }
         let _ = active.request;
+        // Ended other than by the trajectory's end: the MCU may still be
+        // running it, stopping, armed or safe — it is brought back to
+        // `Disarmed` before the next run is claimed.
+        if state != RunState::Completed {
+            self.resync_due = Some(active.id);
+        }
         self.endings.push(Ending {
             id: active.id,
             outcome,

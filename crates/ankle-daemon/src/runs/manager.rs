@@ -218,6 +218,7 @@ pub fn spawn_manager(
         link_events,
         disk,
         shutting_down: false,
+        resync_due: None,
     };
     tokio::spawn(manager.run(command_rx));
     ManagerHandle {
