@@ -9,101 +9,11 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use serde::Deserialize;
 
 use crate::api::error::ErrorBody;
+use crate::api::suites::{SuiteCreated, SuiteView};
 use crate::cli::SuiteArgs;
 use crate::suite_file;
-
-/// `POST /api/v1/suites` answer.
-#[derive(Debug, Clone, Deserialize)]
-pub struct SuiteCreated {
-    /// Suite id.
-    pub id: i64,
-    /// Suite name.
-    pub name: String,
-    /// Each run's name and first run id.
-    pub runs: Vec<SuiteCreatedRun>,
-}
-
-/// A run of [`SuiteCreated`].
-#[derive(Debug, Clone, Deserialize)]
-pub struct SuiteCreatedRun {
-    /// Run name.
-    pub name: String,
-    /// Run id.
-    pub run_id: i64,
-}
-
-/// `GET /api/v1/suites/{id}`, the fields the client shows.
-#[derive(Debug, Clone, Deserialize)]
-pub struct SuiteStatus {
-    /// Suite id.
-    pub id: i64,
-    /// Suite name.
-    pub name: String,
-    /// `requeue` or `report`.
-    #[serde(default)]
-    pub on_interrupt: String,
-    /// `running` or `finished`.
-    pub state: String,
-    /// `pending`, `passed` or `failed`.
-    pub verdict: String,
-    /// Runs by state.
-    pub counts: SuiteCounts,
-    /// Each run's latest attempt.
-    pub runs: Vec<SuiteRunStatus>,
-}
-
-/// Runs of a suite by state.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
-#[serde(default)]
-pub struct SuiteCounts {
-    /// All runs (entries) of the suite.
-    pub total: u64,
-    /// Waiting for a bench.
-    pub queued: u64,
-    /// On a bench.
-    pub running: u64,
-    /// Finished with verdict pass.
-    pub passed: u64,
-    /// Finished with verdict fail.
-    pub failed: u64,
-    /// Aborted by an operator.
-    pub aborted: u64,
-    /// Their daemon died.
-    pub interrupted: u64,
-    /// Re-queued after an interruption.
-    pub requeued: u64,
-}
-
-/// One run of [`SuiteStatus`].
-#[derive(Debug, Clone, Deserialize)]
-pub struct SuiteRunStatus {
-    /// Run name.
-    pub name: String,
-    /// Id of its latest attempt.
-    pub run_id: i64,
-    /// Bench that took it (none while queued).
-    pub bench_id: Option<String>,
-    /// Run state.
-    pub state: String,
-    /// `pass` / `fail` once finished.
-    pub verdict: Option<String>,
-    /// Why it failed, was aborted or interrupted.
-    pub reason: Option<String>,
-    /// Tracking RMSE, degrees.
-    pub rmse_deg: Option<f64>,
-    /// Attempt, from 1.
-    pub attempt: u32,
-}
-
-impl SuiteStatus {
-    /// Whether every run has ended.
-    pub fn is_finished(&self) -> bool {
-        self.state == "finished"
-    }
-}
 
 /// Run the client (see the module docs for the exit codes).
 pub async fn run(args: SuiteArgs) -> ExitCode {
@@ -172,7 +82,7 @@ async fn follow(
     base: &str,
     token: Option<&str>,
     id: i64,
-) -> anyhow::Result<SuiteStatus> {
+) -> anyhow::Result<SuiteView> {
     let url = format!("{base}/api/v1/suites/{id}");
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
@@ -186,7 +96,7 @@ async fn follow(
         if let Some(t) = token {
             get = get.bearer_auth(t);
         }
-        let status: SuiteStatus = match get.send().await {
+        let status: SuiteView = match get.send().await {
             Ok(r) if r.status().is_success() => {
                 failures = 0;
                 r.json()
@@ -203,7 +113,7 @@ async fn follow(
                 continue;
             }
         };
-        let c = status.counts;
+        let c = &status.counts;
         bar.set_length(c.total);
         bar.set_position(c.passed + c.failed + c.aborted);
         bar.set_message(format!(
@@ -219,7 +129,7 @@ async fn follow(
 }
 
 /// The results table of a finished (or running) suite.
-pub fn render_table(status: &SuiteStatus, wall: Duration) -> String {
+pub fn render_table(status: &SuiteView, wall: Duration) -> String {
     let header = [
         "RUN", "ID", "BENCH", "ATTEMPT", "STATE", "VERDICT", "RMSE_DEG", "REASON",
     ];
@@ -260,7 +170,7 @@ pub fn render_table(status: &SuiteStatus, wall: Duration) -> String {
     for row in &rows {
         out.push_str(&line(row));
     }
-    let c = status.counts;
+    let c = &status.counts;
     out.push_str(&format!(
         "suite {} {:?}: {} — {} runs: {} passed, {} failed, {} aborted, {} interrupted \
          ({} requeued), {} queued, {} running; {:.1} s\n",
@@ -286,7 +196,7 @@ mod tests {
 
     #[test]
     fn the_table_has_a_row_per_run_and_a_verdict_line() {
-        let status: SuiteStatus = serde_json::from_value(serde_json::json!({
+        let status: SuiteView = serde_json::from_value(serde_json::json!({
             "id": 7, "name": "paper", "on_interrupt": "requeue", "state": "finished",
             "verdict": "failed",
             "counts": {"total": 2, "queued": 0, "running": 0, "passed": 1, "failed": 1,

@@ -52,7 +52,7 @@ pub struct SuiteEntryRequest {
 }
 
 /// `POST /suites` answer.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct SuiteCreated {
     /// Suite id.
     pub id: i64,
@@ -63,7 +63,7 @@ pub struct SuiteCreated {
 }
 
 /// An entry and its run.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct SuiteRunRef {
     /// Entry name.
     pub name: String,
@@ -72,7 +72,7 @@ pub struct SuiteRunRef {
 }
 
 /// Where a suite is: `GET /suites/{id}`.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct SuiteView {
     /// Suite id.
     pub id: i64,
@@ -90,8 +90,15 @@ pub struct SuiteView {
     pub runs: Vec<SuiteEntryView>,
 }
 
+impl SuiteView {
+    /// Whether every entry's run has ended.
+    pub fn is_finished(&self) -> bool {
+        self.state == "finished"
+    }
+}
+
 /// Entries by state of their current run (`requeued`: re-queues made).
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
 pub struct SuiteCounts {
     /// Entries.
     pub total: u64,
@@ -112,7 +119,7 @@ pub struct SuiteCounts {
 }
 
 /// One entry of a suite and its current run.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct SuiteEntryView {
     /// Entry name.
     pub name: String,
