@@ -72,6 +72,19 @@ pub fn request_of(args: &RunArgs) -> anyhow::Result<RunRequest> {
     })
 }
 
+/// The words of a refusal's body: `field: message` of the daemon's JSON
+/// error, or the body as it came when it is not one.
+pub(crate) fn refusal(body: &str) -> String {
+    match serde_json::from_str::<ErrorBody>(body) {
+        Ok(e) => format!(
+            "{}{}",
+            e.field.map(|f| format!("{f}: ")).unwrap_or_default(),
+            e.message
+        ),
+        Err(_) => body.to_owned(),
+    }
+}
+
 /// Run the client; exit code 0 = submitted (or passed with `--wait`),
 /// 1 = the run did not pass, 2 = the daemon refused the request.
 pub async fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
@@ -89,14 +102,7 @@ pub async fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     if !response.status().is_success() {
         let status = response.status();
         let text = response.text().await.unwrap_or_default();
-        match serde_json::from_str::<ErrorBody>(&text) {
-            Ok(e) => eprintln!(
-                "refused ({status}): {}{}",
-                e.field.map(|f| format!("{f}: ")).unwrap_or_default(),
-                e.message
-            ),
-            Err(_) => eprintln!("refused ({status}): {text}"),
-        }
+        eprintln!("refused ({status}): {}", refusal(&text));
         return Ok(ExitCode::from(2));
     }
     let run: Run = response.json().await.context("unexpected answer")?;

@@ -10,9 +10,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 
-use crate::api::error::ErrorBody;
 use crate::api::suites::{SuiteCreated, SuiteView};
 use crate::cli::SuiteArgs;
+use crate::client::refusal;
 use crate::suite_file;
 
 /// Run the client (see the module docs for the exit codes).
@@ -45,14 +45,10 @@ async fn submit_and_follow(args: &SuiteArgs) -> anyhow::Result<ExitCode> {
     if !response.status().is_success() {
         let status = response.status();
         let text = response.text().await.unwrap_or_default();
-        match serde_json::from_str::<ErrorBody>(&text) {
-            Ok(e) => bail!(
-                "the daemon refused the suite ({status}): {}{}",
-                e.field.map(|f| format!("{f}: ")).unwrap_or_default(),
-                e.message
-            ),
-            Err(_) => bail!("the daemon refused the suite ({status}): {text}"),
-        }
+        bail!(
+            "the daemon refused the suite ({status}): {}",
+            refusal(&text)
+        );
     }
     let created: SuiteCreated = response
         .json()
