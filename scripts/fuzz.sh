@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Bounded fuzzing of the wire, run by the test command: both cargo-fuzz
-# targets of protocol/fuzz (the frame decoder of both directions, and host
-# byte streams through the decoder into the firmware's command handling),
-# each for FUZZ_SECONDS (default 20) from the golden vectors as seed corpus.
-# Installs cargo-fuzz when missing. A crash or a broken invariant fails the
-# run and leaves its input in protocol/fuzz/artifacts/<target>/.
+# Bounded fuzzing of the wire, run by the test command: the cargo-fuzz
+# targets `decoder` (protocol/fuzz: the frame decoder of both directions) and
+# `mcu_commands` (crates/ankle-firmware/fuzz: host byte streams through the
+# decoder into the firmware's command handling, held to the protocol's state
+# function), each for FUZZ_SECONDS (default 20) from the golden vectors as
+# seed corpus. Installs cargo-fuzz when missing. A crash or a broken
+# invariant fails the run and leaves its input in <project>/artifacts/<target>/.
 #
 # cargo-fuzz needs nightly -Z flags; RUSTC_BOOTSTRAP=1 unlocks them on the
 # stable toolchain. No sanitizer (`-s none`): our crates forbid `unsafe`, and
@@ -18,13 +19,16 @@ if ! cargo fuzz --version >/dev/null 2>&1; then
   cargo install cargo-fuzz --locked --version 0.13.2
 fi
 
-cd protocol/fuzz
-for target in decoder mcu_commands; do
+root=$(pwd)
+for entry in protocol/fuzz:decoder crates/ankle-firmware/fuzz:mcu_commands; do
+  project=${entry%%:*}
+  target=${entry##*:}
+  cd "$root/$project"
   mkdir -p "corpus/$target"
-  python3 - "$target" <<'PY'
+  python3 - "$target" "$root/protocol/vectors" <<'PY'
 import glob, json, sys
-target = sys.argv[1]
-for f in glob.glob("../vectors/*.json"):
+target, vectors = sys.argv[1], sys.argv[2]
+for f in glob.glob(f"{vectors}/*.json"):
     for v in json.load(open(f)):
         frame = bytes.fromhex(v["frame_hex"])
         if target == "mcu_commands" and "host_to_mcu" not in f:
@@ -32,7 +36,7 @@ for f in glob.glob("../vectors/*.json"):
         open(f"corpus/{target}/{v['name']}", "wb").write(frame)
 if target == "mcu_commands":
     # A whole session: every host frame in order (hello, configure, … start).
-    frames = b"".join(bytes.fromhex(v["frame_hex"]) for v in json.load(open("../vectors/host_to_mcu.json")))
+    frames = b"".join(bytes.fromhex(v["frame_hex"]) for v in json.load(open(f"{vectors}/host_to_mcu.json")))
     open("corpus/mcu_commands/session", "wb").write(frames)
 PY
   echo "== fuzzing $target for ${seconds} s"
@@ -44,7 +48,7 @@ PY
   grep -E "^Done|^stat::number_of_executed_units|^SUMMARY|panicked|deadly signal" "$log" || true
   if [ "$status" -ne 0 ]; then
     tail -n 40 "$log"
-    echo "FAIL: fuzz target $target (exit $status); inputs in protocol/fuzz/artifacts/$target/"
+    echo "FAIL: fuzz target $target (exit $status); inputs in $project/artifacts/$target/"
     exit 1
   fi
 done

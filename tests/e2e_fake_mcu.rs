@@ -445,7 +445,6 @@ fn a_bench_gone_quiet_mid_run_fails_it_and_is_brought_back_for_the_next_run() {
     // state machine refuses (Configure while running, Stop while stopping).
     let b = connected(Script {
         telemetry_quiet_at: Some(0.3),
-        state_machine: true,
         ..Script::default()
     });
     let id = b.daemon.submit(&sine_run("multi-pma-4", 10.0, 1.0, 1.0));

@@ -4,19 +4,21 @@
 //! cut or concatenated frames, tail loss, duplicates, reordering, a rate
 //! flood, a `Log` flood, a `Fault` without the safe state, an unannounced
 //! reset, going quiet mid-run, a lost `RunFinished`, telemetry that stops
-//! mid-run while the device still answers (and, with
-//! [`Script::state_machine`], keeps its run going and refuses what the
-//! protocol's state machine refuses).
+//! mid-run while the device still answers.
 //!
-//! The device: answers nothing but `Hello` before a handshake; then `Ack`s
-//! every command (a `ChunkAck` to point-table commands, `Nack(NotVirtual)`
-//! to emulator commands: it is a "real" MCU), follows `Start` with a run of
-//! [`Script::run_s`] seconds of MCU time at one sample per
-//! [`Script::period_us`] (realtime), and ends it with `RunFinished` (its
-//! sample count includes whatever the script then failed to deliver).
-//! `Abort` and `EStop` end a run at once (safe state / latch). It records
-//! when each heartbeat arrived, so a test can measure the host's worst
-//! heartbeat gap.
+//! The device executes the protocol's state function
+//! (`ankle_protocol::contract::decide`, and `on_event` for the end of a run
+//! or of a stop): what it answers, refuses, which `State` follows and when a
+//! run starts and ends are the contract's, as in the firmware's `Mcu` (a
+//! property test holds the two to each other step for step, through
+//! [`InProcess`]). It is a "real" MCU (`Nack(NotVirtual)` to emulator
+//! commands) that trusts the contents of `Configure` and trajectories and
+//! checks a point table's offsets. A run lasts [`Script::run_s`] seconds of
+//! MCU time at one sample per [`Script::period_us`] (realtime) and ends with
+//! `RunFinished` (its sample count includes whatever the script then failed
+//! to deliver); a stop ramps from the fake's 0° at once. It records when
+//! each heartbeat arrived, so a test can measure the host's worst heartbeat
+//! gap, and every command it refused.
 
 use std::io::{ErrorKind, Read, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -24,9 +26,12 @@ use std::sync::{Arc, Mutex, mpsc};
 use std::thread::{self, JoinHandle};
 use std::time::{Duration, Instant};
 
+use ankle_protocol::contract::{
+    Change, Handshake, Loaded, McuEvent, McuView, Verdict, decide, on_event,
+};
 use ankle_protocol::{
-    BenchState, Capabilities, ErrorCode, Fault, HelloReply, HostToMcu, LogLevel, McuDecoder,
-    McuToHost, PROTOCOL_VERSION, Reason, SCHEMA_FINGERPRINT, SeqCounter, StateChange, StateFlags,
+    BenchState, Capabilities, ErrorCode, Fault, HelloReply, HostDecoder, HostToMcu, LogLevel,
+    McuDecoder, McuToHost, PROTOCOL_VERSION, Reason, SCHEMA_FINGERPRINT, SeqCounter, StateFlags,
     Telemetry, encode_frame,
 };
 use serialport::{SerialPort, TTYPort};
@@ -75,11 +80,6 @@ pub struct Script {
     /// telemetry but goes on answering (heartbeats, commands); that run
     /// never ends by itself (it stays `Running` until `Abort`/`EStop`/`Stop`).
     pub telemetry_quiet_at: Option<f64>,
-    /// Follow protocol/SPEC.md §6.1 (ankle-firmware's state machine) for
-    /// Configure/Arm/Start/Stop/Abort: `Nack(BadState)` where it refuses;
-    /// `Stop` of a running run leaves it `Stopping` until `Abort` (a stop
-    /// that does not complete, the worst case for the host).
-    pub state_machine: bool,
 }
 
 impl Default for Script {
@@ -104,7 +104,6 @@ impl Default for Script {
             quiet_at: None,
             lose_run_finished: false,
             telemetry_quiet_at: None,
-            state_machine: false,
         }
     }
 }
@@ -120,6 +119,8 @@ pub struct Observed {
     pub runs: u64,
     /// Names of the commands received (not heartbeats), in order.
     pub commands: Vec<&'static str>,
+    /// The commands it refused, with the `Nack` code, in order.
+    pub refusals: Vec<(&'static str, ErrorCode)>,
     /// Telemetry samples whose frame the script damaged (corrupted, cut or glued).
     pub samples_damaged: u64,
     /// Frames the host receives damaged (a glued pair is one).
@@ -157,7 +158,7 @@ impl FakeMcu {
         let path = slave.name().expect("the PTY slave's name");
         let observed = Arc::new(Mutex::new(Observed::default()));
         let stop = Arc::new(AtomicBool::new(false));
-        let device = Device::new(script, master, observed.clone());
+        let device = Device::new(script, Some(master), observed.clone());
         let stop_flag = stop.clone();
         let thread = thread::Builder::new()
             .name("fake-mcu".into())
@@ -202,35 +203,67 @@ struct Run {
     fault_sent: bool,
 }
 
+/// A point table being loaded (the fake holds all of it).
+#[derive(Debug, Clone, Copy)]
+struct Table {
+    total: u32,
+    next: u32,
+}
+
+/// Points the fake's table holds (its `max_trajectory_points`).
+const TABLE_POINTS: u32 = 4_096;
+
+impl Table {
+    fn window(&self) -> u16 {
+        (TABLE_POINTS.saturating_sub(self.next))
+            .min(self.total - self.next)
+            .min(u32::from(u16::MAX)) as u16
+    }
+
+    fn loaded(&self) -> Loaded {
+        Loaded::Table {
+            armable: self.next > 0 && (self.next == self.total || self.next >= TABLE_POINTS),
+        }
+    }
+}
+
 struct Device {
     script: Script,
-    port: TTYPort,
+    port: Option<TTYPort>,
     observed: Arc<Mutex<Observed>>,
     seq: SeqCounter,
     boot: Instant,
-    handshaken: bool,
+    handshake: Handshake,
+    configured: bool,
+    trajectory: Loaded,
+    table: Option<Table>,
     sample_seq: u32,
     run: Option<Run>,
     telemetry_frames: u64,
     quiet: bool,
     /// The current run sends no telemetry ([`Script::telemetry_quiet_at`]).
     telemetry_quiet: bool,
-    /// The supervisor's state (followed with [`Script::state_machine`]).
+    /// The supervisor's state (the contract's).
     state: BenchState,
     out: Vec<u8>,
 }
 
 impl Device {
-    fn new(script: Script, mut port: TTYPort, observed: Arc<Mutex<Observed>>) -> Self {
-        port.set_timeout(Duration::from_millis(1))
-            .expect("PTY timeout");
+    fn new(script: Script, mut port: Option<TTYPort>, observed: Arc<Mutex<Observed>>) -> Self {
+        if let Some(port) = port.as_mut() {
+            port.set_timeout(Duration::from_millis(1))
+                .expect("PTY timeout");
+        }
         Self {
             script,
             port,
             observed,
             seq: SeqCounter::new(),
             boot: Instant::now(),
-            handshaken: false,
+            handshake: Handshake::Pending,
+            configured: false,
+            trajectory: Loaded::None,
+            table: None,
             sample_seq: 0,
             run: None,
             telemetry_frames: 0,
@@ -253,7 +286,12 @@ impl Device {
         // A reader thread of its own: it timestamps what arrives (the
         // heartbeats) however long the device's writes take.
         let (tx, rx) = mpsc::channel();
-        let mut reader = self.port.try_clone_native().expect("a second PTY handle");
+        let mut reader = self
+            .port
+            .as_ref()
+            .expect("a PTY")
+            .try_clone_native()
+            .expect("a second PTY handle");
         let observed = self.observed.clone();
         let reading = Arc::new(AtomicBool::new(true));
         let reading_flag = reading.clone();
@@ -307,10 +345,13 @@ impl Device {
             self.out.clear();
             return;
         }
+        let Some(port) = self.port.as_mut() else {
+            return;
+        };
         let mut rest = &self.out[..];
         let deadline = Instant::now() + Duration::from_millis(200);
         while !rest.is_empty() && Instant::now() < deadline {
-            match self.port.write(rest) {
+            match port.write(rest) {
                 Ok(n) => rest = &rest[n..],
                 Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {}
                 Err(_) => break,
@@ -332,149 +373,170 @@ impl Device {
         self.out.extend_from_slice(&f);
     }
 
+    /// What the protocol's state machine sees of the fake.
+    fn view(&self) -> McuView {
+        McuView {
+            handshake: self.handshake,
+            state: self.state,
+            configured: self.configured,
+            trajectory: self.trajectory,
+            run_in_progress: self.run.is_some(),
+        }
+    }
+
     fn on_message(&mut self, seq: u32, msg: HostToMcu) {
         if let HostToMcu::Hello { .. } = msg {
             self.observe(|o| o.hellos += 1);
-            if self.script.garbage_before_hello > 0 && !self.handshaken {
-                // Bytes that never make a valid frame (no zero byte: one
-                // long run the decoder discards as oversize).
-                let garbage: Vec<u8> = (0..self.script.garbage_before_hello)
-                    .map(|i| (i % 251 + 1) as u8)
-                    .collect();
-                self.out.extend_from_slice(&garbage);
-                self.out.push(0);
-                self.script.garbage_before_hello = 0;
-            }
-            self.handshaken = true;
-            let reply = HelloReply {
-                protocol_version: PROTOCOL_VERSION,
-                schema_fingerprint: self.script.fingerprint,
-                firmware_name: ankle_protocol::samples::truncated_string("fake-mcu"),
-                firmware_version: ankle_protocol::samples::truncated_string("0.0.1"),
-                capabilities: Capabilities {
-                    pmas_per_side_max: 4,
-                    encoder_counts_per_rev: ankle_protocol::COUNTS_PER_REV,
-                    control_period_us: 1_000,
-                    max_telemetry_hz: self.script.max_telemetry_hz,
-                    max_trajectory_points: 4_096,
-                    is_virtual: false,
-                },
-            };
-            self.send(McuToHost::HelloReply(reply));
+        }
+        let verdict = decide(&self.view(), &msg);
+        if verdict == Verdict::Ignore {
             return;
         }
-        if !self.handshaken {
-            return;
-        }
-        let name = command_name(&msg);
-        if let Some(name) = name {
+        let name = msg.kind().name();
+        if !matches!(msg, HostToMcu::Hello { .. } | HostToMcu::Heartbeat { .. }) {
             self.observe(|o| o.commands.push(name));
         }
-        if self.script.state_machine && self.refused(&msg) {
-            self.send(McuToHost::Nack {
-                seq,
-                code: ErrorCode::BadState,
-            });
-            return;
+        match verdict {
+            Verdict::Ignore => {}
+            Verdict::Refuse(code) => self.refuse(seq, name, code),
+            Verdict::Hello(Err(code)) => {
+                self.handshake = Handshake::Refused;
+                self.refuse(seq, name, code);
+            }
+            Verdict::Hello(Ok(())) => self.hello(),
+            Verdict::Platform => self.refuse(seq, name, ErrorCode::NotVirtual),
+            Verdict::Accept { change, .. } => self.accept(seq, &msg, &change),
         }
+    }
+
+    fn refuse(&mut self, seq: u32, name: &'static str, code: ErrorCode) {
+        self.observe(|o| o.refusals.push((name, code)));
+        self.send(McuToHost::Nack { seq, code });
+    }
+
+    fn hello(&mut self) {
+        if self.script.garbage_before_hello > 0 && self.handshake != Handshake::Done {
+            // Bytes that never make a valid frame (no zero byte: one
+            // long run the decoder discards as oversize).
+            let garbage: Vec<u8> = (0..self.script.garbage_before_hello)
+                .map(|i| (i % 251 + 1) as u8)
+                .collect();
+            self.out.extend_from_slice(&garbage);
+            self.out.push(0);
+            self.script.garbage_before_hello = 0;
+        }
+        self.handshake = Handshake::Done;
+        let reply = HelloReply {
+            protocol_version: PROTOCOL_VERSION,
+            schema_fingerprint: self.script.fingerprint,
+            firmware_name: ankle_protocol::samples::truncated_string("fake-mcu"),
+            firmware_version: ankle_protocol::samples::truncated_string("0.0.1"),
+            capabilities: Capabilities {
+                pmas_per_side_max: 4,
+                encoder_counts_per_rev: ankle_protocol::COUNTS_PER_REV,
+                control_period_us: 1_000,
+                max_telemetry_hz: self.script.max_telemetry_hz,
+                max_trajectory_points: TABLE_POINTS,
+                is_virtual: false,
+            },
+        };
+        self.send(McuToHost::HelloReply(reply));
+    }
+
+    /// A command the contract accepts: the fake's content check (the point
+    /// table's offsets), its answer, then the contract's change.
+    fn accept(&mut self, seq: u32, msg: &HostToMcu, change: &Change) {
+        let name = msg.kind().name();
+        let mut chunk_ack = None;
         match msg {
-            HostToMcu::BeginPoints { .. } | HostToMcu::PointsChunk { .. } => {
-                self.send(McuToHost::ChunkAck {
-                    seq,
-                    next_offset: 0,
-                    window: 0,
-                });
+            HostToMcu::Configure(_) => self.configured = true,
+            HostToMcu::SetTrajectory(_) => {
+                self.table = None;
+                self.trajectory = Loaded::Parametric;
             }
-            HostToMcu::Emulator(_) => self.send(McuToHost::Nack {
-                seq,
-                code: ErrorCode::NotVirtual,
-            }),
-            HostToMcu::Arm => {
-                self.send(McuToHost::Ack { seq });
-                self.go(BenchState::Armed, Reason::HostCommand);
-            }
-            HostToMcu::Stop => {
-                self.send(McuToHost::Ack { seq });
-                match self.state {
-                    BenchState::Running if self.script.state_machine => {
-                        self.go(BenchState::Stopping, Reason::HostStop);
-                    }
-                    // Without the state machine a run is not stopped (as before).
-                    BenchState::Running | BenchState::Stopping => {}
-                    _ => self.go(BenchState::Disarmed, Reason::HostCommand),
+            HostToMcu::BeginPoints { total_points, .. } => {
+                if *total_points == 0 {
+                    return self.refuse(seq, name, ErrorCode::BadTrajectory);
                 }
+                let table = Table {
+                    total: *total_points,
+                    next: 0,
+                };
+                self.table = Some(table);
+                self.trajectory = table.loaded();
+                chunk_ack = Some(table);
             }
-            HostToMcu::Start => {
-                self.state = BenchState::Running;
-                self.send(McuToHost::Ack { seq });
-                self.send(McuToHost::State(StateChange {
-                    state: BenchState::Running,
-                    reason: Reason::HostCommand,
-                }));
-                self.observe(|o| o.runs += 1);
-                self.run = Some(Run {
-                    start_us: self.now_us(),
-                    produced: 0,
-                    held: None,
-                    glued: None,
-                    fault_sent: false,
+            HostToMcu::PointsChunk { offset, points } => {
+                let Some(mut table) = self.table else {
+                    return self.refuse(seq, name, ErrorCode::NoTrajectory);
+                };
+                if *offset != table.next {
+                    return self.refuse(seq, name, ErrorCode::ChunkOutOfOrder);
+                }
+                if points.len() as u32 > table.total - table.next {
+                    return self.refuse(seq, name, ErrorCode::TableFull);
+                }
+                if points.len() > usize::from(table.window()) {
+                    return self.refuse(seq, name, ErrorCode::Busy);
+                }
+                table.next += points.len() as u32;
+                self.table = Some(table);
+                self.trajectory = table.loaded();
+                chunk_ack = Some(table);
+            }
+            _ => {}
+        }
+        match chunk_ack {
+            Some(table) => self.send(McuToHost::ChunkAck {
+                seq,
+                next_offset: table.next,
+                window: table.window(),
+            }),
+            None => self.send(McuToHost::Ack { seq }),
+        }
+        self.apply(change);
+    }
+
+    /// Carry out a change of the contract: the `State`, the run's start or end.
+    fn apply(&mut self, change: &Change) {
+        let view = change.apply(&self.view());
+        self.state = view.state;
+        if change.consumes_trajectory {
+            self.trajectory = Loaded::None;
+            self.table = None;
+        }
+        if let Some(state) = change.state {
+            self.send(McuToHost::State(state));
+        }
+        if change.run_starts {
+            self.observe(|o| o.runs += 1);
+            self.run = Some(Run {
+                start_us: self.now_us(),
+                produced: 0,
+                held: None,
+                glued: None,
+                fault_sent: false,
+            });
+        }
+        if change.run_ends {
+            self.telemetry_quiet = false;
+            let reason = change.state.map_or(Reason::None, |s| s.reason);
+            let lost = self.script.lose_run_finished && reason == Reason::EStop;
+            if let Some(run) = self.run.take()
+                && !lost
+            {
+                self.send(McuToHost::RunFinished {
+                    samples: run.produced as u32,
+                    reason,
                 });
             }
-            HostToMcu::Abort => {
-                self.send(McuToHost::Ack { seq });
-                self.end_run(BenchState::SafeState, Reason::HostAbort, true);
-            }
-            HostToMcu::EStop => {
-                self.send(McuToHost::Ack { seq });
-                let report = !self.script.lose_run_finished;
-                self.end_run(BenchState::EStopLatched, Reason::EStop, report);
-            }
-            HostToMcu::EStopReset => {
-                self.send(McuToHost::Ack { seq });
-                self.send(McuToHost::State(StateChange {
-                    state: BenchState::Disarmed,
-                    reason: Reason::EStopReset,
-                }));
-            }
-            _ => self.send(McuToHost::Ack { seq }),
         }
     }
 
-    /// Whether the state machine refuses `msg` in the current state.
-    fn refused(&self, msg: &HostToMcu) -> bool {
-        use BenchState::{Armed, Disarmed, Running, SafeState, Stopping};
-        match msg {
-            HostToMcu::Configure(_)
-            | HostToMcu::SetTrajectory(_)
-            | HostToMcu::BeginPoints { .. } => self.state != Disarmed,
-            HostToMcu::PointsChunk { .. } => !matches!(self.state, Disarmed | Running | Stopping),
-            HostToMcu::Arm => self.state != Disarmed,
-            HostToMcu::Start => self.state != Armed,
-            HostToMcu::Stop => !matches!(self.state, Armed | Running | SafeState),
-            HostToMcu::Abort => !matches!(self.state, Armed | Running | Stopping),
-            _ => false,
-        }
-    }
-
-    /// A state change without a run's end (a `State` message when it changes).
-    fn go(&mut self, state: BenchState, reason: Reason) {
-        if self.state != state {
-            self.state = state;
-            self.send(McuToHost::State(StateChange { state, reason }));
-        }
-    }
-
-    fn end_run(&mut self, state: BenchState, reason: Reason, report: bool) {
-        self.state = state;
-        self.telemetry_quiet = false;
-        self.send(McuToHost::State(StateChange { state, reason }));
-        if let Some(run) = self.run.take()
-            && report
-        {
-            self.send(McuToHost::RunFinished {
-                samples: run.produced as u32,
-                reason,
-            });
+    /// A command-less transition of the contract, if it applies now.
+    fn event(&mut self, event: McuEvent) {
+        if let Some(change) = on_event(&self.view(), event) {
+            self.apply(&change);
         }
     }
 
@@ -483,6 +545,10 @@ impl Device {
         let Some(start_us) = self.run.as_ref().map(|r| r.start_us) else {
             return;
         };
+        if self.state == BenchState::Stopping {
+            // The stop ramp from the fake's 0° is over at once.
+            return self.event(McuEvent::StopRampDone);
+        }
         let now = self.now_us();
         let run_us = (self.script.run_s * 1e6) as u64;
         let per = u64::from(self.script.samples_per_period.max(1));
@@ -624,16 +690,10 @@ impl Device {
         if let Some(held) = self.run.as_mut().and_then(|r| r.held.take()) {
             self.telemetry(held);
         }
-        self.state = BenchState::Armed;
-        self.send(McuToHost::State(StateChange {
-            state: BenchState::Armed,
-            reason: Reason::TrajectoryDone,
-        }));
-        self.send(McuToHost::RunFinished {
-            samples: total as u32,
-            reason: Reason::TrajectoryDone,
-        });
-        self.run = None;
+        if let Some(run) = self.run.as_mut() {
+            run.produced = total;
+        }
+        self.event(McuEvent::TrajectoryDone);
     }
 
     /// An unannounced restart: the clock, the sample and envelope sequences
@@ -644,7 +704,10 @@ impl Device {
         self.sample_seq = 0;
         self.run = None;
         self.state = BenchState::Disarmed;
-        self.handshaken = false;
+        self.handshake = Handshake::Pending;
+        self.configured = false;
+        self.trajectory = Loaded::None;
+        self.table = None;
         // It sends telemetry again (idle), as MCUs do after boot.
         for i in 0..5u64 {
             let t = Telemetry {
@@ -658,19 +721,33 @@ impl Device {
     }
 }
 
-fn command_name(msg: &HostToMcu) -> Option<&'static str> {
-    Some(match msg {
-        HostToMcu::Hello { .. } | HostToMcu::Heartbeat { .. } => return None,
-        HostToMcu::Configure(_) => "Configure",
-        HostToMcu::SetTrajectory(_) => "SetTrajectory",
-        HostToMcu::BeginPoints { .. } => "BeginPoints",
-        HostToMcu::PointsChunk { .. } => "PointsChunk",
-        HostToMcu::Arm => "Arm",
-        HostToMcu::Start => "Start",
-        HostToMcu::Stop => "Stop",
-        HostToMcu::Abort => "Abort",
-        HostToMcu::EStop => "EStop",
-        HostToMcu::EStopReset => "EStopReset",
-        HostToMcu::Emulator(_) => "Emulator",
-    })
+/// The fake's device without its PTY, for tests that drive it message by
+/// message (the contract's property test).
+pub struct InProcess {
+    device: Device,
+    decoder: HostDecoder,
+}
+
+impl InProcess {
+    /// A fake device playing `script`, at power-up.
+    pub fn new(script: Script) -> Self {
+        Self {
+            device: Device::new(script, None, Arc::new(Mutex::new(Observed::default()))),
+            decoder: HostDecoder::new(),
+        }
+    }
+
+    /// What the protocol's state machine sees of it.
+    pub fn view(&self) -> McuView {
+        self.device.view()
+    }
+
+    /// Hand it one host message (envelope `seq`); everything it sent in answer.
+    pub fn handle(&mut self, seq: u32, msg: HostToMcu) -> Vec<McuToHost> {
+        self.device.on_message(seq, msg);
+        let bytes = std::mem::take(&mut self.device.out);
+        let mut sent = Vec::new();
+        self.decoder.push(&bytes, |env| sent.push(env.msg));
+        sent
+    }
 }

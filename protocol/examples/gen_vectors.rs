@@ -71,7 +71,7 @@ fn main() -> anyhow::Result<()> {
     let host = samples::host_to_mcu_samples()
         .into_iter()
         .enumerate()
-        .map(|(i, (name, msg))| vector(name, msg.kind(), seq_of(i), msg))
+        .map(|(i, (name, msg))| vector(name, msg.kind().name(), seq_of(i), msg))
         .collect::<anyhow::Result<Vec<_>>>()?;
     write(&dir.join("host_to_mcu.json"), &host)?;
     let mcu = samples::mcu_to_host_samples()

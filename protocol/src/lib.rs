@@ -9,6 +9,9 @@
 //!   [`encode_frame`], the streaming [`FrameDecoder`] and [`LinkCounters`].
 //! * [`plant_link`]: the processor-in-the-loop plant link (firmware under
 //!   QEMU ↔ `ankle-emulator plant`), [`McuToPlant`] / [`PlantToMcu`].
+//! * [`contract`]: the command table ([`CommandKind`], each command's
+//!   [`Reply`]) and the MCU's state machine, as data ([`rule`]) and as the one
+//!   function every MCU executes ([`decide`], [`on_event`]).
 //! * [`version`]: [`PROTOCOL_VERSION`], [`SCHEMA_FINGERPRINT`] and
 //!   [`check_handshake`].
 //!
@@ -17,6 +20,8 @@
 //! features of serde and postcard. Byte-level specification:
 //! `protocol/SPEC.md`.
 
+pub mod conformance;
+pub mod contract;
 pub mod fault_detail;
 pub mod framing;
 pub mod messages;
@@ -24,6 +29,10 @@ pub mod plant_link;
 pub mod samples;
 pub mod version;
 
+pub use contract::{
+    Change, CommandKind, Handshake, Loaded, McuEvent, McuView, Reply, Rule, Verdict, decide,
+    on_event, rule,
+};
 pub use fault_detail::FaultText;
 pub use framing::*;
 pub use messages::*;

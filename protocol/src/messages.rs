@@ -994,27 +994,6 @@ pub enum McuToHost {
     PlantReport(PlantReport),
 }
 
-impl HostToMcu {
-    /// Name of the variant (for logs and coverage checks).
-    pub fn kind(&self) -> &'static str {
-        match self {
-            HostToMcu::Hello { .. } => "Hello",
-            HostToMcu::Configure(_) => "Configure",
-            HostToMcu::SetTrajectory(_) => "SetTrajectory",
-            HostToMcu::BeginPoints { .. } => "BeginPoints",
-            HostToMcu::PointsChunk { .. } => "PointsChunk",
-            HostToMcu::Arm => "Arm",
-            HostToMcu::Start => "Start",
-            HostToMcu::Stop => "Stop",
-            HostToMcu::Abort => "Abort",
-            HostToMcu::Heartbeat { .. } => "Heartbeat",
-            HostToMcu::EStop => "EStop",
-            HostToMcu::EStopReset => "EStopReset",
-            HostToMcu::Emulator(_) => "Emulator",
-        }
-    }
-}
-
 impl McuToHost {
     /// Name of the variant (for logs and coverage checks).
     pub fn kind(&self) -> &'static str {

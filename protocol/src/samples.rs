@@ -112,7 +112,7 @@ pub fn points_chunk(offset: u32, n: usize) -> HostToMcu {
 }
 
 /// Host → MCU samples: every variant (and every emulator command and fault).
-pub fn host_to_mcu_samples() -> [(&'static str, HostToMcu); 28] {
+pub fn host_to_mcu_samples() -> [(&'static str, HostToMcu); 29] {
     use EmulatorCommand as E;
     use FaultInjection as F;
     [
@@ -245,11 +245,16 @@ pub fn host_to_mcu_samples() -> [(&'static str, HostToMcu); 28] {
             }),
         ),
         ("points_chunk_empty", points_chunk(0, 0)),
+        // The window-reopen rule (SPEC §7): with the MCU's 256-point buffer
+        // full (its last `ChunkAck` said `next_offset: 256, window: 0`), the
+        // host polls with an empty chunk at `next_offset`; the answer is
+        // `chunk_ack_window_reopened`.
+        ("points_chunk_poll", points_chunk(256, 0)),
     ]
 }
 
 /// MCU → host samples: every variant.
-pub fn mcu_to_host_samples() -> [(&'static str, McuToHost); 27] {
+pub fn mcu_to_host_samples() -> [(&'static str, McuToHost); 28] {
     [
         (
             "hello_reply_virtual",
@@ -432,6 +437,17 @@ pub fn mcu_to_host_samples() -> [(&'static str, McuToHost); 27] {
             McuToHost::Nack {
                 seq: 32,
                 code: ErrorCode::NoHandshake,
+            },
+        ),
+        // The answer to the poll `points_chunk_poll` (host vector 28, seq
+        // 28 · 4099): the vertices before 256 were consumed, the window has
+        // reopened by 16.
+        (
+            "chunk_ack_window_reopened",
+            McuToHost::ChunkAck {
+                seq: 114_772,
+                next_offset: 256,
+                window: 16,
             },
         ),
     ]

@@ -145,7 +145,7 @@ fn vectors_cover_every_message_kind() {
     assert_eq!(kinds(&mcu), MCU_KINDS.into_iter().collect());
     for v in &host {
         let msg: HostToMcu = serde_json::from_value(v.message.clone()).expect("JSON");
-        assert_eq!(msg.kind(), v.kind, "{}", v.name);
+        assert_eq!(msg.kind().name(), v.kind, "{}", v.name);
     }
     for v in &mcu {
         let msg: McuToHost = serde_json::from_value(v.message.clone()).expect("JSON");

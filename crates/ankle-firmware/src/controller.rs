@@ -7,13 +7,16 @@ use crate::law::{ControlLaw, Law, LawInput, LawOutput};
 use crate::pid::RateEstimator;
 use crate::pwm::PwmGenerator;
 use crate::safety::{
-    BenchState, Command, CommandError, Fault, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN,
-    Readings, Reason, StateChange, check_limits, check_sensors,
+    BenchState, CommandError, Fault, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, Readings,
+    Reason, StateChange, check_limits, check_sensors,
 };
+use ankle_protocol::contract::{self, Change, CommandKind, Handshake, Loaded, McuEvent, McuView};
+use ankle_protocol::ErrorCode;
 use crate::trajectory::{PointTable, Progress, Reference, TablePoint, Trajectory};
 
-/// Rate at which a controlled stop ramps the reference to 0°, degrees per second.
-pub const STOP_RAMP_RATE_DEG_S: f32 = 20.0;
+/// Rate at which a controlled stop ramps the reference to 0°, degrees per
+/// second: the protocol's (SPEC §6.1).
+pub use ankle_protocol::contract::STOP_RAMP_RATE_DEG_S;
 
 /// Bits of [`ControlSample::flags`]: the protocol's own (`Telemetry::flags`).
 pub use ankle_protocol::StateFlags;
@@ -226,21 +229,23 @@ impl Controller {
 
     /// Load a configuration (Disarmed only). Validates it; picks its control law.
     pub fn configure(&mut self, config: ControlConfig) -> Result<(), CommandError> {
-        self.require(Command::Configure, &[BenchState::Disarmed])?;
+        let change = self.admit(CommandKind::Configure)?;
         config.validate()?;
         self.pwm = PwmGenerator::new(config.pwm_period_us, config.control_period_us);
         self.law = Some(Law::new(&config));
         self.config = Some(config);
+        self.commit(&change);
         Ok(())
     }
 
     /// Load a parametric (or pre-filled table) trajectory (Disarmed only),
     /// checked against the angle limits.
     pub fn set_trajectory(&mut self, trajectory: Trajectory) -> Result<(), CommandError> {
-        self.require(Command::SetTrajectory, &[BenchState::Disarmed])?;
+        let change = self.admit(CommandKind::SetTrajectory)?;
         let cfg = self.config.as_ref().ok_or(CommandError::NotConfigured)?;
         trajectory.validate(&cfg.limits)?;
         self.trajectory = Some(trajectory);
+        self.commit(&change);
         Ok(())
     }
 
@@ -251,16 +256,14 @@ impl Controller {
         total_points: u32,
         duration_s: f32,
     ) -> Result<TableStatus, CommandError> {
-        self.require(Command::BeginPoints, &[BenchState::Disarmed])?;
-        if self.config.is_none() {
-            return Err(CommandError::NotConfigured);
-        }
+        let change = self.admit(CommandKind::BeginPoints)?;
         let table = PointTable::new(total_points, duration_s)?;
         let status = TableStatus {
             next_offset: 0,
             window: table.window(),
         };
         self.trajectory = Some(Trajectory::Table(table));
+        self.commit(&change);
         Ok(status)
     }
 
@@ -272,107 +275,70 @@ impl Controller {
         offset: u32,
         points: &[TablePoint],
     ) -> Result<TableStatus, CommandError> {
-        self.require(
-            Command::PushPoints,
-            &[
-                BenchState::Disarmed,
-                BenchState::Running,
-                BenchState::Stopping,
-            ],
-        )?;
+        let change = self.admit(CommandKind::PointsChunk)?;
         let cfg = self.config.as_ref().ok_or(CommandError::NotConfigured)?;
         let Some(Trajectory::Table(table)) = self.trajectory.as_mut() else {
             return Err(CommandError::NoTrajectory);
         };
         let next_offset = table.push_chunk(offset, points, &cfg.limits)?;
-        Ok(TableStatus {
+        let status = TableStatus {
             next_offset,
             window: table.window(),
-        })
+        };
+        self.commit(&change);
+        Ok(status)
     }
 
     /// Disarmed → Armed: needs a configuration and a trajectory valid under
     /// its limits. The heartbeat watchdog starts, with a full timeout from the
     /// next step.
     pub fn arm(&mut self) -> Result<StateChange, CommandError> {
-        self.require(Command::Arm, &[BenchState::Disarmed])?;
+        let change = self.admit(CommandKind::Arm)?;
         let cfg = self.config.as_ref().ok_or(CommandError::NotConfigured)?;
         let trajectory = self.trajectory.as_ref().ok_or(CommandError::NoTrajectory)?;
-        if let Trajectory::Table(table) = trajectory {
-            // A table is armed complete, or with as many vertices as the
-            // buffer holds (the rest streams during the run).
-            if table.buffered() == 0 || !(table.is_complete() || table.window() == 0) {
-                return Err(CommandError::NoTrajectory);
-            }
-        }
         trajectory.validate(&cfg.limits)?;
         self.rebase_watchdog = true;
         self.trajectory_done = false;
-        Ok(self.transition(BenchState::Armed, Reason::HostCommand))
+        Ok(self.transition(&change))
     }
 
     /// Armed → Running: t = 0 of the trajectory is the next step.
     pub fn start(&mut self) -> Result<StateChange, CommandError> {
-        self.require(Command::Start, &[BenchState::Armed])?;
-        if self.trajectory.is_none() {
-            return Err(CommandError::NoTrajectory);
-        }
+        let change = self.admit(CommandKind::Start)?;
         self.start_pending = true;
         self.trajectory_done = false;
-        Ok(self.transition(BenchState::Running, Reason::HostCommand))
+        Ok(self.transition(&change))
     }
 
     /// Running → Stopping (the reference ramps to 0° at
     /// [`STOP_RAMP_RATE_DEG_S`], then → Armed); Armed → Disarmed;
     /// SafeState → Disarmed (acknowledges the fault).
     pub fn stop(&mut self) -> Result<StateChange, CommandError> {
-        self.require(
-            Command::Stop,
-            &[
-                BenchState::Running,
-                BenchState::Armed,
-                BenchState::SafeState,
-            ],
-        )?;
-        let change = match self.state {
-            BenchState::Running => {
-                self.stop_ramp = None; // set at the next step, with the MCU time
-                self.transition(BenchState::Stopping, Reason::HostStop)
-            }
-            _ => {
-                self.end_run();
-                self.transition(BenchState::Disarmed, Reason::HostStop)
-            }
-        };
-        Ok(change)
+        let change = self.admit(CommandKind::Stop)?;
+        // Running → Stopping: the ramp is set at the next step, with the MCU time.
+        self.stop_ramp = None;
+        Ok(self.transition(&change))
     }
 
     /// Armed / Running / Stopping → SafeState (`HostAbort`): valves closed at the next step.
     pub fn abort(&mut self) -> Result<StateChange, CommandError> {
-        self.require(
-            Command::Abort,
-            &[BenchState::Armed, BenchState::Running, BenchState::Stopping],
-        )?;
-        self.end_run();
-        Ok(self.transition(BenchState::SafeState, Reason::HostAbort))
+        let change = self.admit(CommandKind::Abort)?;
+        Ok(self.transition(&change))
     }
 
     /// Any state → EStopLatched: valves closed at the next step, latched
-    /// until [`Controller::estop_reset`]. Never refused.
-    pub fn estop(&mut self) -> StateChange {
-        self.end_run();
-        self.transition(BenchState::EStopLatched, Reason::EStop)
+    /// until [`Controller::estop_reset`]. Never refused; `None` when already
+    /// latched (nothing changes, no `State`).
+    pub fn estop(&mut self) -> Option<StateChange> {
+        // EStop is accepted in every state (the table's rule).
+        let change = self.admit(CommandKind::EStop).ok()?;
+        self.commit(&change)
     }
 
     /// EStopLatched → Disarmed; refused in any other state.
     pub fn estop_reset(&mut self) -> Result<StateChange, CommandError> {
-        if self.state != BenchState::EStopLatched {
-            return Err(CommandError::BadState {
-                command: Command::EStopReset,
-                state: self.state,
-            });
-        }
-        Ok(self.transition(BenchState::Disarmed, Reason::EStopReset))
+        let change = self.admit(CommandKind::EStopReset)?;
+        Ok(self.transition(&change))
     }
 
     /// Host heartbeat received at MCU time `now_us` (feeds the watchdog).
@@ -380,25 +346,67 @@ impl Controller {
         self.last_heartbeat_us = self.last_heartbeat_us.max(now_us);
     }
 
-    fn require(&self, command: Command, allowed: &[BenchState]) -> Result<(), CommandError> {
-        if self.state == BenchState::EStopLatched {
-            return Err(CommandError::EStopLatched { command });
-        }
-        if allowed.contains(&self.state) {
-            Ok(())
-        } else {
-            Err(CommandError::BadState {
-                command,
-                state: self.state,
-            })
+    /// What the protocol's state machine sees of this controller (the
+    /// handshake is the wire's business: done, as far as the core goes).
+    pub fn view(&self) -> McuView {
+        McuView {
+            handshake: Handshake::Done,
+            state: self.state,
+            configured: self.config.is_some(),
+            trajectory: self.loaded(),
+            run_in_progress: self.state.is_controlling(),
         }
     }
 
-    fn transition(&mut self, to: BenchState, reason: Reason) -> StateChange {
-        let change = StateChange { state: to, reason };
-        self.state = to;
-        self.reason = reason;
-        change
+    /// The trajectory as the protocol's preconditions see it: a table is
+    /// armable complete, or with as many vertices as the buffer holds (the
+    /// rest streams during the run).
+    pub fn loaded(&self) -> Loaded {
+        match &self.trajectory {
+            None => Loaded::None,
+            Some(Trajectory::Table(t)) => Loaded::Table {
+                armable: t.buffered() > 0 && (t.is_complete() || t.window() == 0),
+            },
+            Some(_) => Loaded::Parametric,
+        }
+    }
+
+    /// The protocol's decision on `command` in the current state
+    /// (`ankle_protocol::contract::admit`): the change it makes, or why not.
+    fn admit(&self, command: CommandKind) -> Result<Change, CommandError> {
+        match contract::admit(&self.view(), command) {
+            Ok(Some(change)) => Ok(change),
+            // Platform commands (`Emulator(..)`) never reach the core.
+            Ok(None) => Err(CommandError::from_code(command, self.state, ErrorCode::NotVirtual)),
+            Err(code) => Err(CommandError::from_code(command, self.state, code)),
+        }
+    }
+
+    /// Carry out an admitted change: the trajectory used up, the new state.
+    fn commit(&mut self, change: &Change) -> Option<StateChange> {
+        if change.consumes_trajectory {
+            self.end_run();
+        }
+        if let Some(to) = change.state {
+            self.state = to.state;
+            self.reason = to.reason;
+        }
+        change.state
+    }
+
+    /// [`Controller::commit`] of a change the table says moves the state.
+    fn transition(&mut self, change: &Change) -> StateChange {
+        let state = StateChange {
+            state: self.state,
+            reason: self.reason,
+        };
+        self.commit(change).unwrap_or(state)
+    }
+
+    /// A command-less transition (`ankle_protocol::contract::on_event`).
+    fn event(&mut self, event: McuEvent) -> Option<StateChange> {
+        let change = contract::on_event(&self.view(), event)?;
+        self.commit(&change)
     }
 
     /// A run consumes its trajectory: after done, stop, abort, fault or
@@ -431,7 +439,7 @@ impl Controller {
             && let Some(fault) = self.supervise(now_us, &readings, sensor_fault)
         {
             out.fault = Some(fault);
-            out.state_change = Some(self.enter_safe_state(fault.reason));
+            out.state_change = self.event(McuEvent::Fault(fault.reason));
         }
         let (law_out, reference) = if self.state.is_controlling() {
             self.control(now_us, &readings, velocity_deg_s, &mut out)
@@ -486,10 +494,6 @@ impl Controller {
         sensor.or_else(|| check_limits(r, &cfg.limits))
     }
 
-    fn enter_safe_state(&mut self, reason: Reason) -> StateChange {
-        self.end_run();
-        self.transition(BenchState::SafeState, reason)
-    }
 
     /// Running / Stopping: reference, law. May end the run (done, underrun, stop finished).
     fn control(
@@ -556,10 +560,9 @@ impl Controller {
                 Some(reference)
             }
             Progress::Done => {
-                self.end_run();
                 self.trajectory_done = true;
                 out.trajectory_done = true;
-                out.state_change = Some(self.transition(BenchState::Armed, Reason::TrajectoryDone));
+                out.state_change = self.event(McuEvent::TrajectoryDone);
                 None
             }
             Progress::Underrun => {
@@ -568,7 +571,7 @@ impl Controller {
                     detail: INTERNAL_TABLE_UNDERRUN,
                 };
                 out.fault = Some(fault);
-                out.state_change = Some(self.enter_safe_state(fault.reason));
+                out.state_change = self.event(McuEvent::Fault(fault.reason));
                 None
             }
         }
@@ -582,8 +585,7 @@ impl Controller {
         });
         let (reference, finished) = ramp.reference(now_us);
         if finished {
-            self.end_run();
-            out.state_change = Some(self.transition(BenchState::Armed, Reason::HostStop));
+            out.state_change = self.event(McuEvent::StopRampDone);
             return None;
         }
         Some(reference)

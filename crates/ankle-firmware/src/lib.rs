@@ -13,7 +13,9 @@
 //! * [`wire`]: the MCU side of the protocol — [`wire::Mcu`] answers host
 //!   messages and turns control periods into telemetry, for every platform
 //!   (the emulator, the processor-in-the-loop binary, the STM32F103 board);
-//!   [`wire::state_machine`] is the table of what each state accepts.
+//!   it and the [`Controller`] execute the protocol's state machine
+//!   (`ankle_protocol::contract`), which is the one table of what each state
+//!   accepts.
 //! * [`Trajectory`]: the reference generator (sine, step, ramp, chirp, and a
 //!   streamed piecewise-linear [`PointTable`]) giving θd, θ̇d, θ̈d.
 //! * [`law`]: the [`ControlLaw`] trait and the [`Law`] enum; [`PaperLaw`] is
@@ -106,7 +108,8 @@ pub use pma::{LoadTorque, PmaForce};
 pub use pneumatics::HoldingDutyTable;
 pub use pwm::PwmGenerator;
 pub use recruitment::{Recruiter, Recruitment};
-pub use safety::{BenchState, Command, CommandError, Fault, Readings, Reason, StateChange};
+pub use ankle_protocol::CommandKind;
+pub use safety::{BenchState, CommandError, Fault, Readings, Reason, StateChange};
 pub use trajectory::{
     Parametric, PointTable, Progress, Reference, TABLE_CAPACITY, TablePoint, Trajectory,
     TrajectoryError,

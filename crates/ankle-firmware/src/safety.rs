@@ -23,7 +23,7 @@ pub use ankle_protocol::fault_detail::{
     SENSOR_PRESSURE_A_INVALID, SENSOR_PRESSURE_B_INVALID,
 };
 pub use ankle_protocol::{BenchState, Fault, Reason, StateChange};
-use ankle_protocol::{ConfigError, ErrorCode, SafetyLimits};
+use ankle_protocol::{CommandKind, ConfigError, ErrorCode, SafetyLimits};
 
 use crate::board::{DEG_PER_COUNT, Side};
 use crate::trajectory::TrajectoryError;
@@ -122,45 +122,31 @@ fn round_i32(x: f32) -> i32 {
     libm::roundf(x) as i32
 }
 
-/// A command of the supervisor (for [`CommandError`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Command {
-    /// `configure`.
-    Configure,
-    /// `set_trajectory`.
-    SetTrajectory,
-    /// `begin_points`.
-    BeginPoints,
-    /// `push_points`.
-    PushPoints,
-    /// `arm`.
-    Arm,
-    /// `start`.
-    Start,
-    /// `stop`.
-    Stop,
-    /// `abort`.
-    Abort,
-    /// `estop_reset`.
-    EStopReset,
-}
-
 /// Why a command was refused (nothing changed).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum CommandError {
     /// The command is not allowed in the current state (protocol `BadState`).
-    #[error("{command:?} is not allowed in state {state:?}")]
+    #[error("{command} is not allowed in state {state:?}")]
     BadState {
         /// The command.
-        command: Command,
+        command: CommandKind,
         /// The state it met.
         state: BenchState,
     },
     /// The e-stop is latched: only `estop_reset` (protocol `EStopLatched`).
-    #[error("{command:?} refused: e-stop latched")]
+    #[error("{command} refused: e-stop latched")]
     EStopLatched {
         /// The command.
-        command: Command,
+        command: CommandKind,
+    },
+    /// Refused by the protocol's state machine with another code (a
+    /// platform command reaching the core: `NotVirtual`).
+    #[error("{command} refused: {code:?}")]
+    Refused {
+        /// The command.
+        command: CommandKind,
+        /// The code.
+        code: ErrorCode,
     },
     /// No valid configuration yet (protocol `NotConfigured`).
     #[error("no configuration")]
@@ -172,25 +158,37 @@ pub enum CommandError {
     #[error("bad configuration: {0}")]
     BadConfig(#[from] ConfigError),
     /// The trajectory or chunk was refused (protocol `BadTrajectory`,
-    /// `ChunkOutOfOrder`, `TableFull`).
+    /// `ChunkOutOfOrder`, `Busy`, `TableFull`).
     #[error("bad trajectory: {0}")]
     BadTrajectory(#[from] TrajectoryError),
 }
 
 impl CommandError {
+    /// The refusal of `command` in `state` with the state machine's `code`
+    /// (`ankle_protocol::contract::admit`).
+    pub const fn from_code(command: CommandKind, state: BenchState, code: ErrorCode) -> Self {
+        match code {
+            ErrorCode::BadState => CommandError::BadState { command, state },
+            ErrorCode::EStopLatched => CommandError::EStopLatched { command },
+            ErrorCode::NotConfigured => CommandError::NotConfigured,
+            ErrorCode::NoTrajectory => CommandError::NoTrajectory,
+            code => CommandError::Refused { command, code },
+        }
+    }
+
     /// The protocol's error code for this refusal (what the `Nack` carries).
     pub const fn code(&self) -> ErrorCode {
         match self {
             CommandError::BadState { .. } => ErrorCode::BadState,
             CommandError::EStopLatched { .. } => ErrorCode::EStopLatched,
+            CommandError::Refused { code, .. } => *code,
             CommandError::NotConfigured => ErrorCode::NotConfigured,
             CommandError::NoTrajectory => ErrorCode::NoTrajectory,
             CommandError::BadConfig(_) => ErrorCode::BadConfig,
             CommandError::BadTrajectory(t) => match t {
                 TrajectoryError::ChunkOutOfOrder { .. } => ErrorCode::ChunkOutOfOrder,
-                TrajectoryError::TableFull { .. } | TrajectoryError::TooManyPoints { .. } => {
-                    ErrorCode::TableFull
-                }
+                TrajectoryError::WindowFull { .. } => ErrorCode::Busy,
+                TrajectoryError::TooManyPoints { .. } => ErrorCode::TableFull,
                 _ => ErrorCode::BadTrajectory,
             },
         }

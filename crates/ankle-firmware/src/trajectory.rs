@@ -108,7 +108,7 @@ impl PointTable {
             });
         }
         if chunk.len() > self.window_len() {
-            return Err(TrajectoryError::TableFull {
+            return Err(TrajectoryError::WindowFull {
                 window: self.window(),
             });
         }
@@ -495,9 +495,10 @@ pub enum TrajectoryError {
         /// Points announced.
         total_points: u32,
     },
-    /// A chunk does not fit the free buffer (the host exceeded the window).
+    /// A chunk does not fit the free buffer (the host exceeded the window;
+    /// protocol `Busy`: poll, and send it when the window has reopened).
     #[error("chunk exceeds the free window of {window} points")]
-    TableFull {
+    WindowFull {
         /// Free slots now.
         window: u16,
     },

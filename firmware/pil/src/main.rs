@@ -142,9 +142,6 @@ impl Pil {
                 self.out.faults.drop_per_million = per_million.min(1_000_000);
                 Ok(())
             }
-            EmulatorCommand::ResetPlant { .. } if self.mcu.state().is_active() => {
-                Err(ErrorCode::BadState)
-            }
             other => match self.plant.request(McuToPlant::Emulator(other)) {
                 PlantToMcu::Done => {
                     if matches!(other, EmulatorCommand::InjectFault(FaultInjection::ClearFaults)) {

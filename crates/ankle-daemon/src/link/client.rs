@@ -5,11 +5,14 @@
 //! client: the reply kind is in the method's type, so a caller can never
 //! receive a reply it did not ask for; the link routes each answer to the
 //! command it answers by sequence number and turns an answer of the wrong
-//! kind into [`LinkError::WrongReply`] (see [`super::Waiter`]).
+//! kind into [`LinkError::WrongReply`] (see [`super::Waiter`]). Which reply
+//! each command gets, and which state refuses it, is the protocol's command
+//! table (`ankle_protocol::contract`): what the table refuses in the state
+//! the MCU last reported ([`super::tracked`]) is refused here and not sent.
 
 use ankle_protocol::{
-    Configure, EmulatorCommand, ErrorCode, FaultInjection, HostToMcu, POINTS_PER_CHUNK, TrajPoint,
-    Trajectory,
+    BenchState, CommandKind, Configure, EmulatorCommand, ErrorCode, FaultInjection, HostToMcu,
+    POINTS_PER_CHUNK, TrajPoint, Trajectory,
 };
 
 use super::{LinkError, LinkHandle, LinkHealth};
@@ -23,47 +26,24 @@ pub struct ChunkWindow {
     pub window: u16,
 }
 
-/// Which command a [`BenchError`] is about.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CommandName {
-    /// `Configure`.
-    Configure,
-    /// `SetTrajectory`.
-    SetTrajectory,
-    /// `BeginPoints`.
-    BeginPoints,
-    /// `PointsChunk`.
-    PointsChunk,
-    /// `Arm`.
-    Arm,
-    /// `Start`.
-    Start,
-    /// `Stop`.
-    Stop,
-    /// `Abort`.
-    Abort,
-    /// `EStop`.
-    EStop,
-    /// `EStopReset`.
-    EStopReset,
-    /// An emulator command (virtual bench only).
-    Emulator,
-}
-
-impl std::fmt::Display for CommandName {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        std::fmt::Debug::fmt(self, f)
-    }
-}
-
 /// Why a command did not succeed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{command}: {cause}")]
+#[error("{command}: {cause}{}", refused_here(*.refused_locally))]
 pub struct BenchError {
     /// The command.
-    pub command: CommandName,
+    pub command: CommandKind,
     /// What went wrong.
     pub cause: LinkError,
+    /// `Some(state)`: refused by the host before sending — the MCU is in
+    /// `state` (as it last said), where the protocol's state table refuses
+    /// the command with the code of `cause` (protocol/SPEC.md §6.1).
+    pub refused_locally: Option<BenchState>,
+}
+
+fn refused_here(state: Option<BenchState>) -> String {
+    state.map_or_else(String::new, |s| {
+        format!(" (refused by the host, not sent: the MCU is {s:?}, where the protocol's state table refuses it)")
+    })
 }
 
 impl BenchError {
@@ -98,33 +78,64 @@ impl BenchClient {
         self.link.health().firmware.is_some_and(|f| f.is_virtual)
     }
 
-    async fn ack(&self, command: CommandName, msg: HostToMcu) -> Result<(), BenchError> {
+    /// The state of the MCU as the host was told it (`None`: unknown).
+    pub fn mcu_state(&self) -> Option<BenchState> {
+        self.link.tracked.get()
+    }
+
+    /// What the protocol's table refuses in the state the host knows is
+    /// refused here, named, and not sent. Safety commands (`Abort`,
+    /// `EStop`) always go to the MCU: a stale view never holds back a safe
+    /// state.
+    fn check(&self, command: CommandKind) -> Result<(), BenchError> {
+        if matches!(command, CommandKind::Abort | CommandKind::EStop) {
+            return Ok(());
+        }
+        match self.link.tracked.forbids(command) {
+            Some((state, code)) => Err(BenchError {
+                command,
+                cause: LinkError::Refused(code),
+                refused_locally: Some(state),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    async fn ack(&self, msg: HostToMcu) -> Result<(), BenchError> {
+        let command = msg.kind();
+        self.check(command)?;
         self.link
             .request_ack(msg)
             .await
-            .map_err(|cause| BenchError { command, cause })
+            .map_err(|cause| BenchError {
+                command,
+                cause,
+                refused_locally: None,
+            })
     }
 
-    async fn chunk(&self, command: CommandName, msg: HostToMcu) -> Result<ChunkWindow, BenchError> {
+    async fn chunk(&self, msg: HostToMcu) -> Result<ChunkWindow, BenchError> {
+        let command = msg.kind();
+        self.check(command)?;
         self.link
             .request_chunk(msg)
             .await
-            .map_err(|cause| BenchError { command, cause })
+            .map_err(|cause| BenchError {
+                command,
+                cause,
+                refused_locally: None,
+            })
     }
 
     /// `Configure` → `Ack`.
     pub async fn configure(&self, configure: Configure) -> Result<(), BenchError> {
-        self.ack(CommandName::Configure, HostToMcu::Configure(configure))
+        self.ack(HostToMcu::Configure(configure))
             .await
     }
 
     /// `SetTrajectory` → `Ack`.
     pub async fn set_trajectory(&self, trajectory: Trajectory) -> Result<(), BenchError> {
-        self.ack(
-            CommandName::SetTrajectory,
-            HostToMcu::SetTrajectory(trajectory),
-        )
-        .await
+        self.ack(HostToMcu::SetTrajectory(trajectory)).await
     }
 
     /// `BeginPoints` → `ChunkAck`.
@@ -137,7 +148,7 @@ impl BenchClient {
             total_points,
             duration_s,
         };
-        self.chunk(CommandName::BeginPoints, msg).await
+        self.chunk(msg).await
     }
 
     /// `PointsChunk` (at most [`POINTS_PER_CHUNK`] points) → `ChunkAck`.
@@ -148,50 +159,47 @@ impl BenchClient {
     ) -> Result<ChunkWindow, BenchError> {
         let points = heapless::Vec::from_slice(&points[..points.len().min(POINTS_PER_CHUNK)])
             .map_err(|_| BenchError {
-                command: CommandName::PointsChunk,
+                command: CommandKind::PointsChunk,
                 cause: LinkError::Encode,
+                refused_locally: None,
             })?;
-        self.chunk(
-            CommandName::PointsChunk,
-            HostToMcu::PointsChunk { offset, points },
-        )
-        .await
+        self.chunk(HostToMcu::PointsChunk { offset, points }).await
     }
 
     /// `Arm` → `Ack`.
     pub async fn arm(&self) -> Result<(), BenchError> {
-        self.ack(CommandName::Arm, HostToMcu::Arm).await
+        self.ack(HostToMcu::Arm).await
     }
 
     /// `Start` → `Ack`.
     pub async fn start(&self) -> Result<(), BenchError> {
-        self.ack(CommandName::Start, HostToMcu::Start).await
+        self.ack(HostToMcu::Start).await
     }
 
     /// `Stop` → `Ack`.
     pub async fn stop(&self) -> Result<(), BenchError> {
-        self.ack(CommandName::Stop, HostToMcu::Stop).await
+        self.ack(HostToMcu::Stop).await
     }
 
     /// `Abort` → `Ack`.
     pub async fn abort(&self) -> Result<(), BenchError> {
-        self.ack(CommandName::Abort, HostToMcu::Abort).await
+        self.ack(HostToMcu::Abort).await
     }
 
     /// `EStop` → `Ack`.
     pub async fn estop(&self) -> Result<(), BenchError> {
-        self.ack(CommandName::EStop, HostToMcu::EStop).await
+        self.ack(HostToMcu::EStop).await
     }
 
     /// `EStopReset` → `Ack`.
     pub async fn estop_reset(&self) -> Result<(), BenchError> {
-        self.ack(CommandName::EStopReset, HostToMcu::EStopReset)
+        self.ack(HostToMcu::EStopReset)
             .await
     }
 
     /// An emulator command → `Ack` (a real MCU answers `Nack(NotVirtual)`).
     pub async fn emulator(&self, command: EmulatorCommand) -> Result<(), BenchError> {
-        self.ack(CommandName::Emulator, HostToMcu::Emulator(command))
+        self.ack(HostToMcu::Emulator(command))
             .await
     }
 

@@ -29,7 +29,10 @@
 //! command.
 //!
 //! Commands go through the typed [`BenchClient`]; each waits for the answer
-//! of its own kind, matched by sequence number.
+//! of its own kind, matched by sequence number. The session follows the
+//! MCU's state as it is told it ([`tracked`]): `State` messages, telemetry
+//! flags, and the protocol table's transition of every accepted command;
+//! the client refuses locally, and names, what the table refuses there.
 //!
 //! Nothing the HTTP side does can hold the link thread: it runs under a
 //! real-time scheduling policy where the OS allows it ([`priority`]), and
@@ -41,19 +44,21 @@ mod health;
 pub mod priority;
 #[cfg(test)]
 mod tests;
+mod tracked;
 mod transport;
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 use ankle_protocol::{
-    ErrorCode, HelloReply, HostDecoder, HostToMcu, McuToHost, Reason, SeqCounter,
+    CommandKind, ErrorCode, HelloReply, HostDecoder, HostToMcu, McuToHost, Reason, SeqCounter,
     check_hello_reply, encode_frame,
 };
 use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt};
 use tokio::sync::{mpsc, oneshot};
 
-pub use client::{BenchClient, BenchError, ChunkWindow, CommandName};
+pub use client::{BenchClient, BenchError, ChunkWindow};
+use tracked::TrackedState;
 pub use health::{FirmwareInfo, LinkHealth, LinkState, LinkTotals};
 use health::{HealthReader, HealthWriter};
 pub use priority::Scheduling;
@@ -228,6 +233,8 @@ struct Command {
 pub struct LinkHandle {
     commands: mpsc::Sender<Command>,
     health: HealthReader,
+    /// The MCU's state as the session was told it.
+    tracked: TrackedState,
 }
 
 impl std::fmt::Debug for Command {
@@ -285,11 +292,13 @@ impl LinkHandle {
 pub fn spawn_link(target: LinkTarget, events: mpsc::Sender<LinkEvent>) -> LinkHandle {
     let (writer, health) = HealthWriter::new(target.to_string());
     let (commands, command_rx) = mpsc::channel(256);
+    let tracked = TrackedState::default();
     let mut task = LinkTask {
         target,
         events,
         commands: command_rx,
         health: writer,
+        tracked: tracked.clone(),
     };
     // The link runs on a thread of its own, real-time where permitted:
     // whatever the rest of the daemon does (SQLite, HTTP, SSE, CSV) and
@@ -316,7 +325,11 @@ pub fn spawn_link(target: LinkTarget, events: mpsc::Sender<LinkEvent>) -> LinkHa
     if let Err(e) = spawned {
         tracing::error!("cannot start the link thread: {e}");
     }
-    LinkHandle { commands, health }
+    LinkHandle {
+        commands,
+        health,
+        tracked,
+    }
 }
 
 struct LinkTask {
@@ -324,6 +337,7 @@ struct LinkTask {
     events: mpsc::Sender<LinkEvent>,
     commands: mpsc::Receiver<Command>,
     health: HealthWriter,
+    tracked: TrackedState,
 }
 
 enum SessionEnd {
@@ -375,8 +389,11 @@ impl LinkTask {
         stream: S,
     ) -> SessionEnd {
         let (reader, writer) = tokio::io::split(stream);
-        let mut session = Session::new(reader, writer);
+        // A new session knows nothing of the MCU's state until it is told.
+        self.tracked.set(None);
+        let mut session = Session::new(reader, writer, self.tracked.clone());
         let end = self.session_inner(&mut session).await;
+        self.tracked.set(None);
         // Counted from the first byte, handshake included.
         self.health.end_session(&session.counters());
         if let SessionEnd::Lost(reason) = &end
@@ -557,8 +574,10 @@ struct Session<R, W> {
     decoder: HostDecoder,
     seq: SeqCounter,
     /// Frames waiting for their `Ack`/`Nack`/`ChunkAck` (heartbeats too,
-    /// without a requester, for the round-trip time).
-    pending: VecDeque<(u32, Instant, Waiter)>,
+    /// without a requester, for the round-trip time), with their command.
+    pending: VecDeque<(u32, Instant, CommandKind, Waiter)>,
+    /// The MCU's state as it has told it (shared with the client).
+    tracked: TrackedState,
     newest_mcu_time_us: u64,
     acked_mcu_time_us: u64,
     epoch: Instant,
@@ -578,7 +597,7 @@ struct Session<R, W> {
 }
 
 impl<R, W: AsyncWrite + Unpin> Session<R, W> {
-    fn new(reader: R, writer: W) -> Self {
+    fn new(reader: R, writer: W, tracked: TrackedState) -> Self {
         Self {
             reader,
             writer,
@@ -586,6 +605,7 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             decoder: HostDecoder::new(),
             seq: SeqCounter::new(),
             pending: VecDeque::new(),
+            tracked,
             newest_mcu_time_us: 0,
             acked_mcu_time_us: 0,
             epoch: Instant::now(),
@@ -616,6 +636,7 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
     /// follow the MCU's clock and sample sequence. Returns why the session
     /// ends with it (the MCU reset, announced or not).
     fn on_frame(&mut self, msg: &McuToHost) -> Option<String> {
+        self.tracked.follow(msg);
         match msg {
             McuToHost::State(ankle_protocol::StateChange {
                 reason: Reason::McuReset,
@@ -684,22 +705,23 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
             host_time_us,
             ack_mcu_time_us: ack,
         })
-        .map(|seq| self.expect_answer(seq, Waiter::Heartbeat))?;
+        .map(|seq| self.expect_answer(seq, CommandKind::Heartbeat, Waiter::Heartbeat))?;
         self.acked_mcu_time_us = ack;
         Ok(())
     }
 
     /// Remember that frame `seq` will be answered (at most 256 remembered).
-    fn expect_answer(&mut self, seq: u32, waiter: Waiter) {
-        self.pending.push_back((seq, Instant::now(), waiter));
+    fn expect_answer(&mut self, seq: u32, command: CommandKind, waiter: Waiter) {
+        self.pending.push_back((seq, Instant::now(), command, waiter));
         while self.pending.len() > 256 {
             self.pending.pop_front();
         }
     }
 
     fn command(&mut self, cmd: Command) -> Result<(), String> {
+        let kind = cmd.msg.kind();
         let seq = self.write(cmd.msg)?;
-        self.expect_answer(seq, cmd.waiter);
+        self.expect_answer(seq, kind, cmd.waiter);
         Ok(())
     }
 
@@ -725,7 +747,16 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
         };
         match self.pending.iter().position(|(s, ..)| *s == seq) {
             Some(pos) => {
-                if let Some((_, sent, waiter)) = self.pending.remove(pos) {
+                if let Some((_, sent, command, waiter)) = self.pending.remove(pos) {
+                    // The state the answer leads to, before anything
+                    // later is read (and before the waiter hears of it).
+                    self.tracked.answered(
+                        command,
+                        match answer {
+                            Answer::Nack(code) => Err(code),
+                            Answer::Ack | Answer::Chunk(_) => Ok(()),
+                        },
+                    );
                     self.last_answer = Instant::now();
                     self.rtt_us = Some(sent.elapsed().as_micros() as u64);
                     if matches!(

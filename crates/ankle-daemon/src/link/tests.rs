@@ -105,6 +105,7 @@ async fn a_bench_writing_without_reading_does_not_stop_the_reading() {
         events: events_tx,
         commands,
         health,
+        tracked: TrackedState::default(),
     };
     tokio::spawn(bench(mcu));
     tokio::spawn(async move { task.session(host).await });
@@ -125,4 +126,47 @@ async fn a_bench_writing_without_reading_does_not_stop_the_reading() {
         "{samples} of {BURST} samples: the link stopped reading while its heartbeat \
          waited for a bench that writes before it reads"
     );
+}
+
+/// The host follows the state the MCU tells it: after a run the MCU is
+/// `Armed` (`State(Armed, TrajectoryDone)`), where the table refuses
+/// `Configure` — the client refuses it before sending; after the `Stop`'s
+/// `Ack` the table's transition makes it `Disarmed`, where it is sent.
+#[test]
+fn the_tracked_state_follows_the_mcu_and_forbids_what_the_table_refuses() {
+    use ankle_protocol::{BenchState, CommandKind, ErrorCode, StateChange, StateFlags};
+    let t = TrackedState::default();
+    assert_eq!(t.get(), None);
+    assert_eq!(t.forbids(CommandKind::Configure), None, "unknown: nothing refused");
+    t.follow(&McuToHost::Telemetry(Telemetry {
+        flags: StateFlags::ARMED | StateFlags::RUNNING,
+        ..Telemetry::default()
+    }));
+    assert_eq!(t.get(), Some(BenchState::Running));
+    t.follow(&McuToHost::State(StateChange {
+        state: BenchState::Armed,
+        reason: ankle_protocol::Reason::TrajectoryDone,
+    }));
+    assert_eq!(
+        t.forbids(CommandKind::Configure),
+        Some((BenchState::Armed, ErrorCode::BadState))
+    );
+    assert_eq!(t.forbids(CommandKind::Stop), None);
+    t.answered(CommandKind::Stop, Ok(()));
+    assert_eq!(t.get(), Some(BenchState::Disarmed));
+    assert_eq!(t.forbids(CommandKind::Configure), None);
+    // Armed-but-not-running flags keep a known Armed/Stopping, else unknown.
+    assert_eq!(
+        tracked::from_flags(Some(BenchState::Stopping), StateFlags::ARMED),
+        Some(BenchState::Stopping)
+    );
+    assert_eq!(
+        tracked::from_flags(Some(BenchState::Disarmed), StateFlags::ARMED),
+        None
+    );
+    // A refusal the table did not predict makes the state unknown.
+    t.answered(CommandKind::Configure, Err(ErrorCode::BadState));
+    assert_eq!(t.get(), None);
+    t.answered(CommandKind::EStop, Ok(()));
+    assert_eq!(t.get(), Some(BenchState::EStopLatched));
 }

@@ -333,13 +333,11 @@ impl VirtualBench {
     /// `ResetPlant`, answered before its settle periods run (their
     /// telemetry follows the `Ack`, in envelope order).
     fn reset_plant(&mut self, seq: u32, seed: u64, out: &mut Outgoing) {
-        let fresh = if self.mcu.state().is_active() {
-            Err(ErrorCode::BadState)
-        } else {
-            Plant::new(self.base_params)
-                .and_then(|plant| Ok((plant, Sensors::new(&self.base_params.sensors, seed)?)))
-                .map_err(|_| ErrorCode::BadConfig)
-        };
+        // (Refused while armed or running by the protocol's state function,
+        // in `Mcu::handle`, before it reaches here.)
+        let fresh = Plant::new(self.base_params)
+            .and_then(|plant| Ok((plant, Sensors::new(&self.base_params.sensors, seed)?)))
+            .map_err(|_| ErrorCode::BadConfig);
         let mut outbox = BenchOutbox {
             out: &mut *out,
             plant: &self.plant,

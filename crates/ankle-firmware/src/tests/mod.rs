@@ -16,8 +16,9 @@ use crate::recruitment::{
     ForceMatch, PeriodMeans, Recruiter, Recruitment, antagonist_count, decide, force_matched_count,
     next_agonist_count,
 };
+use ankle_protocol::CommandKind;
 use crate::safety::{
-    BenchState, Command, CommandError, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, Reason,
+    BenchState, CommandError, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, Reason,
     SENSOR_ENCODER_JUMP, SENSOR_FORCE_INVALID, SENSOR_PRESSURE_A_INVALID,
     SENSOR_PRESSURE_B_INVALID,
 };

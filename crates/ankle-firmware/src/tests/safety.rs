@@ -10,11 +10,12 @@ fn estop_latches_closes_valves_and_only_estop_reset_clears_it() {
     ctl.heartbeat(0);
     board.tick(&mut ctl);
     assert_ne!(board.last_valves().0, 0, "side A open before the e-stop");
-    let change = ctl.estop();
+    let change = ctl.estop().expect("a change");
     assert_eq!(
         (change.state, change.reason),
         (BenchState::EStopLatched, Reason::EStop)
     );
+    assert_eq!(ctl.estop(), None, "latched already: nothing changes");
     for _ in 0..100 {
         ctl.heartbeat(board.now_us);
         let out = board.tick(&mut ctl);
@@ -25,7 +26,7 @@ fn estop_latches_closes_valves_and_only_estop_reset_clears_it() {
     assert_eq!(
         ctl.arm(),
         Err(CommandError::EStopLatched {
-            command: Command::Arm
+            command: CommandKind::Arm
         })
     );
     assert!(matches!(ctl.stop(), Err(CommandError::EStopLatched { .. })));
@@ -228,12 +229,12 @@ fn commands_out_of_state_are_refused_with_typed_errors() {
         ctl.set_trajectory(hold(0.0, 1.0)),
         Err(CommandError::NotConfigured)
     );
-    assert_eq!(ctl.start(), Err(bad(Command::Start, BenchState::Disarmed)));
-    assert_eq!(ctl.stop(), Err(bad(Command::Stop, BenchState::Disarmed)));
-    assert_eq!(ctl.abort(), Err(bad(Command::Abort, BenchState::Disarmed)));
+    assert_eq!(ctl.start(), Err(bad(CommandKind::Start, BenchState::Disarmed)));
+    assert_eq!(ctl.stop(), Err(bad(CommandKind::Stop, BenchState::Disarmed)));
+    assert_eq!(ctl.abort(), Err(bad(CommandKind::Abort, BenchState::Disarmed)));
     assert_eq!(
         ctl.estop_reset(),
-        Err(bad(Command::EStopReset, BenchState::Disarmed))
+        Err(bad(CommandKind::EStopReset, BenchState::Disarmed))
     );
     assert!(matches!(
         ctl.configure(config(Mode::MultiPma, 7)),
@@ -253,19 +254,19 @@ fn commands_out_of_state_are_refused_with_typed_errors() {
     ));
     ctl.set_trajectory(sine(20.0, 1.0)).expect("trajectory");
     ctl.arm().expect("arm");
-    assert_eq!(ctl.arm(), Err(bad(Command::Arm, BenchState::Armed)));
+    assert_eq!(ctl.arm(), Err(bad(CommandKind::Arm, BenchState::Armed)));
     assert_eq!(
         ctl.configure(config(Mode::SPma, 1)),
-        Err(bad(Command::Configure, BenchState::Armed))
+        Err(bad(CommandKind::Configure, BenchState::Armed))
     );
     ctl.start().expect("start");
-    assert_eq!(ctl.start(), Err(bad(Command::Start, BenchState::Running)));
+    assert_eq!(ctl.start(), Err(bad(CommandKind::Start, BenchState::Running)));
     assert_eq!(
         ctl.set_trajectory(sine(10.0, 1.0)),
-        Err(bad(Command::SetTrajectory, BenchState::Running))
+        Err(bad(CommandKind::SetTrajectory, BenchState::Running))
     );
     assert_eq!(
         ctl.begin_points(4, 1.0),
-        Err(bad(Command::BeginPoints, BenchState::Running))
+        Err(bad(CommandKind::BeginPoints, BenchState::Running))
     );
 }

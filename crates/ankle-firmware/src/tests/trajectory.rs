@@ -130,7 +130,7 @@ fn point_table_window_is_enforced() {
     assert_eq!(table.window(), 0);
     assert_eq!(
         table.push_chunk(cap, &pts(&[(cap * 10, 0)]), &limits),
-        Err(TrajectoryError::TableFull { window: 0 })
+        Err(TrajectoryError::WindowFull { window: 0 })
     );
 }
 

@@ -5,16 +5,19 @@
 //! The emulator's virtual bench, the processor-in-the-loop binary and the
 //! STM32F103 board binary all run this one module; they differ only in
 //! their [`crate::Board`] and in what they do with emulator commands
-//! ([`Dispatch::Emulator`]). The rules it follows are written down, as a
-//! table, in [`state_machine`].
+//! ([`Dispatch::Emulator`]). What it does with each command — answer,
+//! refusal, state change, the run's start and end — is decided by the
+//! protocol's one state function, `ankle_protocol::contract::decide`, which
+//! [`Mcu::handle`] executes.
 //!
 //! Envelope sequence numbers of MCU → host frames are assigned here (so an
 //! MCU reset restarts them): every message leaves through [`Outbox::send`]
 //! already in its [`Envelope`].
 
-pub mod state_machine;
 pub mod telemetry;
 
+pub use ankle_protocol::contract::Handshake;
+use ankle_protocol::contract::{self, Change, McuView, Verdict};
 use ankle_protocol::{
     self as proto, Capabilities, EmulatorCommand, Envelope, ErrorCode, HelloReply, HostToMcu,
     McuToHost, PlantReport, SeqCounter,
@@ -22,8 +25,8 @@ use ankle_protocol::{
 
 use crate::board::Board;
 use crate::config::ControlConfig;
-use crate::controller::{Controller, StateFlags, StepOutput};
-use crate::safety::{BenchState, CommandError, StateChange};
+use crate::controller::{Controller, StateFlags, StepOutput, TableStatus};
+use crate::safety::{BenchState, StateChange};
 use crate::trajectory::{TABLE_CAPACITY, TablePoint};
 
 /// Where the MCU's messages go (a UART, a PTY, a test's vector).
@@ -68,21 +71,6 @@ pub struct Identity {
     pub firmware_version: &'static str,
     /// `true` for a bench whose plant is simulated (accepts emulator commands).
     pub is_virtual: bool,
-}
-
-/// Where the link's handshake stands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Handshake {
-    /// No `Hello` yet since the MCU started: it answers nothing but `Hello`
-    /// (and `EStop`) and sends no telemetry.
-    Pending,
-    /// The last `Hello` matched.
-    Done,
-    /// The last `Hello` did not match: everything but `Hello` (and `EStop`)
-    /// is refused `Nack(NoHandshake)` and no telemetry flows; the events of
-    /// a run still in progress (faults, its end) are still reported — its
-    /// heartbeats are refused too, so the watchdog ends it.
-    Refused,
 }
 
 /// What [`Mcu::handle`] left to the platform.
@@ -173,6 +161,15 @@ impl Mcu {
         self.handshake
     }
 
+    /// What the protocol's state machine sees of this MCU.
+    pub fn view(&self) -> McuView {
+        McuView {
+            handshake: self.handshake,
+            run_in_progress: self.run.is_some(),
+            ..self.controller.view()
+        }
+    }
+
     /// Whether a run is in progress (between `Start` and `RunFinished`).
     pub fn run_in_progress(&self) -> bool {
         self.run.is_some()
@@ -248,8 +245,10 @@ impl Mcu {
     // ---------------------------------------------------------------- commands
 
     /// Answer one host message carried in the envelope numbered `seq`, at MCU
-    /// time `now_us` (the heartbeat watchdog's clock). Replies and the events
-    /// they cause go to `out`; emulator commands are handed back.
+    /// time `now_us` (the heartbeat watchdog's clock), as the protocol's
+    /// state function decides ([`contract::decide`]); the control core
+    /// checks the contents. Replies and the events they cause go to `out`;
+    /// emulator commands are handed back.
     pub fn handle(
         &mut self,
         seq: u32,
@@ -257,83 +256,91 @@ impl Mcu {
         now_us: u64,
         out: &mut impl Outbox,
     ) -> Dispatch {
-        if let HostToMcu::Hello {
-            protocol_version,
-            schema_fingerprint,
-        } = msg
-        {
-            self.hello(seq, *protocol_version, *schema_fingerprint, out);
-            return Dispatch::Done;
-        }
-        match (self.handshake, msg) {
-            (Handshake::Done, _) | (_, HostToMcu::EStop) => {}
-            (Handshake::Pending, _) => {
+        match contract::decide(&self.view(), msg) {
+            Verdict::Ignore => {
                 self.ignored_before_handshake = self.ignored_before_handshake.saturating_add(1);
-                return Dispatch::Done;
             }
-            (Handshake::Refused, _) => {
-                self.ack(seq, Err(ErrorCode::NoHandshake), out);
-                return Dispatch::Done;
+            Verdict::Refuse(code) => self.ack(seq, Err(code), out),
+            Verdict::Hello(result) => self.hello(seq, result, out),
+            Verdict::Platform => {
+                if let HostToMcu::Emulator(command) = msg {
+                    return Dispatch::Emulator {
+                        seq,
+                        command: *command,
+                    };
+                }
             }
+            Verdict::Accept { change, .. } => self.execute(seq, msg, now_us, &change, out),
         }
-        let result = match msg {
-            HostToMcu::Hello { .. } => return Dispatch::Done,
-            HostToMcu::Configure(c) => self
-                .controller
-                .configure(ControlConfig::from(*c))
-                .map_err(|e| e.code()),
-            HostToMcu::SetTrajectory(t) => self
-                .controller
-                .set_trajectory((*t).into())
-                .map_err(|e| e.code()),
+        Dispatch::Done
+    }
+
+    /// An accepted command: the core checks its contents and carries it
+    /// out; then its answer, the `State` of its change and the run's start
+    /// or end, in the contract's order.
+    fn execute(
+        &mut self,
+        seq: u32,
+        msg: &HostToMcu,
+        now_us: u64,
+        change: &Change,
+        out: &mut impl Outbox,
+    ) {
+        let c = &mut self.controller;
+        let answer = match msg {
+            HostToMcu::Configure(cfg) => c.configure(ControlConfig::from(*cfg)).map(|()| None),
+            HostToMcu::SetTrajectory(t) => c.set_trajectory((*t).into()).map(|()| None),
             HostToMcu::BeginPoints {
                 total_points,
                 duration_s,
-            } => {
-                let status = self.controller.begin_points(*total_points, *duration_s);
-                self.chunk_answer(seq, status, out);
-                return Dispatch::Done;
-            }
+            } => c.begin_points(*total_points, *duration_s).map(Some),
             HostToMcu::PointsChunk { offset, points } => {
                 let points: &[TablePoint] = points;
-                let status = self.controller.push_points(*offset, points);
-                self.chunk_answer(seq, status, out);
-                return Dispatch::Done;
+                c.push_points(*offset, points).map(Some)
             }
-            HostToMcu::Arm => return self.command(seq, out, Controller::arm),
-            HostToMcu::Start => {
-                let dispatch = self.command(seq, out, Controller::start);
-                if self.controller.state() == BenchState::Running && self.run.is_none() {
-                    self.run = Some(RunBook { samples: 0 });
-                }
-                return dispatch;
-            }
-            HostToMcu::Stop => return self.command(seq, out, Controller::stop),
-            HostToMcu::Abort => return self.command(seq, out, Controller::abort),
+            HostToMcu::Arm => c.arm().map(|_| None),
+            HostToMcu::Start => c.start().map(|_| None),
+            HostToMcu::Stop => c.stop().map(|_| None),
+            HostToMcu::Abort => c.abort().map(|_| None),
             HostToMcu::EStop => {
-                let change = self.controller.estop();
-                self.ack(seq, Ok(()), out);
-                self.send(McuToHost::State(change), out);
-                self.finish_run_if_over(out);
-                return Dispatch::Done;
+                c.estop();
+                Ok(None)
             }
-            HostToMcu::EStopReset => return self.command(seq, out, Controller::estop_reset),
+            HostToMcu::EStopReset => c.estop_reset().map(|_| None),
             HostToMcu::Heartbeat {
                 ack_mcu_time_us, ..
             } => {
-                self.controller.heartbeat(now_us);
+                c.heartbeat(now_us);
                 self.last_ack_mcu_time_us = self.last_ack_mcu_time_us.max(*ack_mcu_time_us);
-                Ok(())
+                Ok(None)
             }
-            HostToMcu::Emulator(command) => {
-                return Dispatch::Emulator {
-                    seq,
-                    command: *command,
-                };
-            }
+            // Decided before: never accepted here.
+            HostToMcu::Hello { .. } | HostToMcu::Emulator(_) => return,
         };
-        self.ack(seq, result, out);
-        Dispatch::Done
+        let status: Option<TableStatus> = match answer {
+            Ok(status) => status,
+            Err(e) => return self.ack(seq, Err(e.code()), out),
+        };
+        match status {
+            Some(status) => self.send(
+                McuToHost::ChunkAck {
+                    seq,
+                    next_offset: status.next_offset,
+                    window: status.window,
+                },
+                out,
+            ),
+            None => self.ack(seq, Ok(()), out),
+        }
+        if let Some(state) = change.state {
+            self.send(McuToHost::State(state), out);
+        }
+        if change.run_starts {
+            self.run = Some(RunBook { samples: 0 });
+        }
+        if change.run_ends {
+            self.finish_run(out);
+        }
     }
 
     /// The platform's answer to an emulator command ([`Dispatch::Emulator`]).
@@ -341,13 +348,8 @@ impl Mcu {
         self.ack(seq, result, out);
     }
 
-    fn hello(&mut self, seq: u32, version: u16, fingerprint: u64, out: &mut impl Outbox) {
-        if let Err(e) = proto::check_handshake(version, fingerprint) {
-            let code = if e.version_differs() {
-                ErrorCode::VersionMismatch
-            } else {
-                ErrorCode::FingerprintMismatch
-            };
+    fn hello(&mut self, seq: u32, result: Result<(), ErrorCode>, out: &mut impl Outbox) {
+        if let Err(code) = result {
             self.handshake = Handshake::Refused;
             self.ack(seq, Err(code), out);
             return;
@@ -379,43 +381,6 @@ impl Mcu {
         }
     }
 
-    fn chunk_answer(
-        &mut self,
-        seq: u32,
-        status: Result<crate::controller::TableStatus, CommandError>,
-        out: &mut impl Outbox,
-    ) {
-        match status {
-            Ok(status) => self.send(
-                McuToHost::ChunkAck {
-                    seq,
-                    next_offset: status.next_offset,
-                    window: status.window,
-                },
-                out,
-            ),
-            Err(e) => self.ack(seq, Err(e.code()), out),
-        }
-    }
-
-    /// A supervisor command: its answer, then its state change as a `State`.
-    fn command(
-        &mut self,
-        seq: u32,
-        out: &mut impl Outbox,
-        f: impl FnOnce(&mut Controller) -> Result<StateChange, CommandError>,
-    ) -> Dispatch {
-        match f(&mut self.controller) {
-            Ok(change) => {
-                self.ack(seq, Ok(()), out);
-                self.send(McuToHost::State(change), out);
-            }
-            Err(e) => self.ack(seq, Err(e.code()), out),
-        }
-        self.finish_run_if_over(out);
-        Dispatch::Done
-    }
-
     // -------------------------------------------------------------------- step
 
     /// One control period on `board`: the core's step, then its telemetry
@@ -437,15 +402,17 @@ impl Mcu {
         }
         if let Some(change) = output.state_change {
             self.send(McuToHost::State(change), out);
+            // Every command-less transition ends the run in progress
+            // (`contract::on_event`).
+            self.finish_run(out);
         }
-        self.finish_run_if_over(out);
         output
     }
 
-    fn finish_run_if_over(&mut self, out: &mut impl Outbox) {
-        if self.run.is_none() || self.controller.state().is_controlling() {
-            return;
-        }
+    /// The end of the run in progress, if any: `PlantReport` (virtual
+    /// benches), the end-of-run `Log` (PIL), `RunFinished` with the reason
+    /// of the state change that ended it.
+    fn finish_run(&mut self, out: &mut impl Outbox) {
         let Some(run) = self.run.take() else { return };
         if let Some(report) = out.plant_report() {
             self.send(McuToHost::PlantReport(report), out);

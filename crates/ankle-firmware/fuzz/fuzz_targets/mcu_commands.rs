@@ -1,19 +1,23 @@
-//! Arbitrary host byte streams through the frame decoder into the MCU's
-//! command handling ([`Mcu::handle`]), with control periods in between.
+//! Arbitrary host byte streams through the frame decoder into the firmware's
+//! command handling ([`Mcu::handle`]), with control periods in between, held
+//! to the protocol's one state function.
 //!
 //! Invariants (a violation aborts the fuzzer):
 //! * no panic, whatever the bytes;
-//! * before a successful handshake nothing is sent but the answer to `Hello`
-//!   (and to `EStop`); after a refused one, no telemetry;
-//! * once the handshake is done, every command gets exactly one answer
-//!   (`Ack`, `Nack`, `ChunkAck` or `HelloReply`) carrying its seq, and a
-//!   refused command changes no state;
+//! * every command's step is what `ankle_protocol::contract::decide`
+//!   decides, message for message (`conformance::check_command`): nothing
+//!   answered before the handshake but `Hello` and `EStop`, the one answer
+//!   with its seq, the contract's `State` and run end, the contract's next
+//!   state; a refused command changes nothing;
 //! * emulator commands reach the platform, which answers `NotVirtual`;
+//! * before the handshake nothing is sent in a control period; after a
+//!   refused one, no telemetry;
 //! * MCU → host envelopes are numbered 0, 1, 2, … without a gap.
 #![no_main]
 
 use ankle_firmware::scripted_board::ScriptedBoard;
 use ankle_firmware::wire::{Dispatch, Handshake, Identity, Mcu};
+use ankle_protocol::conformance::check_command;
 use ankle_protocol::{Envelope, ErrorCode, FrameDecoder, HostToMcu, McuToHost};
 use libfuzzer_sys::fuzz_target;
 
@@ -22,16 +26,6 @@ const IDENTITY: Identity = Identity {
     firmware_version: "0",
     is_virtual: false,
 };
-
-fn is_answer(m: &McuToHost) -> bool {
-    matches!(
-        m,
-        McuToHost::Ack { .. }
-            | McuToHost::Nack { .. }
-            | McuToHost::ChunkAck { .. }
-            | McuToHost::HelloReply(_)
-    )
-}
 
 fuzz_target!(|data: &[u8]| {
     let mut decoder = FrameDecoder::<HostToMcu>::new();
@@ -45,14 +39,11 @@ fuzz_target!(|data: &[u8]| {
             next_seq = next_seq.wrapping_add(1);
         }
     };
-    for (i, chunk) in data.chunks(9).enumerate() {
+    for chunk in data.chunks(9) {
         let mut envelopes = Vec::new();
         decoder.push(chunk, |env| envelopes.push(env));
         for env in envelopes {
-            let before = mcu.state();
-            let handshake = mcu.handshake();
-            let is_hello = matches!(env.msg, HostToMcu::Hello { .. });
-            let is_estop = matches!(env.msg, HostToMcu::EStop);
+            let before = mcu.view();
             match mcu.handle(env.seq, &env.msg, board.now_us, &mut |e| out.push(e)) {
                 Dispatch::Done => {}
                 Dispatch::Emulator { seq, .. } => {
@@ -60,22 +51,9 @@ fuzz_target!(|data: &[u8]| {
                     mcu.answer(seq, Err(ErrorCode::NotVirtual), &mut |e| out.push(e));
                 }
             }
-            let answers: Vec<&McuToHost> = out.iter().map(|e| &e.msg).filter(|m| is_answer(m)).collect();
-            if handshake == Handshake::Pending && !is_hello && !is_estop {
-                assert!(out.is_empty(), "answered before the handshake: {out:?}");
-            } else {
-                assert_eq!(answers.len(), 1, "one answer to {:?}: {out:?}", env.msg);
-                match answers[0] {
-                    McuToHost::Ack { seq } | McuToHost::ChunkAck { seq, .. } => {
-                        assert_eq!(*seq, env.seq)
-                    }
-                    McuToHost::Nack { seq, .. } => {
-                        assert_eq!(*seq, env.seq);
-                        assert_eq!(mcu.state(), before, "a refused command changed the state");
-                    }
-                    McuToHost::HelloReply(_) => assert!(is_hello),
-                    _ => unreachable!(),
-                }
+            let sent: Vec<McuToHost> = out.iter().map(|e| e.msg.clone()).collect();
+            if let Err(m) = check_command(&before, env.seq, &env.msg, &sent, &mcu.view()) {
+                panic!("{:?} in {before:?}: {m}; sent {sent:?}", env.msg.kind());
             }
             check_numbering(&mut out);
         }
@@ -97,6 +75,5 @@ fuzz_target!(|data: &[u8]| {
             Handshake::Done => {}
         }
         check_numbering(&mut out);
-        let _ = i;
     }
 });
