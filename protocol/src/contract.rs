@@ -21,7 +21,6 @@
 //! nothing; so the precedence of refusals is fixed: handshake, e-stop latch,
 //! state, configuration, trajectory, content ([`PRECEDENCE`]).
 
-use core::fmt::Write as _;
 
 use crate::messages::{BenchState, EmulatorCommand, ErrorCode, HostToMcu, Reason, StateChange};
 use crate::version::check_handshake;
@@ -250,7 +249,7 @@ impl McuView {
 }
 
 /// What an accepted command or an event changes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Change {
     /// The `State` message sent (after the answer), when the state changes.
     pub state: Option<StateChange>,
@@ -264,13 +263,6 @@ pub struct Change {
 }
 
 impl Change {
-    const NONE: Change = Change {
-        state: None,
-        run_starts: false,
-        run_ends: false,
-        consumes_trajectory: false,
-    };
-
     /// The view after this change (the executor updates `configured` and
     /// the trajectory's fill itself, from the content it accepted).
     pub const fn apply(&self, view: &McuView) -> McuView {
@@ -292,7 +284,7 @@ impl Change {
 }
 
 /// What the MCU does with one host command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
     /// Not answered at all (before the first successful handshake).
     Ignore,

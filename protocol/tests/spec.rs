@@ -56,7 +56,13 @@ fn check_block(name: &str, generated: &str) {
         return;
     }
     if std::env::var_os("UPDATE_SPEC").is_some() {
-        let updated = text.replacen(&held, generated, 1);
+        let (begin, _) = markers(name);
+        let start = text.find(&begin).expect("begin marker") + begin.len();
+        let updated = format!(
+            "{}{generated}{}",
+            &text[..start],
+            &text[start + held.len()..]
+        );
         std::fs::write(SPEC_PATH, updated).expect("write SPEC.md");
         return;
     }
@@ -97,13 +103,13 @@ fn example(
     for (label, bytes) in lines {
         assert_eq!(&payload[at..at + bytes.len()], &bytes[..], "{label}");
         at += bytes.len();
-        writeln!(out, "{:<26}{}", hex(bytes), label).unwrap();
+        writeln!(out, "{:<30}  {}", hex(bytes), label).unwrap();
     }
     assert_eq!(at, payload.len(), "every payload byte is explained");
     let crc = u32::from_le_bytes(frame_crc(frame_bytes));
     writeln!(
         out,
-        "{:<26}CRC-32/ISO-HDLC of the payload, 0x{crc:08x}, little-endian",
+        "{:<30}  CRC-32/ISO-HDLC of the payload, 0x{crc:08x}, little-endian",
         hex(&crc.to_le_bytes())
     )
     .unwrap();
@@ -236,8 +242,10 @@ fn window_poll_example() -> String {
         seq: poll_seq,
         msg: poll.clone(),
     };
+    // The vector's envelope seq (27th MCU → host vector).
+    let answer_seq = 27 * 4_099;
     let answer_env = Envelope {
-        seq: 0,
+        seq: answer_seq,
         msg: answer.clone(),
     };
     let mut out = example(
@@ -253,10 +261,10 @@ fn window_poll_example() -> String {
     );
     out.push('\n');
     out.push_str(&example(
-        "Its answer (vector `chunk_ack_window_reopened`, sent as the MCU's frame seq 0 here):",
+        "Its answer (vector `chunk_ack_window_reopened`):",
         &postcard(&answer_env),
         &[
-            ("seq = 0".to_owned(), postcard(&0u32)),
+            (format!("seq = {answer_seq}"), postcard(&answer_seq)),
             ("McuToHost variant 6 = ChunkAck".to_owned(), vec![6]),
             (format!("seq = {seq} (the poll's)"), postcard(&seq)),
             (format!("next_offset = {next_offset}"), postcard(&next_offset)),
@@ -320,9 +328,37 @@ fn decode_mcu(bytes: &[u8]) -> Envelope<McuToHost> {
     got.remove(0)
 }
 
+/// The `frame_hex` of the golden vector `name` (either direction).
+fn vector_frame(name: &str) -> Vec<u8> {
+    for text in [
+        include_str!("../vectors/host_to_mcu.json"),
+        include_str!("../vectors/mcu_to_host.json"),
+    ] {
+        let vectors: Vec<serde_json::Value> = serde_json::from_str(text).expect("JSON");
+        if let Some(v) = vectors.iter().find(|v| v["name"] == name) {
+            return hex::decode(v["frame_hex"].as_str().expect("frame_hex")).expect("hex");
+        }
+    }
+    panic!("no vector {name}");
+}
+
 #[test]
 fn every_spec_worked_example_decodes_to_what_the_spec_says_it_is() {
     let text = spec();
+    // Each example's frame is its golden vector's.
+    let examples = [
+        ("example-hello", vec!["hello"]),
+        ("example-telemetry", vec!["telemetry_running"]),
+        (
+            "example-window-poll",
+            vec!["points_chunk_poll", "chunk_ack_window_reopened"],
+        ),
+    ];
+    for (block_name, vectors) in examples {
+        let frames = spec_frames(&block(&text, block_name));
+        let expected: Vec<Vec<u8>> = vectors.iter().map(|v| vector_frame(v)).collect();
+        assert_eq!(frames, expected, "{block_name}");
+    }
     let hello = spec_frames(&block(&text, "example-hello"));
     assert_eq!(hello.len(), 1);
     let env = decode_host(&hello[0]);
