@@ -134,7 +134,15 @@ fn agree(ops: &[Op]) -> Result<(), TestCaseError> {
             ("fake", &from_fake, fake.view()),
         ] {
             if let Err(m) = check_command(&mcu_before, seq, &msg, sent, &after) {
-                prop_assert!(false, "{} on {:?} in {:?}: {} — sent {:?}", who, op, mcu_before, m, sent);
+                prop_assert!(
+                    false,
+                    "{} on {:?} in {:?}: {} — sent {:?}",
+                    who,
+                    op,
+                    mcu_before,
+                    m,
+                    sent
+                );
             }
         }
         let a: Vec<_> = from_mcu.iter().map(comparable).collect();

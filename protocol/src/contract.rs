@@ -21,7 +21,6 @@
 //! nothing; so the precedence of refusals is fixed: handshake, e-stop latch,
 //! state, configuration, trajectory, content ([`PRECEDENCE`]).
 
-
 use crate::messages::{BenchState, EmulatorCommand, ErrorCode, HostToMcu, Reason, StateChange};
 use crate::version::check_handshake;
 
@@ -325,11 +324,13 @@ pub fn decide(view: &McuView, msg: &HostToMcu) -> Verdict {
         schema_fingerprint,
     } = msg
     {
-        return Verdict::Hello(match check_handshake(*protocol_version, *schema_fingerprint) {
-            Ok(()) => Ok(()),
-            Err(e) if e.version_differs() => Err(ErrorCode::VersionMismatch),
-            Err(_) => Err(ErrorCode::FingerprintMismatch),
-        });
+        return Verdict::Hello(
+            match check_handshake(*protocol_version, *schema_fingerprint) {
+                Ok(()) => Ok(()),
+                Err(e) if e.version_differs() => Err(ErrorCode::VersionMismatch),
+                Err(_) => Err(ErrorCode::FingerprintMismatch),
+            },
+        );
     }
     match (view.handshake, command) {
         (Handshake::Done, _) | (_, CommandKind::EStop) => {}
@@ -451,7 +452,10 @@ pub const RUN_END_ORDER: [&str; 5] = [
     "`RunFinished { samples, reason }` (the `State`'s reason)",
 ];
 
-const fn rule_cell(state: BenchState, command: CommandKind) -> (&'static str, Option<(BenchState, Reason)>) {
+const fn rule_cell(
+    state: BenchState,
+    command: CommandKind,
+) -> (&'static str, Option<(BenchState, Reason)>) {
     match rule(state, command) {
         Rule::Stay => (command.reply().name(), None),
         Rule::Go(to, reason) => (command.reply().name(), Some((to, reason))),
@@ -509,7 +513,10 @@ pub fn render_state_machine(out: &mut impl core::fmt::Write) -> core::fmt::Resul
     let events: [(McuEvent, &str); 4] = [
         (McuEvent::TrajectoryDone, "trajectory done"),
         (McuEvent::StopRampDone, "the stop ramp reached 0°"),
-        (McuEvent::Fault(Reason::AngleLimit), "a fault (reason R: a limit, `SensorFault`, `HeartbeatLost`, `InternalFault`)"),
+        (
+            McuEvent::Fault(Reason::AngleLimit),
+            "a fault (reason R: a limit, `SensorFault`, `HeartbeatLost`, `InternalFault`)",
+        ),
         (McuEvent::HardwareEStop, "the board's hardware e-stop input"),
     ];
     for (event, what) in events {
@@ -580,7 +587,13 @@ pub fn render_reply_table(out: &mut impl core::fmt::Write) -> core::fmt::Result 
                 trajectory: Loaded::None,
                 run_in_progress: false,
             };
-            for v in [view, McuView { configured: true, ..view }] {
+            for v in [
+                view,
+                McuView {
+                    configured: true,
+                    ..view
+                },
+            ] {
                 if let Err(code) = admit(&v, *c)
                     && !codes[..n].contains(&Some(code))
                     && n < codes.len()

@@ -136,7 +136,10 @@ fn a_run_starts_at_start_and_ends_with_the_state_that_ends_it() {
         Some((BenchState::SafeState, Reason::AngleLimit))
     );
     assert_eq!(
-        on_event(&view(BenchState::Disarmed), McuEvent::Fault(Reason::AngleLimit)),
+        on_event(
+            &view(BenchState::Disarmed),
+            McuEvent::Fault(Reason::AngleLimit)
+        ),
         None,
         "faults are looked for in Armed, Running and Stopping only"
     );

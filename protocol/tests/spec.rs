@@ -91,12 +91,7 @@ fn frame<M: Serialize>(env: &Envelope<M>) -> Vec<u8> {
 /// A worked example: the message, its fields' bytes in wire order, CRC,
 /// frame. `fields` are (label, value) pairs whose bytes are each value's
 /// postcard encoding.
-fn example(
-    title: &str,
-    payload: &[u8],
-    lines: &[(String, Vec<u8>)],
-    frame_bytes: &[u8],
-) -> String {
+fn example(title: &str, payload: &[u8], lines: &[(String, Vec<u8>)], frame_bytes: &[u8]) -> String {
     let mut out = String::new();
     writeln!(out, "{title}\n\n```text").unwrap();
     let mut at = 0;
@@ -172,8 +167,16 @@ fn telemetry_example() -> String {
     let lines = vec![
         field("seq", postcard(&env.seq), env.seq.to_string()),
         ("McuToHost variant 1 = Telemetry".to_owned(), vec![1]),
-        field("mcu_time_us", postcard(&t.mcu_time_us), t.mcu_time_us.to_string()),
-        field("sample_seq", postcard(&t.sample_seq), t.sample_seq.to_string()),
+        field(
+            "mcu_time_us",
+            postcard(&t.mcu_time_us),
+            t.mcu_time_us.to_string(),
+        ),
+        field(
+            "sample_seq",
+            postcard(&t.sample_seq),
+            t.sample_seq.to_string(),
+        ),
         field(
             "encoder_counts",
             postcard(&t.encoder_counts),
@@ -184,12 +187,36 @@ fn telemetry_example() -> String {
             postcard(&t.desired_angle_mdeg),
             format!("{} (zigzag)", t.desired_angle_mdeg),
         ),
-        field("force_cn", postcard(&t.force_cn), format!("{} (zigzag)", t.force_cn)),
-        field("pressure_a_kpa", postcard(&t.pressure_a_kpa), t.pressure_a_kpa.to_string()),
-        field("pressure_b_kpa", postcard(&t.pressure_b_kpa), t.pressure_b_kpa.to_string()),
-        field("valve_mask", postcard(&t.valve_mask), format!("{:#04x}", t.valve_mask)),
-        field("recruited_a", postcard(&t.recruited_a), t.recruited_a.to_string()),
-        field("recruited_b", postcard(&t.recruited_b), t.recruited_b.to_string()),
+        field(
+            "force_cn",
+            postcard(&t.force_cn),
+            format!("{} (zigzag)", t.force_cn),
+        ),
+        field(
+            "pressure_a_kpa",
+            postcard(&t.pressure_a_kpa),
+            t.pressure_a_kpa.to_string(),
+        ),
+        field(
+            "pressure_b_kpa",
+            postcard(&t.pressure_b_kpa),
+            t.pressure_b_kpa.to_string(),
+        ),
+        field(
+            "valve_mask",
+            postcard(&t.valve_mask),
+            format!("{:#04x}", t.valve_mask),
+        ),
+        field(
+            "recruited_a",
+            postcard(&t.recruited_a),
+            t.recruited_a.to_string(),
+        ),
+        field(
+            "recruited_b",
+            postcard(&t.recruited_b),
+            t.recruited_b.to_string(),
+        ),
         field(
             "duty_a_permille",
             postcard(&t.duty_a_permille),
@@ -254,7 +281,10 @@ fn window_poll_example() -> String {
         &[
             (format!("seq = {poll_seq}"), postcard(&poll_seq)),
             ("HostToMcu variant 4 = PointsChunk".to_owned(), vec![4]),
-            (format!("offset = {offset} (the last next_offset)"), postcard(offset)),
+            (
+                format!("offset = {offset} (the last next_offset)"),
+                postcard(offset),
+            ),
             ("points: length 0".to_owned(), vec![0]),
         ],
         &frame(&poll_env),
@@ -267,7 +297,10 @@ fn window_poll_example() -> String {
             (format!("seq = {answer_seq}"), postcard(&answer_seq)),
             ("McuToHost variant 6 = ChunkAck".to_owned(), vec![6]),
             (format!("seq = {seq} (the poll's)"), postcard(&seq)),
-            (format!("next_offset = {next_offset}"), postcard(&next_offset)),
+            (
+                format!("next_offset = {next_offset}"),
+                postcard(&next_offset),
+            ),
             (format!("window = {window} (reopened)"), postcard(&window)),
         ],
         &frame(&answer_env),
@@ -568,29 +601,29 @@ impl Recipe {
             DataModelType::Struct(fields) => fields.iter().fold(self.tag(s, "struct"), |s, f| {
                 self.ty(Self::bytes(s, f.name.as_bytes()), f.ty)
             }),
-            DataModelType::Enum(variants) => {
-                variants.iter().fold(self.tag(s, "enum"), |s, v| {
-                    let s = Self::bytes(s, v.name.as_bytes());
-                    match v.ty {
-                        DataModelVariant::UnitVariant => self.tag(s, "unit variant"),
-                        DataModelVariant::NewtypeVariant(t) => {
-                            self.ty(self.tag(s, "newtype variant"), t)
-                        }
-                        DataModelVariant::TupleVariant(ts) => ts
-                            .iter()
-                            .fold(self.tag(s, "tuple variant"), |s, t| self.ty(s, t)),
-                        DataModelVariant::StructVariant(fs) => {
-                            fs.iter().fold(self.tag(s, "struct variant"), |s, f| {
-                                self.ty(Self::bytes(s, f.name.as_bytes()), f.ty)
-                            })
-                        }
+            DataModelType::Enum(variants) => variants.iter().fold(self.tag(s, "enum"), |s, v| {
+                let s = Self::bytes(s, v.name.as_bytes());
+                match v.ty {
+                    DataModelVariant::UnitVariant => self.tag(s, "unit variant"),
+                    DataModelVariant::NewtypeVariant(t) => {
+                        self.ty(self.tag(s, "newtype variant"), t)
                     }
-                })
-            }
+                    DataModelVariant::TupleVariant(ts) => ts
+                        .iter()
+                        .fold(self.tag(s, "tuple variant"), |s, t| self.ty(s, t)),
+                    DataModelVariant::StructVariant(fs) => {
+                        fs.iter().fold(self.tag(s, "struct variant"), |s, f| {
+                            self.ty(Self::bytes(s, f.name.as_bytes()), f.ty)
+                        })
+                    }
+                }
+            }),
             DataModelType::Seq(inner) => self.ty(self.tag(s, "seq"), inner),
             DataModelType::Option(inner) => self.ty(self.tag(s, "option"), inner),
             DataModelType::NewtypeStruct(inner) => self.ty(self.tag(s, "newtype struct"), inner),
-            DataModelType::Tuple(items) => items.iter().fold(self.tag(s, "tuple"), |s, t| self.ty(s, t)),
+            DataModelType::Tuple(items) => items
+                .iter()
+                .fold(self.tag(s, "tuple"), |s, t| self.ty(s, t)),
             other => self.tag(s, kind_name(other)),
         }
     }

@@ -10,9 +10,9 @@ use crate::safety::{
     BenchState, CommandError, Fault, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, Readings,
     Reason, StateChange, check_limits, check_sensors,
 };
-use ankle_protocol::contract::{self, Change, CommandKind, Handshake, Loaded, McuEvent, McuView};
-use ankle_protocol::ErrorCode;
 use crate::trajectory::{PointTable, Progress, Reference, TablePoint, Trajectory};
+use ankle_protocol::ErrorCode;
+use ankle_protocol::contract::{self, Change, CommandKind, Handshake, Loaded, McuEvent, McuView};
 
 /// Rate at which a controlled stop ramps the reference to 0°, degrees per
 /// second: the protocol's (SPEC §6.1).
@@ -377,7 +377,11 @@ impl Controller {
         match contract::admit(&self.view(), command) {
             Ok(Some(change)) => Ok(change),
             // Platform commands (`Emulator(..)`) never reach the core.
-            Ok(None) => Err(CommandError::from_code(command, self.state, ErrorCode::NotVirtual)),
+            Ok(None) => Err(CommandError::from_code(
+                command,
+                self.state,
+                ErrorCode::NotVirtual,
+            )),
             Err(code) => Err(CommandError::from_code(command, self.state, code)),
         }
     }
@@ -493,7 +497,6 @@ impl Controller {
         }
         sensor.or_else(|| check_limits(r, &cfg.limits))
     }
-
 
     /// Running / Stopping: reference, law. May end the run (done, underrun, stop finished).
     fn control(

@@ -93,6 +93,7 @@ pub mod wire;
 #[cfg(any(test, feature = "test-double"))]
 pub mod scripted_board;
 
+pub use ankle_protocol::CommandKind;
 pub use board::{Board, DEG_PER_COUNT, MAX_PMAS_PER_SIDE, Side, counts_to_deg};
 pub use config::{
     ActuatorModel, ConfigError, ControlConfig, ControllerKind, LoadForceSource, LoadModel, Mode,
@@ -108,7 +109,6 @@ pub use pma::{LoadTorque, PmaForce};
 pub use pneumatics::HoldingDutyTable;
 pub use pwm::PwmGenerator;
 pub use recruitment::{Recruiter, Recruitment};
-pub use ankle_protocol::CommandKind;
 pub use safety::{BenchState, CommandError, Fault, Readings, Reason, StateChange};
 pub use trajectory::{
     Parametric, PointTable, Progress, Reference, TABLE_CAPACITY, TablePoint, Trajectory,

@@ -6,13 +6,13 @@
 
 use ankle_firmware::scripted_board::ScriptedBoard;
 use ankle_firmware::wire::{Dispatch, Handshake, Identity, Mcu};
+use ankle_firmware::{BenchState, ControlConfig, Mode, TABLE_CAPACITY};
+use ankle_protocol::CommandKind;
 use ankle_protocol::conformance::check_command;
 use ankle_protocol::contract::{Rule, STATES, rule};
-use ankle_protocol::CommandKind;
-use ankle_firmware::{BenchState, ControlConfig, Mode, TABLE_CAPACITY};
 use ankle_protocol::{
-    Configure, Envelope, HostToMcu, McuToHost, PROTOCOL_VERSION, SCHEMA_FINGERPRINT,
-    TrajPoint, Trajectory,
+    Configure, Envelope, HostToMcu, McuToHost, PROTOCOL_VERSION, SCHEMA_FINGERPRINT, TrajPoint,
+    Trajectory,
 };
 use proptest::prelude::*;
 
@@ -249,7 +249,9 @@ fn spec_states_the_settle_periods_of_the_code() {
     .expect("SPEC.md");
     let n = ankle_firmware::wire::SETTLE_PERIODS;
     assert!(
-        spec.contains(&format!("runs **{n} idle control periods** (`SETTLE_PERIODS`")),
+        spec.contains(&format!(
+            "runs **{n} idle control periods** (`SETTLE_PERIODS`"
+        )),
         "SPEC §4.6 must state the {n} settle periods"
     );
     assert!(spec.contains(&format!("the {n} settling periods of §4.6")));

@@ -28,7 +28,7 @@ pub struct ChunkWindow {
 
 /// Why a command did not succeed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{command}: {cause}{}", refused_here(*.refused_locally))]
+#[error("{command}: {cause}{}", refused_here(.refused_locally))]
 pub struct BenchError {
     /// The command.
     pub command: CommandKind,
@@ -40,7 +40,7 @@ pub struct BenchError {
     pub refused_locally: Option<BenchState>,
 }
 
-fn refused_here(state: Option<BenchState>) -> String {
+fn refused_here(state: &Option<BenchState>) -> String {
     state.map_or_else(String::new, |s| {
         format!(" (refused by the host, not sent: the MCU is {s:?}, where the protocol's state table refuses it)")
     })
@@ -129,8 +129,7 @@ impl BenchClient {
 
     /// `Configure` → `Ack`.
     pub async fn configure(&self, configure: Configure) -> Result<(), BenchError> {
-        self.ack(HostToMcu::Configure(configure))
-            .await
+        self.ack(HostToMcu::Configure(configure)).await
     }
 
     /// `SetTrajectory` → `Ack`.
@@ -193,14 +192,12 @@ impl BenchClient {
 
     /// `EStopReset` → `Ack`.
     pub async fn estop_reset(&self) -> Result<(), BenchError> {
-        self.ack(HostToMcu::EStopReset)
-            .await
+        self.ack(HostToMcu::EStopReset).await
     }
 
     /// An emulator command → `Ack` (a real MCU answers `Nack(NotVirtual)`).
     pub async fn emulator(&self, command: EmulatorCommand) -> Result<(), BenchError> {
-        self.ack(HostToMcu::Emulator(command))
-            .await
+        self.ack(HostToMcu::Emulator(command)).await
     }
 
     /// Inject a fault into the virtual bench.

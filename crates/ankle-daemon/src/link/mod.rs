@@ -58,10 +58,10 @@ use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt};
 use tokio::sync::{mpsc, oneshot};
 
 pub use client::{BenchClient, BenchError, ChunkWindow};
-use tracked::TrackedState;
 pub use health::{FirmwareInfo, LinkHealth, LinkState, LinkTotals};
 use health::{HealthReader, HealthWriter};
 pub use priority::Scheduling;
+use tracked::TrackedState;
 pub use transport::{LinkTarget, open_transport};
 
 /// Heartbeat period (wall clock).
@@ -712,7 +712,8 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
 
     /// Remember that frame `seq` will be answered (at most 256 remembered).
     fn expect_answer(&mut self, seq: u32, command: CommandKind, waiter: Waiter) {
-        self.pending.push_back((seq, Instant::now(), command, waiter));
+        self.pending
+            .push_back((seq, Instant::now(), command, waiter));
         while self.pending.len() > 256 {
             self.pending.pop_front();
         }

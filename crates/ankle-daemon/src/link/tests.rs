@@ -137,7 +137,11 @@ fn the_tracked_state_follows_the_mcu_and_forbids_what_the_table_refuses() {
     use ankle_protocol::{BenchState, CommandKind, ErrorCode, StateChange, StateFlags};
     let t = TrackedState::default();
     assert_eq!(t.get(), None);
-    assert_eq!(t.forbids(CommandKind::Configure), None, "unknown: nothing refused");
+    assert_eq!(
+        t.forbids(CommandKind::Configure),
+        None,
+        "unknown: nothing refused"
+    );
     t.follow(&McuToHost::Telemetry(Telemetry {
         flags: StateFlags::ARMED | StateFlags::RUNNING,
         ..Telemetry::default()

@@ -16,7 +16,6 @@ use crate::recruitment::{
     ForceMatch, PeriodMeans, Recruiter, Recruitment, antagonist_count, decide, force_matched_count,
     next_agonist_count,
 };
-use ankle_protocol::CommandKind;
 use crate::safety::{
     BenchState, CommandError, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, Reason,
     SENSOR_ENCODER_JUMP, SENSOR_FORCE_INVALID, SENSOR_PRESSURE_A_INVALID,
@@ -24,6 +23,7 @@ use crate::safety::{
 };
 use crate::scripted_board::ScriptedBoard;
 use crate::trajectory::{Parametric, Progress, Reference, TablePoint, Trajectory, TrajectoryError};
+use ankle_protocol::CommandKind;
 
 mod config;
 mod pid_pwm;

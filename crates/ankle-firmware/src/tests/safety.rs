@@ -229,9 +229,18 @@ fn commands_out_of_state_are_refused_with_typed_errors() {
         ctl.set_trajectory(hold(0.0, 1.0)),
         Err(CommandError::NotConfigured)
     );
-    assert_eq!(ctl.start(), Err(bad(CommandKind::Start, BenchState::Disarmed)));
-    assert_eq!(ctl.stop(), Err(bad(CommandKind::Stop, BenchState::Disarmed)));
-    assert_eq!(ctl.abort(), Err(bad(CommandKind::Abort, BenchState::Disarmed)));
+    assert_eq!(
+        ctl.start(),
+        Err(bad(CommandKind::Start, BenchState::Disarmed))
+    );
+    assert_eq!(
+        ctl.stop(),
+        Err(bad(CommandKind::Stop, BenchState::Disarmed))
+    );
+    assert_eq!(
+        ctl.abort(),
+        Err(bad(CommandKind::Abort, BenchState::Disarmed))
+    );
     assert_eq!(
         ctl.estop_reset(),
         Err(bad(CommandKind::EStopReset, BenchState::Disarmed))
@@ -260,7 +269,10 @@ fn commands_out_of_state_are_refused_with_typed_errors() {
         Err(bad(CommandKind::Configure, BenchState::Armed))
     );
     ctl.start().expect("start");
-    assert_eq!(ctl.start(), Err(bad(CommandKind::Start, BenchState::Running)));
+    assert_eq!(
+        ctl.start(),
+        Err(bad(CommandKind::Start, BenchState::Running))
+    );
     assert_eq!(
         ctl.set_trajectory(sine(10.0, 1.0)),
         Err(bad(CommandKind::SetTrajectory, BenchState::Running))
