@@ -17,12 +17,13 @@ use crate::recruitment::{
     next_agonist_count,
 };
 use crate::safety::{
-    BenchState, Command, CommandError, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, Reason,
+    BenchState, CommandError, INTERNAL_CLOCK_BACKWARDS, INTERNAL_TABLE_UNDERRUN, Reason,
     SENSOR_ENCODER_JUMP, SENSOR_FORCE_INVALID, SENSOR_PRESSURE_A_INVALID,
     SENSOR_PRESSURE_B_INVALID,
 };
 use crate::scripted_board::ScriptedBoard;
 use crate::trajectory::{Parametric, Progress, Reference, TablePoint, Trajectory, TrajectoryError};
+use ankle_protocol::CommandKind;
 
 mod config;
 mod pid_pwm;
