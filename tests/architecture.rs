@@ -224,10 +224,83 @@ fn the_crates_table_lists_the_workspace() {
     let names: BTreeSet<&str> = packages.iter().map(|p| p.name.as_str()).collect();
     for (name, path) in &table {
         assert!(
-            names.contains(name.as_str()) || path.starts_with("firmware"),
+            names.contains(name.as_str()) || outside_the_workspace(path),
             "ARCHITECTURE.md lists `{name}` ({path}), which is not a crate of the workspace"
         );
     }
+}
+
+/// The cargo workspaces of their own: the Cortex-M3 firmware and the fuzzers.
+fn outside_the_workspace(path: &str) -> bool {
+    path.starts_with("firmware") || path.ends_with("/fuzz")
+}
+
+/// ARCHITECTURE.md names every top-level folder of the repository and every
+/// crate, of the host workspace and of the workspaces of their own
+/// (`firmware/*`, `*/fuzz`): a new folder or crate fails here until the map
+/// says what it is.
+#[test]
+fn the_map_names_every_crate_and_top_level_folder() {
+    let (packages, root) = workspace_packages();
+    let root = Path::new(&root);
+    let text = std::fs::read_to_string(root.join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
+    let mut missing = Vec::new();
+    let ignored = [".git", "target", ".venv"];
+    let mut dirs: Vec<String> = std::fs::read_dir(root)
+        .expect("workspace root")
+        .flatten()
+        .filter(|e| e.path().is_dir())
+        .filter_map(|e| e.file_name().to_str().map(str::to_owned))
+        .filter(|d| !ignored.contains(&d.as_str()))
+        .collect();
+    dirs.sort();
+    for dir in &dirs {
+        if !text.contains(&format!("{dir}/")) {
+            missing.push(format!("folder {dir}/"));
+        }
+    }
+    let mut crates: Vec<(String, String)> = packages
+        .iter()
+        .map(|p| (p.name.clone(), p.dir.clone()))
+        .collect();
+    for nested in ["firmware", "protocol/fuzz", "crates/ankle-firmware/fuzz"] {
+        let manifest = root.join(nested).join("Cargo.toml");
+        let Ok(toml) = std::fs::read_to_string(&manifest) else {
+            continue;
+        };
+        let members: Vec<String> = toml
+            .lines()
+            .find(|l| l.trim_start().starts_with("members"))
+            .map(|l| {
+                l.split('"')
+                    .skip(1)
+                    .step_by(2)
+                    .map(|m| format!("{nested}/{m}"))
+                    .collect()
+            })
+            .unwrap_or_else(|| vec![nested.to_owned()]);
+        for dir in members {
+            let Ok(m) = std::fs::read_to_string(root.join(&dir).join("Cargo.toml")) else {
+                continue;
+            };
+            if let Some(name) = m.lines().find_map(|l| {
+                l.strip_prefix("name = \"")
+                    .and_then(|r| r.strip_suffix('"'))
+            }) {
+                crates.push((name.to_owned(), dir));
+            }
+        }
+    }
+    for (name, dir) in &crates {
+        if !text.contains(&format!("`{name}`")) || !text.contains(dir.as_str()) {
+            missing.push(format!("crate `{name}` ({dir})"));
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "ARCHITECTURE.md does not name: {}",
+        missing.join(", ")
+    );
 }
 
 /// The rules hold on a made-up violation (the checks can fail).

@@ -318,7 +318,8 @@ fn profiles_bench_openapi_and_the_run_record() {
         "defaults filled in from the profile"
     );
     let csv = daemon.samples_csv(id);
-    let header = csv.lines().next().unwrap_or_default();
+    assert!(csv.starts_with("# ankle-hil samples v2\n# run: {"), "{csv}");
+    let header = ankle_e2e::csv_lines(&csv).next().unwrap_or_default();
     assert!(
         header.contains("mcu_time_us") && header.contains("angle_deg"),
         "{header}"

@@ -137,6 +137,14 @@ fn duplicates_are_dropped_and_counted() {
     assert_eq!(acc(&run, "duplicate_samples"), 20);
     assert_eq!(acc(&run, "received_frames"), 1020);
     assert_eq!(acc(&run, "missing_samples"), 0);
+    // A duplicate is not out of order, not reordered, not a reset.
+    assert_eq!(acc(&run, "reordered_samples"), 0);
+    assert_eq!(acc(&run, "mcu_resets"), 0);
+    assert_eq!(
+        run["metrics"]["sequence"]["out_of_order_samples"], 0,
+        "{run}"
+    );
+    assert_eq!(run["metrics"]["sequence"]["duplicate_samples"], 20, "{run}");
     assert_eq!(csv_rows(&b.daemon.samples_csv(1)), 1000);
 }
 
@@ -154,7 +162,7 @@ fn swapped_pairs_are_reordered_not_missing() {
     assert_eq!(run["metrics"]["dropped_frames"], 0);
     // The CSV is in sequence order.
     let csv = b.daemon.samples_csv(1);
-    let mut lines = csv.lines();
+    let mut lines = ankle_e2e::csv_lines(&csv);
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
     let col = header
         .iter()
@@ -164,6 +172,72 @@ fn swapped_pairs_are_reordered_not_missing() {
         .filter_map(|l| l.split(',').nth(col)?.parse().ok())
         .collect();
     assert!(seqs.windows(2).all(|w| w[1] == w[0] + 1), "in order");
+}
+
+/// A link that reorders whole frames (envelope `seq` and `sample_seq`):
+/// each swap is one reordered sample, no dropped frame, no missing sample.
+#[test]
+fn frames_swapped_on_the_link_are_reordered_not_dropped() {
+    let b = connected(Script {
+        swap_frames_every: Some(21),
+        ..Script::default()
+    });
+    let run = one_run(&b);
+    assert_eq!(run["verdict"], "pass", "{run}");
+    assert_eq!(run["metrics"]["samples"], 1000);
+    assert_eq!(acc(&run, "reordered_samples"), 47, "{run}");
+    assert_eq!(acc(&run, "duplicate_samples"), 0);
+    assert_eq!(acc(&run, "missing_samples"), 0);
+    assert_eq!(run["metrics"]["dropped_frames"], 0, "{run}");
+    assert_eq!(run["metrics"]["sequence"]["out_of_order_samples"], 47);
+    let link = b.daemon.get("/api/v1/bench").json()["link"]["counters"].clone();
+    assert_eq!(link["frames_missing"], 0, "{link}");
+}
+
+/// `sample_seq` going back 1000 while the clock goes on is the MCU reset
+/// SPEC §6.1 describes, not a thousand duplicates.
+#[test]
+fn a_sample_sequence_jumping_back_is_an_mcu_reset_not_duplicates() {
+    let b = connected(Script {
+        sample_seq_back_at: Some((0.5, 1000)),
+        ..Script::default()
+    });
+    let run = one_run(&b);
+    assert_eq!(run["state"], "failed", "{run}");
+    let reason = run["reason"].as_str().unwrap_or_default();
+    assert!(reason.starts_with("MCU reset (unannounced"), "{run}");
+    assert_eq!(acc(&run, "duplicate_samples"), 0, "{run}");
+    assert_eq!(acc(&run, "late_samples"), 0, "{run}");
+}
+
+/// `Fault` then, as the very next frame, `State(SafeState)` (the SPEC's
+/// order): the run fails with the fault in words, the log does not claim
+/// the MCU stayed unsafe, and no `Abort` (which the safe MCU refuses) is sent.
+#[test]
+fn a_fault_followed_by_the_safe_state_is_not_aborted() {
+    let b = connected(Script {
+        fault_then_safe_at: Some((0.5, Reason::SensorFault, 1)),
+        state_machine: true,
+        ..Script::default()
+    });
+    let run = one_run(&b);
+    assert_eq!(run["state"], "failed", "{run}");
+    assert_eq!(
+        run["reason"], "sensor fault: force reading invalid",
+        "{run}"
+    );
+    assert!(
+        !events(&run)
+            .iter()
+            .any(|e| e.contains("without entering its safe state")),
+        "{run}"
+    );
+    // The next run's set-up goes through (the bench is brought back with
+    // `Stop`), and no `Abort` was ever sent.
+    let next = one_run(&b);
+    assert_eq!(next["state"], "completed", "{next}");
+    let commands = b.fake.observed().commands;
+    assert!(!commands.contains(&"Abort"), "{commands:?}");
 }
 
 #[test]
@@ -355,11 +429,31 @@ fn a_log_flood_does_not_starve_the_heartbeat() {
         gap < Duration::from_millis(90),
         "worst heartbeat gap {gap:?}"
     );
+    // The record is bounded: 200 log lines kept, the other 5800 counted;
+    // `GET /runs/{id}` stays small (a summary), the log is paged.
     let logs = events(&run)
         .iter()
         .filter(|e| e.starts_with("Info: sample"))
         .count();
-    assert_eq!(logs, 6000, "every log line is in the run's record");
+    assert_eq!(logs, 200, "the first log lines are in the run's record");
+    assert_eq!(
+        run["event_summary"]["folded"], 5800,
+        "{}",
+        run["event_summary"]
+    );
+    assert_eq!(run["event_summary"]["by_kind"]["log"], 200);
+    let body = b.daemon.get(&format!("/api/v1/runs/{id}")).text;
+    assert!(
+        body.len() < 20_000,
+        "GET /runs/{id} is {} bytes",
+        body.len()
+    );
+    let page = b
+        .daemon
+        .get(&format!("/api/v1/runs/{id}/events?per_page=50"))
+        .json();
+    assert_eq!(page["events"].as_array().map(Vec::len), Some(50));
+    assert_eq!(page["folded"], 5800);
 }
 
 #[test]

@@ -112,7 +112,7 @@ fn downloads_stream_from_disk_with_range_and_constant_memory() {
             .and_then(|v| v.to_str().ok())
             .is_some_and(|c| c.starts_with("text/csv"))
     );
-    assert_eq!(csv.text().expect("csv").lines().count(), 501);
+    assert_eq!(ankle_e2e::csv_rows(&csv.text().expect("csv")), 500);
 }
 
 #[test]

@@ -2,12 +2,61 @@
 //! `ankle-emulator serve --speed max`) give exactly the metrics of the
 //! offline `ankle-emulator simulate` of the same profile, trajectory, load
 //! and seed: same sample count, RMSE equal to 1e-9, same error range — no
-//! sample lost or reordered on the way.
+//! sample lost or reordered on the way — and the same samples: the bench
+//! run's CSV (`GET /runs/{id}/samples`) and `simulate --csv` of the case have
+//! one shape (`ankle_analysis::SampleRow`), the same `# run:` inputs, and
+//! differ only in the columns [`MUST_DIFFER`] names.
 
+use std::collections::BTreeSet;
 use std::time::Duration;
 
 use ankle_e2e::paper_cases::cases_of;
-use ankle_e2e::{Daemon, csv_rows, profile_path};
+use ankle_e2e::{Daemon, csv_lines, csv_rows, profile_path};
+
+/// The columns in which a bench run's samples CSV and `simulate --csv` of
+/// the same case must differ, and why:
+/// * `host_rx_us`: when the daemon received the sample (offline: empty);
+/// * `mcu_time_us`: the bench's MCU clock has run since the emulator
+///   started (offline: it starts with the run);
+/// * `tendon_force_{a,b}_n`, `max_force_{a,b}_n`: the plant's truth, which
+///   only an offline run knows (the bench: empty).
+const MUST_DIFFER: [&str; 6] = [
+    "host_rx_us",
+    "mcu_time_us",
+    "tendon_force_a_n",
+    "tendon_force_b_n",
+    "max_force_a_n",
+    "max_force_b_n",
+];
+
+/// The `# run: {json}` line of a samples CSV, parsed.
+fn run_line(csv: &str) -> serde_json::Value {
+    let line = csv
+        .lines()
+        .find_map(|l| l.strip_prefix("# run: "))
+        .unwrap_or_else(|| panic!("no run line in {}", &csv[..csv.len().min(300)]));
+    serde_json::from_str(line).expect("run line JSON")
+}
+
+/// The columns whose values differ in any row of two samples CSVs with the
+/// same header and the same number of rows.
+fn differing_columns(bench: &str, offline: &str) -> BTreeSet<String> {
+    let (mut a, mut b) = (csv_lines(bench), csv_lines(offline));
+    let header = a.next().expect("bench header");
+    assert_eq!(Some(header), b.next(), "one header for both");
+    let names: Vec<&str> = header.split(',').collect();
+    let (rows_a, rows_b): (Vec<&str>, Vec<&str>) = (a.collect(), b.collect());
+    assert_eq!(rows_a.len(), rows_b.len(), "rows");
+    let mut differ = BTreeSet::new();
+    for (ra, rb) in rows_a.iter().zip(&rows_b) {
+        for ((name, va), vb) in names.iter().zip(ra.split(',')).zip(rb.split(',')) {
+            if va != vb {
+                differ.insert((*name).to_owned());
+            }
+        }
+    }
+    differ
+}
 
 fn check_profile(profile: &'static str, seed: u64) {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -23,13 +72,37 @@ fn check_profile(profile: &'static str, seed: u64) {
     for case in cases_of(profile) {
         let id = daemon.submit(&case.request(seed));
         let run = daemon.wait_finished(id, Duration::from_secs(120));
-        case.assert_matches("virtual bench", &run, &case.simulate(seed), 1e-9);
+        let offline_csv = dir.path().join(format!("simulate-{id}.csv"));
+        let offline = case.simulate_to(seed, Some(&offline_csv));
+        case.assert_matches("virtual bench", &run, &offline, 1e-9);
         let csv = daemon.samples_csv(id);
         assert_eq!(
             csv_rows(&csv) as u64,
             run["metrics"]["samples"].as_u64().unwrap_or(0),
             "one CSV row per sample"
         );
+        let offline_text = std::fs::read_to_string(&offline_csv).expect("simulate's CSV");
+        assert_eq!(
+            run_line(&csv),
+            run_line(&offline_text),
+            "{}: run inputs",
+            case.label()
+        );
+        let differ = differing_columns(&csv, &offline_text);
+        let allowed: BTreeSet<String> = MUST_DIFFER.iter().map(|c| (*c).to_owned()).collect();
+        assert!(
+            differ.is_subset(&allowed),
+            "{}: columns that must be equal differ: {:?}",
+            case.label(),
+            differ.difference(&allowed).collect::<Vec<_>>()
+        );
+        for must in ["host_rx_us", "tendon_force_a_n", "max_force_a_n"] {
+            assert!(
+                differ.contains(must),
+                "{}: {must} is the same",
+                case.label()
+            );
+        }
     }
 }
 

@@ -35,22 +35,23 @@ use serde_json::Value;
 
 const SEED: u64 = 1;
 
-/// The columns compared sample for sample: (the daemon's CSV, `simulate --csv`).
-const SAME_COLUMNS: [(&str, &str); 9] = [
-    ("valve_mask", "valve_mask"),
-    ("recruited_a", "n_a"),
-    ("recruited_b", "n_b"),
-    ("duty_a_permille", "duty_a_permille"),
-    ("duty_b_permille", "duty_b_permille"),
-    ("flags", "flags"),
-    ("desired_deg", "desired_deg"),
-    ("angle_deg", "actual_deg"),
-    ("error_deg", "error_deg"),
+/// The columns compared sample for sample (the daemon's CSV and
+/// `simulate --csv` have the same columns: `ankle_analysis::SampleRow`).
+const SAME_COLUMNS: [&str; 9] = [
+    "valve_mask",
+    "recruited_a",
+    "recruited_b",
+    "duty_a_permille",
+    "duty_b_permille",
+    "flags",
+    "desired_deg",
+    "angle_deg",
+    "error_deg",
 ];
 
 /// The values of the `names` columns of each row of a CSV text.
 fn columns(csv: &str, names: [&str; 9]) -> Vec<[f64; 9]> {
-    let mut lines = csv.lines();
+    let mut lines = ankle_e2e::csv_lines(csv);
     let header: Vec<&str> = lines.next().expect("CSV header").split(',').collect();
     let index = names.map(|n| {
         header
@@ -74,9 +75,9 @@ fn columns(csv: &str, names: [&str; 9]) -> Vec<[f64; 9]> {
 /// for sample: the control outputs (valves, recruitment, duties, flags) and
 /// the angles.
 fn assert_same_samples(case: &PaperCase, pil_csv: &str, offline_csv: &Path) {
-    let pil = columns(pil_csv, SAME_COLUMNS.map(|(p, _)| p));
+    let pil = columns(pil_csv, SAME_COLUMNS);
     let offline_text = std::fs::read_to_string(offline_csv).expect("simulate's CSV");
-    let offline = columns(&offline_text, SAME_COLUMNS.map(|(_, o)| o));
+    let offline = columns(&offline_text, SAME_COLUMNS);
     assert_eq!(pil.len(), offline.len(), "{}: rows", case.label());
     for (i, (p, o)) in pil.iter().zip(&offline).enumerate() {
         assert!(

@@ -54,6 +54,16 @@ pub struct Script {
     pub duplicate_every: Option<u32>,
     /// Every Nth sample is sent after the next one (adjacent pair swapped).
     pub swap_every: Option<u32>,
+    /// Every Nth telemetry frame is sent after the next frame, as a link
+    /// that reorders would deliver it (its envelope `seq` too).
+    pub swap_frames_every: Option<u32>,
+    /// At this run time (s) the sample sequence jumps back by this many
+    /// (the MCU clock goes on): the host must take it for an MCU reset.
+    pub sample_seq_back_at: Option<(f64, u32)>,
+    /// At this run time (s) a `Fault` and, as the very next frame, the
+    /// `State(SafeState)` SPEC §6.1 orders, then `RunFinished`; the device is
+    /// then in its safe state and refuses `Abort` (`Nack(BadState)`).
+    pub fault_then_safe_at: Option<(f64, Reason, i32)>,
     /// Every Nth telemetry frame gets one byte flipped.
     pub corrupt_every: Option<u32>,
     /// Every Nth telemetry frame is cut short (its second half never sent).
@@ -95,6 +105,9 @@ impl Default for Script {
             tail_loss: 0,
             duplicate_every: None,
             swap_every: None,
+            swap_frames_every: None,
+            sample_seq_back_at: None,
+            fault_then_safe_at: None,
             corrupt_every: None,
             cut_every: None,
             glue_every: None,
@@ -199,6 +212,8 @@ struct Run {
     held: Option<Telemetry>,
     /// A frame held back without its delimiter (gluing).
     glued: Option<Vec<u8>>,
+    /// A whole frame held back to be sent after the next (link reordering).
+    swapped: Option<Vec<u8>>,
     fault_sent: bool,
 }
 
@@ -417,6 +432,7 @@ impl Device {
                     produced: 0,
                     held: None,
                     glued: None,
+                    swapped: None,
                     fault_sent: false,
                 });
             }
@@ -518,6 +534,29 @@ impl Device {
                 self.reset();
                 return;
             }
+            if let Some((at, back)) = self.script.sample_seq_back_at
+                && t_s >= at
+            {
+                self.script.sample_seq_back_at = None;
+                self.sample_seq = self.sample_seq.wrapping_sub(back);
+            }
+            if let Some((at, reason, detail)) = self.script.fault_then_safe_at
+                && t_s >= at
+            {
+                self.script.fault_then_safe_at = None;
+                self.send(McuToHost::Fault(Fault { reason, detail }));
+                self.send(McuToHost::State(StateChange {
+                    state: BenchState::SafeState,
+                    reason,
+                }));
+                self.send(McuToHost::RunFinished {
+                    samples: produced as u32,
+                    reason,
+                });
+                self.state = BenchState::SafeState;
+                self.run = None;
+                return;
+            }
             if let Some((at, reason, detail)) = self.script.fault_at
                 && t_s >= at
                 && !run.fault_sent
@@ -617,12 +656,25 @@ impl Device {
             }
             return;
         }
+        if every(self.script.swap_frames_every)
+            && let Some(r) = self.run.as_mut()
+            && r.swapped.is_none()
+        {
+            r.swapped = Some(frame);
+            return;
+        }
         self.out.extend_from_slice(&frame);
+        if let Some(held) = self.run.as_mut().and_then(|r| r.swapped.take()) {
+            self.out.extend_from_slice(&held);
+        }
     }
 
     fn finish_run(&mut self, total: u64) {
         if let Some(held) = self.run.as_mut().and_then(|r| r.held.take()) {
             self.telemetry(held);
+        }
+        if let Some(frame) = self.run.as_mut().and_then(|r| r.swapped.take()) {
+            self.out.extend_from_slice(&frame);
         }
         self.state = BenchState::Armed;
         self.send(McuToHost::State(StateChange {

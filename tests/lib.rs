@@ -423,7 +423,30 @@ impl Daemon {
     pub fn run(&self, id: i64) -> Value {
         let a = self.get(&format!("/api/v1/runs/{id}"));
         assert_eq!(a.status, 200, "GET run {id}: {}", a.text);
-        a.json()
+        let mut run: Value = a.json();
+        // The harness adds the run's whole event log (`GET /runs/{id}/events`,
+        // paged) as `events`, for the tests that read it.
+        run["events"] = Value::Array(self.run_events(id));
+        run
+    }
+
+    /// Run `id`'s whole event log, every page of `GET /runs/{id}/events`.
+    pub fn run_events(&self, id: i64) -> Vec<Value> {
+        let mut events = Vec::new();
+        for page in 1.. {
+            let r = self.get(&format!(
+                "/api/v1/runs/{id}/events?page={page}&per_page=500"
+            ));
+            assert_eq!(r.status, 200, "GET run {id} events: {}", r.text);
+            let body: Value = r.json();
+            let got = body["events"].as_array().cloned().unwrap_or_default();
+            let done = got.len() < 500;
+            events.extend(got);
+            if done {
+                break;
+            }
+        }
+        events
     }
 
     /// Wait until run `id` has ended; returns it.
@@ -618,9 +641,16 @@ pub fn simulate_to(
     serde_json::from_slice(&out.stdout).expect("simulate prints JSON")
 }
 
-/// Number of data rows of a CSV text (without its header).
+/// The lines of a samples CSV without its `#` comment lines (the schema
+/// and run lines): the header row, then one row per sample.
+pub fn csv_lines(csv: &str) -> impl Iterator<Item = &str> {
+    csv.lines().filter(|l| !l.starts_with('#'))
+}
+
+/// Number of data rows of a samples CSV text (without its comment lines
+/// and header).
 pub fn csv_rows(csv: &str) -> usize {
-    csv.lines().count().saturating_sub(1)
+    csv_lines(csv).count().saturating_sub(1)
 }
 
 /// The PIL firmware ELF (`scripts/cross-build.sh` builds it; `scripts/test.sh`

@@ -44,7 +44,7 @@ fn completed_run(daemon: &Daemon, duration_s: f64) -> (i64, u64, Vec<u64>) {
 }
 
 fn mcu_times(csv: &str) -> Vec<u64> {
-    let mut lines = csv.lines();
+    let mut lines = ankle_e2e::csv_lines(csv);
     let header = lines.next().expect("CSV header");
     let col = header
         .split(',')

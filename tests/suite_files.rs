@@ -6,7 +6,7 @@
 //! passes its limits — so the suites pass on an emulated lab unless
 //! something regressed.
 
-use ankle_daemon::runs::model::{MeasurementLimit, RunRequest, TrajectoryRequest};
+use ankle_daemon::runs::model::{Controller, MeasurementLimit, RunRequest, TrajectoryRequest};
 use ankle_daemon::suite_file::{self, SuiteRequest};
 use ankle_e2e::{profile_path, profiles_dir};
 use ankle_emulator::offline::reproduce::{
@@ -15,7 +15,6 @@ use ankle_emulator::offline::reproduce::{
 };
 use ankle_emulator::offline::simulate::{SimulateRequest, simulate};
 use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
-use ankle_protocol::ControllerKind;
 
 fn suite(name: &str) -> (SuiteRequest, Vec<RunRequest>) {
     let path = profiles_dir().join("suites").join(format!("{name}.toml"));
@@ -57,12 +56,7 @@ fn sine(r: &RunRequest) -> (f64, f64, f64) {
 fn check_simulate_passes(label: &str, r: &RunRequest) {
     let profile = BenchProfile::load(profile_path(&r.profile)).expect("profile");
     let (amplitude_deg, omega_rad_s, duration_s) = sine(r);
-    let gains: GainSet = r
-        .gains
-        .as_deref()
-        .unwrap_or("experiment")
-        .parse()
-        .expect("gains");
+    let gains: GainSet = r.gains.unwrap_or(GainSet::Experiment);
     let mut request = SimulateRequest::new(
         &profile,
         TrajectorySpec::Sine {
@@ -75,11 +69,7 @@ fn check_simulate_passes(label: &str, r: &RunRequest) {
         r.seed.unwrap_or(1),
     );
     request.load_kg = r.load_kg;
-    request.controller = match r.controller.as_deref() {
-        Some("model") => Some(ControllerKind::ModelBased),
-        Some("paper") | None => None,
-        Some(other) => panic!("controller {other}"),
-    };
+    request.controller = r.controller.map(|c| c.kind());
     let outcome = simulate(&request, |_| {}).expect("simulate");
     let m = &outcome.metrics;
     let values = [
@@ -112,11 +102,7 @@ fn the_paper_suite_is_reproduces_seven_cases_within_its_tolerances() {
         assert_eq!(amplitude_deg, AMPLITUDE_DEG, "{label}");
         assert_eq!(omega_rad_s, case.omega_rad_s, "{label}");
         assert_eq!(duration_s, case.duration_s, "{label}");
-        assert_eq!(
-            r.gains.as_deref(),
-            Some(case.gains.to_string().as_str()),
-            "{label}"
-        );
+        assert_eq!(r.gains, Some(case.gains), "{label}");
         assert_eq!(r.load_kg, Some(3.0), "{label}: the paper's 3 kg");
         assert_eq!(r.seed, Some(1), "{label}: reproduce's seed");
         // Every sample, none extra.
@@ -160,7 +146,7 @@ fn the_robustness_suite_holds_reproduces_targets_and_the_fault_bounds() {
     let (suite, runs) = suite("robustness");
     let mut model_cases = Vec::new();
     for (entry, r) in suite.runs.iter().zip(&runs) {
-        if r.controller.as_deref() == Some("model") {
+        if r.controller == Some(Controller::Model) {
             assert_eq!(r.profile, ROBUSTNESS_PROFILE, "{}", entry.name);
             let (_, omega, _) = sine(r);
             let target = MODEL_TARGET_RMSE_DEG

@@ -177,8 +177,16 @@ pub struct LinkCounters {
     pub decode_errors: u32,
     /// Sequence discontinuities seen in good frames.
     pub seq_gaps: u32,
-    /// Frames missing according to forward sequence jumps.
+    /// Frames missing: numbers skipped by forward sequence jumps and not
+    /// received later (a reordered frame is not missing).
     pub frames_missing: u64,
+    /// Frames that arrived after a later one (their number had been
+    /// skipped; they are no longer missing).
+    #[serde(default)]
+    pub frames_late: u32,
+    /// Frames whose sequence number had been seen already.
+    #[serde(default)]
+    pub frames_duplicate: u32,
 }
 
 impl LinkCounters {
@@ -216,40 +224,76 @@ impl LinkCounters {
 pub enum SeqEvent {
     /// First frame seen, or exactly the expected number.
     InOrder,
-    /// Forward jump: this many frames are missing.
+    /// Forward jump: this many frames are missing (so far).
     Gap {
         /// Missing frames.
         missing: u32,
     },
-    /// The number went backwards (peer restarted, or a duplicate).
+    /// A frame counted missing by an earlier [`SeqEvent::Gap`] arrived after
+    /// all (reordered on the link): one frame less is missing.
+    Late,
+    /// A number already seen (a frame delivered twice).
+    Duplicate,
+    /// The number went back by more than [`SeqTracker::WINDOW`]: the peer
+    /// restarted. The tracker follows from this number.
     Backwards,
 }
 
-/// Tracks one direction's envelope sequence numbers.
+/// Tracks one direction's envelope sequence numbers: the newest number
+/// seen and which of the [`SeqTracker::WINDOW`] numbers before it arrived,
+/// so that a reordered frame is not a loss and a duplicate not a restart.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SeqTracker {
     last: Option<u32>,
+    /// Bit i: number `last − i` was seen.
+    seen: u64,
 }
 
 impl SeqTracker {
-    /// Record `seq` and classify it against the previous one.
+    /// How far behind the newest number a frame may arrive and still be
+    /// taken as reordered or duplicated rather than a restart.
+    pub const WINDOW: u32 = 63;
+
+    /// Record `seq` and classify it against the numbers seen.
     pub fn observe(&mut self, seq: u32) -> SeqEvent {
-        let previous = self.last.replace(seq);
-        let Some(prev) = previous else {
+        let Some(last) = self.last else {
+            self.last = Some(seq);
+            self.seen = 1;
             return SeqEvent::InOrder;
         };
-        let expected = prev.wrapping_add(1);
-        match seq.wrapping_sub(expected) {
-            0 => SeqEvent::InOrder,
-            // Jumps of less than half the range count as forward gaps.
-            missing if missing < 1 << 31 => SeqEvent::Gap { missing },
-            _ => SeqEvent::Backwards,
+        let ahead = seq.wrapping_sub(last);
+        // Jumps of less than half the range count as forward.
+        if ahead != 0 && ahead < 1 << 31 {
+            self.last = Some(seq);
+            self.seen = if ahead >= 64 {
+                1
+            } else {
+                (self.seen << ahead) | 1
+            };
+            return match ahead - 1 {
+                0 => SeqEvent::InOrder,
+                missing => SeqEvent::Gap { missing },
+            };
+        }
+        let back = last.wrapping_sub(seq);
+        if back > Self::WINDOW {
+            self.last = Some(seq);
+            self.seen = 1;
+            return SeqEvent::Backwards;
+        }
+        let bit = 1u64 << back;
+        if self.seen & bit != 0 {
+            SeqEvent::Duplicate
+        } else {
+            self.seen |= bit;
+            SeqEvent::Late
         }
     }
 
     /// Forget the history (e.g. after a handshake).
     pub fn reset(&mut self) {
         self.last = None;
+        self.seen = 0;
     }
 }
 
@@ -325,8 +369,13 @@ impl<M: DeserializeOwned, const N: usize> FrameDecoder<M, N> {
                 decode_errors: 0,
                 seq_gaps: 0,
                 frames_missing: 0,
+                frames_late: 0,
+                frames_duplicate: 0,
             },
-            seq: SeqTracker { last: None },
+            seq: SeqTracker {
+                last: None,
+                seen: 0,
+            },
             _msg: PhantomData,
         }
     }
@@ -409,6 +458,13 @@ impl<M: DeserializeOwned, const N: usize> FrameDecoder<M, N> {
                     .counters
                     .frames_missing
                     .saturating_add(u64::from(missing));
+            }
+            SeqEvent::Late => {
+                self.counters.frames_missing = self.counters.frames_missing.saturating_sub(1);
+                self.counters.frames_late = self.counters.frames_late.saturating_add(1);
+            }
+            SeqEvent::Duplicate => {
+                self.counters.frames_duplicate = self.counters.frames_duplicate.saturating_add(1);
             }
             SeqEvent::Backwards => {
                 self.counters.seq_gaps = self.counters.seq_gaps.saturating_add(1);

@@ -289,7 +289,16 @@ fn seq_counter_numbers_envelopes_and_wraps() {
     assert_eq!(t.observe(u32::MAX), SeqEvent::InOrder);
     assert_eq!(t.observe(0), SeqEvent::InOrder);
     assert_eq!(t.observe(3), SeqEvent::Gap { missing: 2 });
-    assert_eq!(t.observe(3), SeqEvent::Backwards);
+    assert_eq!(t.observe(3), SeqEvent::Duplicate);
+    // A swapped pair: 5 before 4 is a gap filled late, not a loss or a restart.
+    assert_eq!(t.observe(5), SeqEvent::Gap { missing: 1 });
+    assert_eq!(t.observe(4), SeqEvent::Late);
+    assert_eq!(t.observe(4), SeqEvent::Duplicate);
+    assert_eq!(t.observe(6), SeqEvent::InOrder);
+    // Far back: the peer restarted.
+    assert_eq!(t.observe(1_000), SeqEvent::Gap { missing: 993 });
+    assert_eq!(t.observe(0), SeqEvent::Backwards);
+    assert_eq!(t.observe(1), SeqEvent::InOrder);
 }
 
 #[test]

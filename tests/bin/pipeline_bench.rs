@@ -100,7 +100,7 @@ fn realtime_jitter(extra: &[&str]) -> Jitter {
     let id = daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, REALTIME_S));
     let run = daemon.wait_finished(id, Duration::from_secs(60));
     let csv = daemon.samples_csv(id);
-    let mut lines = csv.lines();
+    let mut lines = ankle_e2e::csv_lines(&csv);
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
     let col = header
         .iter()

@@ -12,6 +12,12 @@
 //! * a gap that is still open when the window is full is **missing** — the
 //!   samples in it are given up, and one of them arriving later is **late**
 //!   (dropped, counted, still missing);
+//! * a sample whose sequence number is more than [`reset_distance`] (twice
+//!   the window: beyond where a late sample can be) behind the newest, or whose MCU time is before the newest sample's while its
+//!   sequence number is after it, is an **MCU reset** (protocol/SPEC.md
+//!   §6.1: clock and `sample_seq` restart at 0): counted once, everything
+//!   held is handed on and the sequence starts again at that sample (see
+//!   [`is_reset`]) — never a run of duplicates;
 //! * at the end, [`SampleAccounting::finish`] checks the count against the
 //!   device's own (`RunFinished.samples`): a shortfall anywhere — head,
 //!   middle or tail — is missing, a surplus is counted too.
@@ -33,26 +39,75 @@ pub const REORDER_WINDOW: usize = 64;
 
 /// The accounting of a run's samples.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct AccountingStats {
-    /// Telemetry frames received (before any dropping).
+    /// Telemetry frames of the run that reached the accounting (decoded,
+    /// flagged `RUNNING`), before any was dropped.
     pub received_frames: u64,
-    /// Distinct samples handed on (the run's samples).
+    /// Distinct samples handed on to the record (metrics, CSV, live
+    /// stream), each once, in `sample_seq` order.
     pub samples: u64,
-    /// Frames dropped as duplicates of a sample already taken.
+    /// Frames dropped because their `sample_seq` had been taken already (a
+    /// sample sent or delivered twice). A duplicate is never counted as
+    /// reordered, late or missing.
     pub duplicate_samples: u64,
-    /// Samples that arrived after a later one and were put back in order.
+    /// Samples that arrived after a sample with a later `sample_seq` and
+    /// were put back in order (a swapped pair counts one). Not missing, not
+    /// dropped.
     pub reordered_samples: u64,
-    /// Samples that arrived after their gap had been given up (dropped).
+    /// Frames that arrived after their gap had been given up as missing
+    /// (more than the reorder window, 64 samples, late); dropped, and their
+    /// sample stays counted in `missing_samples`.
     pub late_samples: u64,
-    /// Samples missing: gaps in the sequence, plus any shortfall against the
-    /// device's own count.
+    /// Samples never handed on: `sample_seq` numbers skipped within the
+    /// run, or the shortfall against the MCU's own count
+    /// (`RunFinished.samples`) when that is larger (it also sees the head
+    /// and the tail).
     pub missing_samples: u64,
-    /// Samples beyond the device's own count.
+    /// Samples handed on beyond the MCU's own count.
     pub surplus_samples: u64,
-    /// Samples less than half a sample period (MCU time) after the previous one.
+    /// Samples handed on less than half a telemetry period (MCU time) after
+    /// the previous one: telemetry faster than configured.
     pub rate_violations: u64,
-    /// The device's own count (`RunFinished.samples`), when it came.
+    /// MCU resets seen in the samples: a `sample_seq` more than twice the
+    /// reorder window (128 samples) behind the newest, or an MCU time before
+    /// the newest sample's on a later `sample_seq` (each reset counts one,
+    /// however far back; the sequence starts again there).
+    #[serde(default)]
+    pub mcu_resets: u64,
+    /// The MCU's own count of the run's samples (`RunFinished.samples`),
+    /// when it came.
     pub device_samples: Option<u64>,
+}
+
+/// How far behind the newest sample a `sample_seq` is an MCU reset rather
+/// than a reordered, late or duplicated sample, for a reorder window of
+/// `window` samples: twice the window (a gap is given up once the window is
+/// full, and a sample of it may still come for as long again).
+pub const fn reset_distance(window: usize) -> usize {
+    2 * window
+}
+
+/// Whether a sample (`seq`, `mcu_time_us`) after the newest one seen
+/// (`newest_seq`, `newest_time_us`) says the MCU restarted (SPEC §6.1): its
+/// sequence number is more than `distance` behind ([`reset_distance`]), or
+/// it is after the newest and its MCU time is before the newest's. Sequence numbers wrap (a step
+/// of less than half the range is forward). The daemon's link applies the
+/// same rule to end its session.
+pub fn is_reset(
+    newest_seq: u32,
+    newest_time_us: u64,
+    seq: u32,
+    mcu_time_us: u64,
+    distance: usize,
+) -> bool {
+    let step = seq.wrapping_sub(newest_seq) as i32;
+    let back = i64::from(step).unsigned_abs();
+    if step < 0 {
+        back > distance as u64
+    } else {
+        step > 0 && mcu_time_us < newest_time_us
+    }
 }
 
 /// Streaming sample accounting with a bounded reorder window (see the
@@ -63,6 +118,8 @@ pub struct SampleAccounting<T> {
     period_us: Option<u64>,
     /// Newest extended sequence number seen.
     newest: Option<u64>,
+    /// MCU time of the newest sample seen.
+    newest_time_us: u64,
     /// Next sequence number to hand on (`None` until the first is decided).
     next: Option<u64>,
     pending: BTreeMap<u64, (u64, T)>,
@@ -96,6 +153,7 @@ impl<T> SampleAccounting<T> {
             window: window.max(1),
             period_us: None,
             newest: None,
+            newest_time_us: 0,
             next: None,
             pending: BTreeMap::new(),
             given_up: BTreeSet::new(),
@@ -139,6 +197,17 @@ impl<T> SampleAccounting<T> {
     /// sample `item`; every sample that is now in order goes to `out`.
     pub fn push(&mut self, seq: u32, mcu_time_us: u64, item: T, mut out: impl FnMut(T)) -> Arrival {
         self.stats.received_frames += 1;
+        if let Some(newest) = self.newest
+            && is_reset(
+                newest as u32,
+                self.newest_time_us,
+                seq,
+                mcu_time_us,
+                reset_distance(self.window),
+            )
+        {
+            self.restart(&mut out);
+        }
         let ext = self.extend(seq);
         if self.next.is_some_and(|next| ext < next) {
             return if self.given_up.contains(&ext) {
@@ -156,10 +225,25 @@ impl<T> SampleAccounting<T> {
         if self.newest.is_some_and(|n| ext < n) {
             self.stats.reordered_samples += 1;
         }
+        if self.newest.is_none_or(|n| ext > n) {
+            self.newest_time_us = mcu_time_us;
+        }
         self.newest = Some(self.newest.map_or(ext, |n| n.max(ext)));
         self.pending.insert(ext, (mcu_time_us, item));
         self.release(false, &mut out);
         Arrival::Taken
+    }
+
+    /// An MCU reset: hand on what is held (its gaps are missing) and start
+    /// the sequence again with the next frame.
+    fn restart(&mut self, out: &mut impl FnMut(T)) {
+        self.stats.mcu_resets += 1;
+        self.release(true, out);
+        self.newest = None;
+        self.newest_time_us = 0;
+        self.next = None;
+        self.given_up.clear();
+        self.last_time_us = None;
     }
 
     /// Hand on what is in order; with a full window (or `all`), give up the
@@ -259,8 +343,8 @@ mod tests {
         assert_eq!(got, vec![0, 1, 2, 3, 4]);
         assert_eq!(s.duplicate_samples, 3);
         assert_eq!(s.missing_samples, 0);
-        // A duplicate long after the sample was handed on too.
-        let seqs: Vec<u32> = (0..40).chain([3]).collect();
+        // A duplicate after the sample was handed on too.
+        let seqs: Vec<u32> = (0..40).chain([35]).collect();
         let (got, s) = run(&seqs, Some(40));
         assert_eq!(got.len(), 40);
         assert_eq!(s.duplicate_samples, 1);
@@ -288,12 +372,51 @@ mod tests {
         let seqs: Vec<u32> = (5..100).collect();
         assert_eq!(run(&seqs, Some(100)).1.missing_samples, 5);
         // Middle, beyond the window: given up, and a late one is dropped.
-        let mut seqs: Vec<u32> = (0..20).chain(30..60).collect();
+        let mut seqs: Vec<u32> = (0..20).chain(30..40).collect();
         seqs.push(25);
+        seqs.extend(40..60);
         let (got, s) = run(&seqs, Some(60));
         assert_eq!(s.missing_samples, 10);
         assert_eq!(s.late_samples, 1);
+        assert_eq!(s.mcu_resets, 0);
         assert_eq!(got.len(), 50);
+    }
+
+    /// A `sample_seq` that jumps back 1000 (or to 0) is one MCU reset, not
+    /// a thousand duplicates; so is an MCU time going back on a later
+    /// sequence number. A duplicate is never out of order, a swap never missing.
+    #[test]
+    fn backwards_jumps_are_resets_not_duplicates() {
+        let seqs: Vec<u32> = (0..2000).chain(1000..1500).collect();
+        let (got, s) = run(&seqs, None);
+        assert_eq!(s.mcu_resets, 1);
+        assert_eq!(s.duplicate_samples, 0);
+        assert_eq!(s.missing_samples, 0);
+        assert_eq!(got.len(), 2500);
+        // MCU time back on a later sequence number.
+        let mut acc = SampleAccounting::<u32>::new(8);
+        for (seq, t) in [(0, 1000), (1, 2000), (2, 3000), (3, 10), (4, 1010)] {
+            acc.push(seq, t, seq, |_| {});
+        }
+        let s = acc.finish(None, |_| {});
+        assert_eq!(
+            (s.mcu_resets, s.duplicate_samples, s.reordered_samples),
+            (1, 0, 0)
+        );
+        // A reordered sample has an earlier time and sequence number: no reset.
+        let mut acc = SampleAccounting::<u32>::new(8);
+        for (seq, t) in [(0, 1000), (2, 3000), (1, 2000), (3, 4000)] {
+            acc.push(seq, t, seq, |_| {});
+        }
+        let s = acc.finish(Some(4), |_| {});
+        assert_eq!(
+            (s.mcu_resets, s.reordered_samples, s.missing_samples),
+            (0, 1, 0)
+        );
+        assert!(is_reset(5000, 5_000_000, 4000, 4_000_000, 128));
+        assert!(!is_reset(5000, 5_000_000, 4900, 4_900_000, 128));
+        assert!(is_reset(5000, 5_000_000, 5001, 1_000, 128));
+        assert!(!is_reset(u32::MAX, 5_000_000, 0, 5_001_000, 128));
     }
 
     #[test]

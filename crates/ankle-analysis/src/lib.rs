@@ -22,13 +22,15 @@
 pub mod accounting;
 mod metrics;
 pub mod recruitment;
-mod sample;
+mod row;
+pub mod samples_csv;
 mod sequence;
 pub mod stall;
 
 pub use accounting::{AccountingStats, SampleAccounting};
 pub use metrics::{MetricsAccumulator, RunMetrics};
 pub use recruitment::{RecruitmentHistogram, RecruitmentSegment, summarize_timeline};
-pub use sample::Sample;
+pub use row::{PlantTruthColumns, SampleRow};
+pub use samples_csv::{RunInputs, SamplesCsvError, SamplesCsvWriter};
 pub use sequence::SequenceStats;
 pub use stall::StallCriteria;

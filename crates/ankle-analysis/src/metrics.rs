@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::recruitment::{RecruitmentHistogram, RecruitmentSegment, RecruitmentTracker};
-use crate::sample::Sample;
+use crate::row::SampleRow;
 use crate::sequence::{SequenceStats, SequenceTracker};
 use crate::stall::{StallCriteria, StallDetector};
 
@@ -13,6 +13,7 @@ use crate::stall::{StallCriteria, StallDetector};
 /// the first sample's MCU time. The error statistics are `None` for a run
 /// without samples.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RunMetrics {
     /// Samples received.
     pub samples: u64,
@@ -88,22 +89,23 @@ impl MetricsAccumulator {
         }
     }
 
-    /// Add one telemetry sample (converted with [`Sample::from_telemetry`]).
+    /// Add one telemetry sample (as its [`SampleRow::from_telemetry`]).
     pub fn push(&mut self, telemetry: &ankle_protocol::Telemetry) {
-        self.push_sample(&Sample::from_telemetry(telemetry));
+        self.push_row(&SampleRow::from_telemetry(telemetry));
     }
 
-    /// Add one sample already in engineering units.
-    pub fn push_sample(&mut self, sample: &Sample) {
+    /// Add one sample row (the row of the samples CSV and the live event).
+    pub fn push_row(&mut self, sample: &SampleRow) {
         let t_s = self.relative_time_s(sample.mcu_time_us);
-        let error_deg = sample.error_deg();
+        let error_deg = sample.error_deg;
         self.samples += 1;
         self.sum_sq_error += error_deg * error_deg;
         self.err_min_deg = self.err_min_deg.min(error_deg);
         self.err_max_deg = self.err_max_deg.max(error_deg);
-        self.stalls.push(t_s, sample.actual_deg, error_deg);
-        self.recruitment.push(t_s, sample.n_a, sample.n_b);
-        self.sequence.push(sample.seq);
+        self.stalls.push(t_s, sample.angle_deg, error_deg);
+        self.recruitment
+            .push(t_s, sample.recruited_a, sample.recruited_b);
+        self.sequence.push(sample.sample_seq);
     }
 
     /// Record the air drawn from the supply over the run, g.
@@ -170,15 +172,18 @@ impl MetricsAccumulator {
 mod tests {
     use super::*;
 
-    fn sample(i: u32, desired_deg: f64, actual_deg: f64) -> Sample {
-        Sample {
+    fn sample(i: u32, desired_deg: f64, actual_deg: f64) -> SampleRow {
+        let mut row = SampleRow::from_telemetry(&ankle_protocol::Telemetry {
             mcu_time_us: 1_000_000 + u64::from(i) * 1000,
-            seq: i,
-            desired_deg,
-            actual_deg,
-            n_a: 1,
-            n_b: 1,
-        }
+            sample_seq: i,
+            recruited_a: 1,
+            recruited_b: 1,
+            ..Default::default()
+        });
+        row.desired_deg = desired_deg;
+        row.angle_deg = actual_deg;
+        row.error_deg = desired_deg - actual_deg;
+        row
     }
 
     #[test]
@@ -186,7 +191,7 @@ mod tests {
         // errors 1, −2, 2 → RMSE √(9/3) = √3; range [−2, 2]
         let mut acc = MetricsAccumulator::default();
         for (i, (d, a)) in [(1.0, 0.0), (0.0, 2.0), (5.0, 3.0)].into_iter().enumerate() {
-            acc.push_sample(&sample(i as u32, d, a));
+            acc.push_row(&sample(i as u32, d, a));
         }
         let m = acc.finish();
         assert_eq!(m.samples, 3);
@@ -202,7 +207,7 @@ mod tests {
     fn plant_report_gives_air_and_switchings_per_second() {
         let mut acc = MetricsAccumulator::default();
         for i in 0..=2000 {
-            acc.push_sample(&sample(i, 0.0, 0.0));
+            acc.push_row(&sample(i, 0.0, 0.0));
         }
         acc.set_plant_report(&ankle_protocol::PlantReport {
             air_used_mg: 1234,
@@ -228,7 +233,7 @@ mod tests {
     fn stall_time_is_the_sum_of_the_intervals() {
         // desired 5°, ankle at 0 for 0.5 s → one stall of 0.5 s
         let mut acc = MetricsAccumulator::default();
-        (0..=500).for_each(|i| acc.push_sample(&sample(i, 5.0, 0.0)));
+        (0..=500).for_each(|i| acc.push_row(&sample(i, 5.0, 0.0)));
         let m = acc.finish();
         assert_eq!(m.stall_intervals_s.len(), 1);
         assert!((m.stall_time_s - 0.5).abs() < 1e-9);

@@ -10,6 +10,7 @@ pub const MAX_PMAS_PER_SIDE: usize = 4;
 /// Samples per recruited count, per side: `side_a[n]` = number of samples
 /// with n_A = n (n = 0..=4; index 4 also holds any larger count).
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RecruitmentHistogram {
     /// Samples per n_A.
     pub side_a: [u64; MAX_PMAS_PER_SIDE + 1],
@@ -33,6 +34,7 @@ fn bin(n: u8) -> usize {
 /// `end_s` is the time of the sample where the count changed (the next
 /// segment's `start_s`), or of the last sample for the last segment.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct RecruitmentSegment {
     /// Start, s.
     pub start_s: f64,

@@ -34,6 +34,7 @@ use serde::{Deserialize, Serialize};
 /// Thresholds of the stall rule (module docs). Reported beside the result so
 /// a stall figure is never read without its definition.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(utoipa::ToSchema))]
 pub struct StallCriteria {
     /// Length of the sliding window the speed is judged over, s.
     pub window_s: f64,

@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::api::error::ErrorBody;
 use crate::cli::RunArgs;
-use crate::runs::model::{Run, RunRequest, TrajectoryRequest, Verdict};
+use crate::record::{Controller, Run, RunRequest, TrajectoryRequest, Verdict};
 
 /// The request the client sends for `args`.
 pub fn request_of(args: &RunArgs) -> anyhow::Result<RunRequest> {
@@ -63,8 +63,16 @@ pub fn request_of(args: &RunArgs) -> anyhow::Result<RunRequest> {
         trajectory,
         load_kg: args.load_kg,
         seed: args.seed,
-        gains: args.gains.clone(),
-        controller: args.controller.clone(),
+        gains: args
+            .gains
+            .as_deref()
+            .map(str::parse::<ankle_profile::GainSet>)
+            .transpose()?,
+        controller: args
+            .controller
+            .as_deref()
+            .map(|name| ankle_profile::parse_controller(name).map(Controller::of))
+            .transpose()?,
         limits: Default::default(),
         faults: Vec::new(),
         bench: None,

@@ -1,51 +1,22 @@
 //! Live events for `GET /api/v1/events` (server-sent events).
 
-use ankle_protocol::Telemetry;
+use ankle_analysis::SampleRow;
 use serde::Serialize;
 use tokio::sync::broadcast;
 use utoipa::ToSchema;
 
 use crate::link::LinkState;
-use crate::runs::model::RunState;
+use crate::record::RunState;
 
-/// A live sample as sent on the event stream.
+/// A live sample as sent on the event stream: the run's id and the
+/// sample's [`SampleRow`] (the row of the run's samples CSV), flattened.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct LiveSample {
     /// Run the sample belongs to.
     pub run_id: i64,
-    /// MCU time, µs.
-    pub mcu_time_us: u64,
-    /// Sample sequence.
-    pub sample_seq: u32,
-    /// Desired angle, degrees.
-    pub desired_deg: f64,
-    /// Measured angle, degrees.
-    pub angle_deg: f64,
-    /// Angle error, degrees.
-    pub error_deg: f64,
-    /// Force F_A − F_B, newtons.
-    pub force_n: f64,
-    /// Recruited PMAs, side A.
-    pub recruited_a: u8,
-    /// Recruited PMAs, side B.
-    pub recruited_b: u8,
-}
-
-impl LiveSample {
-    /// The live view of sample `t` of run `run_id`.
-    pub fn new(run_id: i64, t: &Telemetry) -> Self {
-        Self {
-            run_id,
-            mcu_time_us: t.mcu_time_us,
-            sample_seq: t.sample_seq,
-            desired_deg: t.desired_deg(),
-            angle_deg: t.angle_deg(),
-            error_deg: t.error_deg(),
-            force_n: t.force_n(),
-            recruited_a: t.recruited_a,
-            recruited_b: t.recruited_b,
-        }
-    }
+    /// The sample, as in the run's samples CSV.
+    #[serde(flatten)]
+    pub row: SampleRow,
 }
 
 /// One event of the live stream; the SSE `event:` name is [`DaemonEvent::name`].

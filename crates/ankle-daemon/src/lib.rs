@@ -7,6 +7,8 @@
 //!   process on a pseudo-terminal and use it as the bench.
 //! * [`runs`]: the run manager (one bench, one run at a time, a queue), the
 //!   run model exposed over HTTP, measurements with limits and the verdict.
+//! * [`record`]: the request and record model of a run (request, state,
+//!   metrics, measurements, events) and the bounds of its fields.
 //! * [`store`]: durable records — SQLite under `--data-dir` or a lab's
 //!   PostgreSQL (sqlx), one samples CSV per run under `--data-dir`.
 //! * [`lab`]: the bench's heartbeat row, the reaper of runs of benches that
@@ -22,11 +24,13 @@
 pub mod api;
 pub mod cli;
 pub mod client;
+pub mod clock;
 pub mod emulate;
 pub mod events;
 pub mod lab;
 pub mod link;
 pub mod observer;
+pub mod record;
 pub mod rerun;
 pub mod runs;
 pub mod server;

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use ankle_protocol::Telemetry;
 
 use crate::link::LinkHealth;
-use crate::runs::model::{RunRequest, RunState, Verdict};
+use crate::record::{RunEventKind, RunRequest, RunState, Verdict};
 
 /// What an observer learns when a run starts.
 #[derive(Debug, Clone)]
@@ -61,9 +61,9 @@ pub trait RunObserver: Send {
     fn on_run_start(&mut self, run: &RunStart);
     /// Consecutive samples of the current run, in arrival order.
     fn on_samples(&mut self, samples: &[ObservedSample]);
-    /// A state change, fault, log line or operator action of the current run;
-    /// `bench_time_us` is the MCU time when known.
-    fn on_event(&mut self, bench_time_us: Option<u64>, text: &str);
+    /// A state change, fault, log line or operator action of the current run
+    /// (`kind` says which); `bench_time_us` is the MCU time when known.
+    fn on_event(&mut self, bench_time_us: Option<u64>, kind: RunEventKind, text: &str);
     /// Link-health counters, about every 100 ms during a run.
     fn on_link(&mut self, bench_time_us: Option<u64>, health: &LinkHealth);
     /// The run has ended (after the last `on_samples`).

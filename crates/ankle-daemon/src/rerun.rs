@@ -19,6 +19,7 @@ use ankle_rerun::{
 
 use crate::link::LinkHealth;
 use crate::observer::{ObservedSample, ObserverFactory, RunEnd, RunObserver, RunStart};
+use crate::record::RunEventKind;
 
 /// How long the end of a run waits for the live viewer to take the rest.
 const LIVE_FINISH_TIMEOUT: Duration = Duration::from_secs(1);
@@ -100,7 +101,7 @@ impl RunObserver for RerunObserver {
         }));
     }
 
-    fn on_event(&mut self, bench_time_us: Option<u64>, text: &str) {
+    fn on_event(&mut self, bench_time_us: Option<u64>, kind: RunEventKind, text: &str) {
         let now = std::time::Instant::now();
         let refill = now.duration_since(self.budget_at).as_secs_f64() * EVENTS_PER_S;
         self.budget_at = now;
@@ -111,7 +112,7 @@ impl RunObserver for RerunObserver {
         }
         self.event_budget -= 1.0;
         if let Some(recorder) = &mut self.recorder {
-            let mut event = RecordedEvent::new(level_of(text), text);
+            let mut event = RecordedEvent::new(level_of(kind), text);
             event.mcu_time_us = bench_time_us;
             recorder.push_event(event);
         }
@@ -194,29 +195,17 @@ fn finish_blocking(
     }
 }
 
-/// The severity of a run-log line of the run manager.
-fn level_of(text: &str) -> EventLevel {
-    let t = text.to_ascii_lowercase();
-    if t.starts_with("fault")
-        || t.starts_with("mcu fault")
-        || t.starts_with("mcu reset")
-        || t.starts_with("link lost")
-        || t.starts_with("protocol violation")
-        || t.starts_with("error")
-    {
-        EventLevel::Error
-    } else if t.contains("safestate")
-        || t.contains("estop")
-        || t.contains("e-stop")
-        || t.starts_with("abort")
-        || t.starts_with("link stale")
-        || t.starts_with("warn")
-    {
-        EventLevel::Warn
-    } else if t.starts_with("debug") {
-        EventLevel::Debug
-    } else {
-        EventLevel::Info
+/// The severity of a run event, from its kind: a fault or a protocol
+/// violation is an error; the link going stale or lost and the operator's
+/// abort or e-stop are warnings; the rest (state changes, the MCU's log
+/// lines, the run's own notes) information.
+fn level_of(kind: RunEventKind) -> EventLevel {
+    match kind {
+        RunEventKind::Fault | RunEventKind::Protocol => EventLevel::Error,
+        RunEventKind::Link | RunEventKind::Operator => EventLevel::Warn,
+        RunEventKind::State | RunEventKind::Log | RunEventKind::Run | RunEventKind::Bench => {
+            EventLevel::Info
+        }
     }
 }
 
@@ -225,15 +214,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn faults_and_lost_links_are_errors_and_safe_states_warnings() {
-        assert_eq!(
-            level_of("fault AngleLimit (detail 36000)"),
-            EventLevel::Error
-        );
-        assert_eq!(level_of("link lost: unplugged"), EventLevel::Error);
-        assert_eq!(level_of("state SafeState (HostAbort)"), EventLevel::Warn);
-        assert_eq!(level_of("e-stop"), EventLevel::Warn);
-        assert_eq!(level_of("started on the bench"), EventLevel::Info);
+    fn the_severity_comes_from_the_kind() {
+        assert_eq!(level_of(RunEventKind::Fault), EventLevel::Error);
+        assert_eq!(level_of(RunEventKind::Protocol), EventLevel::Error);
+        assert_eq!(level_of(RunEventKind::Link), EventLevel::Warn);
+        assert_eq!(level_of(RunEventKind::Operator), EventLevel::Warn);
+        assert_eq!(level_of(RunEventKind::Run), EventLevel::Info);
     }
 
     #[test]

@@ -10,9 +10,10 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 
-use crate::api::suites::{SuiteCreated, SuiteView};
+use crate::api::suites::{SuiteCreated, SuiteVerdict, SuiteView};
 use crate::cli::SuiteArgs;
 use crate::client::refusal;
+use crate::record::{RunState, Verdict};
 use crate::suite_file;
 
 /// Run the client (see the module docs for the exit codes).
@@ -66,7 +67,7 @@ async fn submit_and_follow(args: &SuiteArgs) -> anyhow::Result<ExitCode> {
     }
     let status = follow(&http, &base, args.token.as_deref(), created.id).await?;
     print!("{}", render_table(&status, started.elapsed()));
-    Ok(if status.verdict == "passed" {
+    Ok(if status.verdict == SuiteVerdict::Passed {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
@@ -138,8 +139,8 @@ pub fn render_table(status: &SuiteView, wall: Duration) -> String {
                 r.run_id.to_string(),
                 r.bench_id.clone().unwrap_or_else(|| "-".into()),
                 r.attempt.to_string(),
-                r.state.clone(),
-                r.verdict.clone().unwrap_or_else(|| "-".into()),
+                r.state.map_or("deleted", RunState::as_str).to_owned(),
+                r.verdict.map_or("-", Verdict::as_str).to_owned(),
                 r.rmse_deg.map_or_else(|| "-".into(), |v| format!("{v:.4}")),
                 r.reason.clone().unwrap_or_else(|| "-".into()),
             ]
@@ -172,7 +173,7 @@ pub fn render_table(status: &SuiteView, wall: Duration) -> String {
          ({} requeued), {} queued, {} running; {:.1} s\n",
         status.id,
         status.name,
-        status.verdict,
+        status.verdict.as_str(),
         c.total,
         c.passed,
         c.failed,

@@ -30,7 +30,7 @@ use serde_json::{Map, Value};
 
 use crate::api::json::parse_json;
 pub use crate::api::suites::MAX_SUITE_RUNS;
-use crate::runs::model::RunRequest;
+use crate::record::RunRequest;
 pub use crate::store::suites::OnInterrupt;
 
 /// Keys of a `[[run]]` that are not request keys.

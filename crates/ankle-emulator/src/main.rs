@@ -187,7 +187,10 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         Some(path) => {
             let file =
                 File::create(path).with_context(|| format!("creating {}", path.display()))?;
-            Some(SampleCsv::new(BufWriter::new(file))?)
+            Some(SampleCsv::new(
+                BufWriter::new(file),
+                Some(&req.run_inputs()),
+            )?)
         }
         None => None,
     };

@@ -53,8 +53,17 @@ fn simulate_prints_the_summary_and_writes_one_csv_row_per_sample() {
     );
     let text = std::fs::read_to_string(&csv).expect("CSV written");
     let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("# ankle-hil samples v2"));
+    let run = lines.next().expect("run line");
+    assert!(
+        run.starts_with("# run: {\"profile\":\"multi-pma-4\""),
+        "{run}"
+    );
     let header = lines.next().expect("header");
-    assert!(header.starts_with("time_s,mcu_time_us,desired_deg,actual_deg,error_deg,force_n"));
+    assert!(
+        header.starts_with("host_rx_us,mcu_time_us,sample_seq,desired_deg,angle_deg,error_deg,force_n,pressure_a_kpa"),
+        "{header}"
+    );
     assert_eq!(lines.count(), 2000);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -23,7 +23,7 @@ fn noisy_profile() -> BenchProfile {
 fn csv_bytes(profile: &BenchProfile, seed: u64) -> Vec<u8> {
     let trajectory = TrajectorySpec::parse("sine:20:1").expect("spec");
     let req = SimulateRequest::new(profile, trajectory, 3.0, GainSet::Experiment, seed);
-    let mut csv = SampleCsv::new(Vec::new()).expect("csv");
+    let mut csv = SampleCsv::new(Vec::new(), Some(&req.run_inputs())).expect("csv");
     simulate_with_truth(&req, |t, truth| {
         csv.write_with_truth(t, Some(truth)).expect("row")
     })

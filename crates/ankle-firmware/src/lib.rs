@@ -44,29 +44,14 @@
 //! instead (needs the load mass). Margin: recruit until n F ≥ (1 + 0.2) F_l.
 //!
 //! # Cost on the Cortex-M3 (measured)
-//! 1 kHz control at 72 MHz → 72 000 cycles per period (STM32F103C8: 64 KiB
-//! flash, 20 KiB RAM). Instructions per control step — `wire::Mcu::step`:
-//! this core's step, the telemetry mapping and the frame encoding (not the
-//! UART) — measured on the target ISA under QEMU (`lm3s6965evb`,
-//! `-icount shift=0`, SysTick) by the PIL firmware driven through the
-//! daemon (multi-pma-4, 20 sin t, 12 s, seed 1; 11 760 control and 240
-//! recruitment periods per law; `cargo run -p ankle-e2e --bin pil-bench`,
-//! `docs/firmware.md`):
-//!
-//! | law | control periods: median / p99 / max | recruitment periods: median / p99 / max |
-//! |---|---|---|
-//! | paper | 8 195 / 9 820 / 9 895 | 11 465 / 13 100 / 13 135 |
-//! | model-based | 22 025 / 25 240 / 25 340 | 47 150 / 55 155 / 55 300 |
-//!
-//! Instructions are not cycles: at 1.2–1.5 cycles per instruction (two
-//! flash wait states at 72 MHz) the paper law's worst period is ≈ 16–20 k
-//! cycles (< 28 % of the period), the model-based law's worst recruitment
-//! period ≈ 66–83 k — **it may overrun the 1 ms period on a real F103** (the
-//! earlier hand count said < 37 000 cycles). Flash / RAM of the board
-//! binary (`scripts/firmware-size.sh`): 47.6 KiB flash (74 %), 6.0 KiB static
-//! RAM; the [`Controller`] is ≈ 2.7 KiB of it, 2 KiB the point table
-//! ([`TABLE_CAPACITY`] vertices). The PIL binary's painted stack peaks at
-//! 20.4 KiB (its 2 KiB host receive ring included; no recursion, no heap).
+//! 1 kHz control at 72 MHz leaves 72 000 cycles per period (STM32F103C8:
+//! 64 KiB flash, 20 KiB RAM). The instructions per control step of both
+//! laws, measured on the target ISA under QEMU, what they mean in cycles,
+//! and the flash, RAM and stack figures are in docs/firmware.md ("Measured
+//! on the target ISA"; `cargo run -p ankle-e2e --bin pil-bench`,
+//! `scripts/firmware-size.sh`) — the one place they are kept. The
+//! [`Controller`] and the point table ([`TABLE_CAPACITY`] vertices) are
+//! most of the static RAM.
 //!
 //! Host figure (criterion, `cargo bench -p ankle-firmware --bench step`,
 //! shared 2-core x86 machine, medians): one step ≈ 140 ns (Multi-PMA N = 4,

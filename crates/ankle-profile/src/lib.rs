@@ -42,7 +42,7 @@ pub use names::{
 };
 pub use profile::{
     AirSection, AnkleSection, BenchProfile, BenchSection, ControlSection, ForceCoefficients,
-    GainSet, Gains, GainsSection, LimitsSection, PhysicsSection, PmaSection, SensorsSection,
-    ValveSection,
+    GAIN_SET_NAMES, GainSet, Gains, GainsSection, LimitsSection, PhysicsSection, PmaSection,
+    SensorsSection, ValveSection,
 };
 pub use trajectory::{MAX_DURATION_S, TrajectoryError, TrajectorySpec};

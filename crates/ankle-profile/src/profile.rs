@@ -152,12 +152,15 @@ pub enum GainSet {
     Simulation,
 }
 
+/// The gain sets' names, as profiles, the command line and the API give them.
+pub const GAIN_SET_NAMES: [&str; 2] = ["experiment", "simulation"];
+
 impl GainSet {
     /// `"experiment"` or `"simulation"`.
     pub fn as_str(self) -> &'static str {
         match self {
-            GainSet::Experiment => "experiment",
-            GainSet::Simulation => "simulation",
+            GainSet::Experiment => GAIN_SET_NAMES[0],
+            GainSet::Simulation => GAIN_SET_NAMES[1],
         }
     }
 }

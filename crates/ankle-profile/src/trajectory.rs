@@ -18,8 +18,11 @@ pub struct TrajectoryError {
     pub reason: String,
 }
 
-/// A parametric reference θd(t), as named on the command line.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A parametric reference θd(t), as named on the command line. It
+/// serialises tagged by `kind` (`{"kind":"sine","amplitude_deg":…}`), the
+/// shape of the daemon's run request without its `duration_s`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum TrajectorySpec {
     /// θd = offset + amplitude · sin(ω t); `sine:AMPLITUDE_DEG:OMEGA_RAD_S[:OFFSET_DEG]`.
     Sine {

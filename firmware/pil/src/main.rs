@@ -19,6 +19,7 @@
 #![no_main]
 
 mod board;
+mod host_rx;
 mod hw;
 mod link;
 mod plant;
@@ -64,7 +65,7 @@ fn main() -> ! {
     let mut core = cortex_m::Peripherals::take().unwrap_or_else(|| hw::exit_plant_gone());
     hw::init_clocks();
     hw::start_cycle_counter(&mut core.SYST);
-    let mut plant = PlantLink::new(hw::UART1, link::HostRx::new(hw::UART0));
+    let mut plant = PlantLink::new(hw::UART1, host_rx::HostRx::new(hw::UART0));
     let (epoch_bench_us, previous_boots) = match plant.request(McuToPlant::boot()) {
         PlantToMcu::Booted {
             bench_time_us,

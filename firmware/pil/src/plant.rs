@@ -4,7 +4,7 @@ use ankle_protocol::plant_link::{McuToPlant, PLANT_LINK_MAX_FRAME_LEN, PlantToMc
 use ankle_protocol::{FrameDecoder, SeqCounter, encode_frame};
 
 use crate::hw::{self, Uart};
-use crate::link::HostRx;
+use crate::host_rx::HostRx;
 
 /// Wake-ups of the plant-link wait without a byte after which the plant
 /// counts as gone and the firmware ends QEMU (semihosting exit). Each

@@ -11,7 +11,7 @@ use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, ApiQuery, RunId};
 pub use super::model::{BenchStatus, Health};
-use crate::runs::model::{Run, RunPage, RunRequest};
+use crate::record::{MAX_EVENTS_PER_PAGE, Run, RunEventPage, RunPage, RunRequest};
 use crate::runs::plan::{ProfileSummary, build_plan};
 use crate::store::NewRun;
 
@@ -145,6 +145,30 @@ pub(super) async fn load_run(s: &AppState, RunId(id): RunId) -> Result<Run, ApiE
     responses((status = 200, body = Run), (status = 404, body = ErrorBody)))]
 pub async fn get_run(State(s): State<AppState>, id: RunId) -> Result<Json<Run>, ApiError> {
     load_run(&s, id).await.map(Json)
+}
+
+/// A page of the run's event log (state changes, faults, logs, operator
+/// actions), oldest first. The log is bounded per run (at most 1000 events,
+/// 200 of them `log`/`protocol`); events beyond are counted in `folded`.
+#[utoipa::path(get, path = "/runs/{id}/events", tag = "runs",
+    params(
+        ("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)"),
+        ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
+        ("per_page" = Option<u64>, Query, minimum = 1, maximum = 500, description = "Events per page, 1..=500 (default 100)"),
+    ),
+    responses((status = 200, body = RunEventPage), (status = 400, body = ErrorBody), (status = 404, body = ErrorBody)))]
+pub async fn get_run_events(
+    State(s): State<AppState>,
+    RunId(id): RunId,
+    q: ApiQuery,
+) -> Result<Json<RunEventPage>, ApiError> {
+    let page = q.u64("page", 1, 1..=MAX_PAGE)?;
+    let per_page = q.u64("per_page", 100, 1..=MAX_EVENTS_PER_PAGE)?;
+    s.store
+        .list_events(id, page, per_page)
+        .await?
+        .map(Json)
+        .ok_or_else(|| ApiError::NotFound(format!("no run {id}")))
 }
 
 /// The run's telemetry samples as CSV, one row per sample, streamed from

@@ -18,8 +18,9 @@ pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
         Err(e) if e.is_data() => return Err(ApiError::DuplicateKey(e.to_string())),
         Err(e) => return Err(ApiError::MalformedJson(e.to_string())),
     }
-    let value: serde_json::Value =
+    let mut value: serde_json::Value =
         serde_json::from_slice(body).map_err(|e| ApiError::MalformedJson(e.to_string()))?;
+    integral_numbers_as_integers(&mut value);
     serde_path_to_error::deserialize(value.clone()).map_err(|e| {
         let path = e.path().to_string();
         let message = e.inner().to_string();
@@ -27,6 +28,28 @@ pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
         let field = inside_tagged(&value, &field, &message).unwrap_or(field);
         ApiError::validation(field, message)
     })
+}
+
+/// JSON Schema's `integer` is any number with a zero fractional part
+/// (`972434.0` is one): such numbers become JSON integers before the body is
+/// read into its type, so an integer field (`u64`) takes what the OpenAPI
+/// document allows. A number field (`f64`) gets the same value either way.
+fn integral_numbers_as_integers(value: &mut serde_json::Value) {
+    match value {
+        serde_json::Value::Number(n) if n.is_f64() => {
+            if let Some(f) = n.as_f64().filter(|f| f.fract() == 0.0) {
+                // Exactly representable: the integer is the same value.
+                if (0.0..18_446_744_073_709_551_616.0).contains(&f) {
+                    *n = serde_json::Number::from(f as u64);
+                } else if (-9_223_372_036_854_775_808.0..0.0).contains(&f) {
+                    *n = serde_json::Number::from(f as i64);
+                }
+            }
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(integral_numbers_as_integers),
+        serde_json::Value::Object(map) => map.values_mut().for_each(integral_numbers_as_integers),
+        _ => {}
+    }
 }
 
 /// Any JSON value whose objects name each key once (serde_json's own
@@ -133,7 +156,7 @@ fn field_of(path: &str, message: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::runs::model::RunRequest;
+    use crate::record::RunRequest;
 
     fn err(body: &str) -> ApiError {
         match parse_json::<RunRequest>(body.as_bytes()) {
@@ -144,6 +167,24 @@ mod tests {
 
     fn field(body: &str) -> Option<String> {
         err(body).body().field
+    }
+
+    /// `972434.0` is an integer to JSON Schema: an integer field takes it;
+    /// `1.5` it refuses, naming the field.
+    #[test]
+    fn integral_floats_are_integers() {
+        let r: RunRequest = parse_json(
+            br#"{"profile":"x","seed":972434.0,
+                 "trajectory":{"kind":"sine","amplitude_deg":20.0,"omega_rad_s":1,"duration_s":12.0}}"#,
+        )
+        .expect("parses");
+        assert_eq!(r.seed, Some(972_434));
+        assert_eq!(r.trajectory.duration_s(), 12.0);
+        assert_eq!(
+            field(r#"{"profile":"x","seed":1.5,"trajectory":{"kind":"sine","amplitude_deg":20,"omega_rad_s":1,"duration_s":12}}"#)
+                .as_deref(),
+            Some("seed")
+        );
     }
 
     #[test]

@@ -16,17 +16,12 @@ use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::ApiJson;
 use crate::events::DaemonEvent;
+use crate::record::{RunRequest, RunState};
 use crate::runs::manager::ManagerError;
-use crate::runs::model::{RunRequest, RunState};
 use crate::store::RunFiles;
 use crate::store::lab::{BenchRow, Lease, LeaseReleased, LeaseTaken};
 
-/// Longest lease, seconds (30 days).
-pub const MAX_LEASE_S: u64 = 30 * 24 * 3600;
-/// Longest name (bench id, holder, submitter, suite or entry name), characters.
-pub const MAX_NAME_CHARS: usize = 128;
-/// Longest reason of a lease, characters.
-pub const MAX_WHY_CHARS: usize = 500;
+pub use super::bounds::{MAX_LEASE_S, MAX_NAME_CHARS, MAX_WHY_CHARS, check_name};
 
 /// `GET /benches` answer.
 #[derive(Debug, Clone, Serialize, ToSchema)]
@@ -40,14 +35,13 @@ pub struct BenchList {
 #[serde(deny_unknown_fields)]
 pub struct LeaseRequest {
     /// Who takes the lease (runs submitted by anyone else are refused).
-    #[schema(example = "alice", min_length = 1, max_length = 128)]
+    #[schema(example = "alice")]
     pub holder: String,
     /// Why (shown to whoever is refused).
     #[serde(default)]
-    #[schema(example = "calibration", max_length = 500)]
+    #[schema(example = "calibration")]
     pub why: String,
     /// How long, seconds.
-    #[schema(minimum = 1, maximum = 2592000)]
     pub duration_s: u64,
 }
 
@@ -56,26 +50,8 @@ pub struct LeaseRequest {
 #[serde(deny_unknown_fields)]
 pub struct ReleaseRequest {
     /// Who holds the lease.
-    #[schema(example = "alice", min_length = 1, max_length = 128)]
+    #[schema(example = "alice")]
     pub holder: String,
-}
-
-/// A name given in a request: 1 to [`MAX_NAME_CHARS`] characters, no
-/// control characters.
-pub fn check_name(field: &str, value: &str) -> Result<(), ApiError> {
-    if value.is_empty() || value.chars().count() > MAX_NAME_CHARS {
-        return Err(ApiError::validation(
-            field,
-            format!("must be 1 to {MAX_NAME_CHARS} characters"),
-        ));
-    }
-    if value.chars().any(char::is_control) {
-        return Err(ApiError::validation(
-            field,
-            "must not contain control characters",
-        ));
-    }
-    Ok(())
 }
 
 fn leased(bench: &str, lease: &Lease) -> ApiError {
@@ -218,12 +194,14 @@ pub async fn take_lease(
     ApiJson(req): ApiJson<LeaseRequest>,
 ) -> Result<(StatusCode, Json<Lease>), ApiError> {
     check_name("holder", &req.holder)?;
-    if req.why.chars().count() > MAX_WHY_CHARS || req.why.chars().any(char::is_control) {
-        return Err(ApiError::validation(
-            "why",
-            format!("at most {MAX_WHY_CHARS} characters, no control characters"),
-        ));
-    }
+    super::bounds::check_text(
+        "why",
+        &req.why,
+        super::bounds::Bound::Text {
+            min: 0,
+            max: MAX_WHY_CHARS,
+        },
+    )?;
     if !(1..=MAX_LEASE_S).contains(&req.duration_s) {
         return Err(ApiError::validation(
             "duration_s",

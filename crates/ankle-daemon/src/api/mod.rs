@@ -5,6 +5,7 @@
 //! cannot drift from what is served.
 
 pub mod auth;
+pub mod bounds;
 pub mod conn;
 pub mod error;
 pub mod extract;
@@ -93,7 +94,11 @@ pub struct Exposure {
         description = "Hardware-in-the-loop bench for the multi-PMA bionic ankle: runs, records, live events."
     ),
     modifiers(&BearerAuth),
-    components(schemas(crate::events::DaemonEvent, crate::events::LiveSample)),
+    components(schemas(
+        crate::events::DaemonEvent,
+        crate::events::LiveSample,
+        ankle_analysis::SampleRow
+    )),
     tags(
         (name = "bench", description = "Link and bench state, e-stop"),
         (name = "profiles", description = "Bench profiles"),
@@ -187,6 +192,7 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(handlers::get_profile))
         .routes(routes!(handlers::list_runs, handlers::create_run))
         .routes(routes!(handlers::get_run))
+        .routes(routes!(handlers::get_run_events))
         .routes(routes!(handlers::get_samples))
         .routes(routes!(handlers::get_recording))
         .routes(routes!(handlers::abort_run))
@@ -213,6 +219,7 @@ pub fn router(state: AppState, exposure: Exposure) -> Router {
     profile_enum(&mut openapi, &state.profiles);
     let mut openapi = serde_json::to_value(&openapi).unwrap_or_default();
     sse::document_event_schema(&mut openapi);
+    bounds::document(&mut openapi);
     let openapi = Arc::new(openapi);
     let doc = move || {
         let openapi = openapi.clone();

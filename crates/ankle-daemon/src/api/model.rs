@@ -1,5 +1,5 @@
 //! The API's own data types (what its handlers answer beside the run
-//! model of [`crate::runs::model`]). A leaf: it imports no handler, no
+//! model of [`crate::record`]). A leaf: it imports no handler, no
 //! extractor and no error conversion.
 
 use serde::{Deserialize, Serialize};

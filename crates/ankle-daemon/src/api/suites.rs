@@ -13,26 +13,24 @@ use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, canonical_id};
 use super::lab::{admit, check_name, queued};
-use crate::runs::model::RunRequest;
+use crate::record::{RunRequest, RunState, Verdict};
 use crate::runs::plan::build_plan;
 use crate::store::suites::{NewEntry, OnInterrupt, StoredSuite};
 
-/// Most runs in one suite.
-pub const MAX_SUITE_RUNS: usize = 1000;
+pub use super::bounds::MAX_SUITE_RUNS;
 
 /// `POST /suites` body.
 #[derive(Debug, Clone, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SuiteRequest {
     /// Suite name.
-    #[schema(example = "paper", min_length = 1, max_length = 128)]
+    #[schema(example = "paper")]
     pub name: String,
     /// What a run that ends `interrupted` (its daemon died) does: `requeue`
     /// (a new attempt) or `report` (the entry fails). Default `report`.
     #[serde(default = "default_on_interrupt")]
     pub on_interrupt: OnInterrupt,
     /// The runs, in order (1 to 1000).
-    #[schema(min_items = 1, max_items = 1000)]
     pub runs: Vec<SuiteEntryRequest>,
 }
 
@@ -45,7 +43,7 @@ fn default_on_interrupt() -> OnInterrupt {
 #[serde(deny_unknown_fields)]
 pub struct SuiteEntryRequest {
     /// Entry name, unique in the suite.
-    #[schema(example = "case-1-sine", min_length = 1, max_length = 128)]
+    #[schema(example = "case-1-sine")]
     pub name: String,
     /// The run (as `POST /runs` takes it).
     pub request: RunRequest,
@@ -78,12 +76,12 @@ pub struct SuiteView {
     pub id: i64,
     /// Name.
     pub name: String,
-    /// `requeue` or `report`.
-    pub on_interrupt: String,
+    /// What a run that ends `interrupted` does.
+    pub on_interrupt: OnInterrupt,
     /// `running` until every entry's run has ended, then `finished`.
-    pub state: String,
+    pub state: SuiteState,
     /// `pending` until finished; `passed` when every entry passed, else `failed`.
-    pub verdict: String,
+    pub verdict: SuiteVerdict,
     /// Entries by where their current run is.
     pub counts: SuiteCounts,
     /// The entries, in order.
@@ -93,7 +91,40 @@ pub struct SuiteView {
 impl SuiteView {
     /// Whether every entry's run has ended.
     pub fn is_finished(&self) -> bool {
-        self.state == "finished"
+        self.state == SuiteState::Finished
+    }
+}
+
+/// Where a suite is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SuiteState {
+    /// Some entry's run is queued or running.
+    Running,
+    /// Every entry's run has ended.
+    Finished,
+}
+
+/// What a suite's runs say together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SuiteVerdict {
+    /// Not finished yet.
+    Pending,
+    /// Finished, and every entry's run completed and passed.
+    Passed,
+    /// Finished, and some entry's run did not pass.
+    Failed,
+}
+
+impl SuiteVerdict {
+    /// Its name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Pending => "pending",
+            Self::Passed => "passed",
+            Self::Failed => "failed",
+        }
     }
 }
 
@@ -127,10 +158,10 @@ pub struct SuiteEntryView {
     pub run_id: i64,
     /// The run's bench.
     pub bench_id: Option<String>,
-    /// The run's state (`deleted` when retention removed it).
-    pub state: String,
+    /// The run's state (`null` when retention deleted the run).
+    pub state: Option<RunState>,
     /// `pass` / `fail` once ended.
-    pub verdict: Option<String>,
+    pub verdict: Option<Verdict>,
     /// Why it failed, was aborted or interrupted.
     pub reason: Option<String>,
     /// RMSE of the angle, degrees.
@@ -147,15 +178,15 @@ pub fn suite_view(suite: StoredSuite) -> SuiteView {
         .entries
         .into_iter()
         .map(|e| {
-            let state = e.state.unwrap_or_else(|| "deleted".into());
+            let state = e.state;
             counts.total += 1;
             counts.requeued += u64::try_from(e.attempt.saturating_sub(1)).unwrap_or(0);
-            let passed = state == "completed" && e.verdict.as_deref() == Some("pass");
-            match state.as_str() {
-                "queued" => counts.queued += 1,
-                "running" => counts.running += 1,
-                "aborted" => counts.aborted += 1,
-                "interrupted" => counts.interrupted += 1,
+            let passed = state == Some(RunState::Completed) && e.verdict == Some(Verdict::Pass);
+            match state {
+                Some(RunState::Queued) => counts.queued += 1,
+                Some(RunState::Running) => counts.running += 1,
+                Some(RunState::Aborted) => counts.aborted += 1,
+                Some(RunState::Interrupted) => counts.interrupted += 1,
                 _ if passed => counts.passed += 1,
                 _ => counts.failed += 1,
             }
@@ -177,13 +208,16 @@ pub fn suite_view(suite: StoredSuite) -> SuiteView {
         id: suite.id,
         name: suite.name,
         on_interrupt: suite.on_interrupt,
-        state: if finished { "finished" } else { "running" }.into(),
+        state: if finished {
+            SuiteState::Finished
+        } else {
+            SuiteState::Running
+        },
         verdict: match (finished, all_passed) {
-            (false, _) => "pending",
-            (true, true) => "passed",
-            (true, false) => "failed",
-        }
-        .into(),
+            (false, _) => SuiteVerdict::Pending,
+            (true, true) => SuiteVerdict::Passed,
+            (true, false) => SuiteVerdict::Failed,
+        },
         counts,
         runs,
     }

@@ -456,7 +456,7 @@ async fn a_full_disk_refuses_runs_with_507() {
 
 #[tokio::test]
 async fn the_openapi_document_states_the_bounds_the_daemon_enforces() {
-    use crate::runs::model::bounds;
+    use crate::record::bounds;
     let f = fixture().await;
     let (_, _, doc) = send(
         &f.app,
@@ -498,6 +498,38 @@ async fn the_openapi_document_states_the_bounds_the_daemon_enforces() {
     assert_eq!(
         schemas["RunRequest"]["properties"]["load_kg"]["maximum"].as_f64(),
         Some(bounds::LOAD_KG.1)
+    );
+    // The bounds the first schemathesis run found missing: an empty point
+    // table, control characters in a lease holder, the same inside a suite.
+    let points = schemas["TrajectoryRequest"]["oneOf"]
+        .as_array()
+        .and_then(|v| {
+            v.iter()
+                .find(|s| s["properties"]["kind"]["enum"][0] == "points")
+        })
+        .expect("points variant");
+    assert_eq!(points["properties"]["points"]["minItems"], 1, "{points}");
+    let holder = &schemas["LeaseRequest"]["properties"]["holder"];
+    assert_eq!(
+        holder["pattern"],
+        super::bounds::NO_CONTROL_PATTERN,
+        "{holder}"
+    );
+    assert_eq!(holder["minLength"], 1);
+    assert_eq!(
+        schemas["LeaseRequest"]["properties"]["duration_s"]["maximum"],
+        super::bounds::MAX_LEASE_S
+    );
+    assert_eq!(schemas["SuiteRequest"]["properties"]["runs"]["minItems"], 1);
+    assert_eq!(
+        schemas["RunRequest"]["properties"]["gains"]["enum"],
+        json!(["experiment", "simulation"])
+    );
+    assert_eq!(
+        schemas["Controller"]["enum"],
+        json!(["paper", "model"]),
+        "{}",
+        schemas["Controller"]
     );
     let profiles = &schemas["RunRequest"]["properties"]["profile"]["enum"];
     assert!(

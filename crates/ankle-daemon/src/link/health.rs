@@ -21,7 +21,7 @@ use utoipa::ToSchema;
 
 use super::SessionCounters;
 use super::priority::Scheduling;
-use crate::store::now_rfc3339;
+use crate::clock::now_rfc3339;
 
 /// Entries kept in [`LinkHealth::history`].
 pub const HISTORY_LEN: usize = 32;

@@ -71,8 +71,12 @@ pub const LOST_AFTER: Duration = Duration::from_millis(500);
 /// MCU time going back by more than this (µs) is an MCU reset.
 pub const RESET_TIME_BACK_US: u64 = 100_000;
 /// The sample sequence going back by more than this is an MCU reset (less
-/// is reordering on the link).
-pub const RESET_SEQ_BACK: i32 = 1_000;
+/// is reordering on the link): the run's sample accounting's own distance,
+/// so that what the link takes for reordering the accounting puts back in
+/// order. A later sample with an earlier MCU time is a reset too
+/// (`ankle_analysis::accounting::is_reset`).
+pub const RESET_SEQ_BACK: i32 =
+    ankle_analysis::accounting::reset_distance(ankle_analysis::accounting::REORDER_WINDOW) as i32;
 /// Messages from the MCU held for a consumer that falls behind; when full
 /// the link stops reading (heartbeats go on).
 const BACKLOG_MAX: usize = 4096;
@@ -626,7 +630,16 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
                 let seq_back = self
                     .newest_sample_seq
                     .map_or(0, |n| -(t.sample_seq.wrapping_sub(n) as i32).min(0));
-                if time_back > RESET_TIME_BACK_US || seq_back > RESET_SEQ_BACK {
+                let reset = self.newest_sample_seq.is_some_and(|n| {
+                    ankle_analysis::accounting::is_reset(
+                        n,
+                        self.newest_mcu_time_us,
+                        t.sample_seq,
+                        t.mcu_time_us,
+                        RESET_SEQ_BACK as usize,
+                    )
+                });
+                if time_back > RESET_TIME_BACK_US || reset {
                     return Some(format!(
                         "MCU reset (unannounced: MCU time {} µs → {} µs, sample {} → {})",
                         self.newest_mcu_time_us,

@@ -12,15 +12,16 @@
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use ankle_analysis::{MetricsAccumulator, SampleAccounting};
+use ankle_analysis::{MetricsAccumulator, SampleAccounting, SampleRow};
 use ankle_protocol::{FaultInjection, Reason, Telemetry};
 
-use super::model::{Progress, RunEvent, RunRequest, RunState};
+use super::event_log::EventLog;
 use super::plan::RunPlan;
 use crate::events::{DaemonEvent, EventBus, LiveSample};
 use crate::link::LinkTotals;
 use crate::observer::{ObservedSample, RunObserver};
-use crate::store::{SampleRow, SampleWriter, Store};
+use crate::record::{Progress, RunRequest, RunState};
+use crate::store::{SampleWriter, Store};
 
 /// Samples handed to observers per batch (at most).
 const OBSERVER_BATCH: usize = 64;
@@ -59,8 +60,9 @@ pub(super) struct ActiveRun {
     pub(super) link_at_start: LinkTotals,
     pub(super) observers: Vec<Box<dyn RunObserver>>,
     pub(super) batch: Vec<ObservedSample>,
-    /// Events not yet written to the store (one transaction per batch).
-    pub(super) pending_events: Vec<RunEvent>,
+    /// The run's event log, bounded, not yet written to the store (one
+    /// transaction per batch).
+    pub(super) events: EventLog,
     pub(super) timed_faults: VecDeque<(f64, FaultInjection)>,
     pub(super) abort_requested: bool,
     /// The daemon ended the run itself (a full disk: `Failed`; its own
@@ -72,7 +74,7 @@ pub(super) struct ActiveRun {
     /// thread's stamp, not when this actor got round to it), or the start.
     pub(super) last_telemetry: Instant,
     /// Since when the run has looked silent with every frame the link
-    /// delivered taken (silence is declared [`super::finish::SILENCE_CONFIRM`] later).
+    /// delivered taken (silence is declared [`super::rules::SILENCE_CONFIRM`] later).
     pub(super) silent_since: Option<Instant>,
     pub(super) last_link_report: Instant,
     /// Set once the trajectory's end or a terminal MCU state was seen.
@@ -81,6 +83,10 @@ pub(super) struct ActiveRun {
     pub(super) terminal: Option<Reason>,
     /// The first fault the MCU reported during the run.
     pub(super) fault: Option<RunFault>,
+    /// A fault came while the MCU was not in its safe state; the next frame
+    /// that tells decides whether it went safe (see the actor's
+    /// `settle_fault_safety`).
+    pub(super) fault_awaits_safe_state: bool,
     /// Rate violations already reported in the run log.
     pub(super) rate_reported: u64,
     pub(super) mcu_reported_samples: Option<u64>,
@@ -120,13 +126,7 @@ impl ActiveRun {
 
     /// Write the pending events in one transaction.
     pub(super) async fn flush_events(&mut self, store: &Store) {
-        if self.pending_events.is_empty() {
-            return;
-        }
-        if let Err(e) = store.append_events(self.id, &self.pending_events).await {
-            tracing::error!(run = self.id, "cannot record events: {e}");
-        }
-        self.pending_events.clear();
+        self.events.flush(store, self.id).await;
     }
 
     /// Take one frame of the run's telemetry through the accounting; the
@@ -157,9 +157,10 @@ impl ActiveRun {
     fn take_sample(&mut self, t: &Telemetry, received: Instant, bus: &EventBus) {
         self.first_mcu_us.get_or_insert(t.mcu_time_us);
         self.last_mcu_us = self.last_mcu_us.max(t.mcu_time_us);
-        self.acc.push(t);
         let host_rx_us = received.saturating_duration_since(self.started).as_micros() as u64;
-        if let Err(e) = self.writer.write(&SampleRow::new(t, host_rx_us)) {
+        let row = SampleRow::from_telemetry(t).with_host_rx_us(host_rx_us);
+        self.acc.push_row(&row);
+        if let Err(e) = self.writer.write(&row) {
             tracing::error!(run = self.id, "cannot write samples: {e}");
         }
         self.batch.push(ObservedSample {
@@ -170,7 +171,10 @@ impl ActiveRun {
             self.flush_observers();
         }
         if bus.receiver_count() > 0 {
-            let _ = bus.send(DaemonEvent::Sample(LiveSample::new(self.id, t)));
+            let _ = bus.send(DaemonEvent::Sample(LiveSample {
+                run_id: self.id,
+                row,
+            }));
         }
         if self.elapsed_s() + 1e-6 >= self.plan.duration_s {
             self.ending_since.get_or_insert_with(Instant::now);

@@ -27,14 +27,14 @@ use ankle_protocol::{
 use tokio::sync::mpsc;
 
 use super::active::{ActiveRun, EVENT_BATCH, Phase, RunFault};
-use super::finish::{END_GRACE, SILENCE_CONFIRM, TELEMETRY_SILENCE, fault_words, sample_period_us};
-use super::manager::{BenchView, Command, ManagerError};
-use super::model::{RunEvent, RunRequest, RunState};
-use super::plan::{PlanOptions, ProfileCatalog, RunPlan, build_plan};
+use super::commands::{BenchView, Command, ManagerError};
+use super::plan::{PlanOptions, ProfileCatalog, RunPlan, build_plan, run_inputs};
+use super::rules::{END_GRACE, SILENCE_CONFIRM, TELEMETRY_SILENCE, fault_words, sample_period_us};
 use super::sequence::set_up_and_start;
 use crate::events::{DaemonEvent, EventBus};
 use crate::link::{BenchClient, BenchError, LinkEvent, LinkState};
 use crate::observer::{ObserverFactory, RunObserver, RunStart};
+use crate::record::{RunEvent, RunEventKind, RunRequest, RunState};
 use crate::store::disk::DiskGuard;
 use crate::store::lab::Claimed;
 use crate::store::{RunOutcome, SampleWriter, Store, now_rfc3339};
@@ -54,9 +54,11 @@ pub(super) struct Ending {
     pub(super) outcome: RunOutcome,
     /// Its event log not written yet.
     pub(super) events: Vec<RunEvent>,
+    /// Its events not stored, beyond the run's bound.
+    pub(super) events_folded: u64,
 }
 
-pub(super) struct Manager {
+pub(super) struct BenchActor {
     pub(super) store: Arc<Store>,
     pub(super) profiles: Arc<ProfileCatalog>,
     pub(super) plan_options: Arc<PlanOptions>,
@@ -89,11 +91,11 @@ pub(super) struct Manager {
     /// The daemon is stopping: nothing starts any more.
     pub(super) shutting_down: bool,
     /// A run (this id) ended abnormally: the MCU is brought back to a known
-    /// state ([`Manager::bring_bench_to_known_state`]) before the next claim.
+    /// state ([`BenchActor::bring_bench_to_known_state`]) before the next claim.
     pub(super) resync_due: Option<i64>,
 }
 
-impl Manager {
+impl BenchActor {
     pub(super) async fn run(mut self, mut commands: mpsc::Receiver<Command>) {
         let mut tick = tokio::time::interval(Duration::from_millis(50));
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
@@ -131,7 +133,7 @@ impl Manager {
     /// each announced once recorded.
     pub(super) async fn record_pending(&mut self) {
         if let Some(active) = &mut self.active
-            && active.pending_events.len() >= EVENT_BATCH
+            && active.events.pending_len() >= EVENT_BATCH
         {
             active.flush_events(&self.store).await;
         }
@@ -140,6 +142,14 @@ impl Manager {
                 && let Err(e) = self.store.append_events(ending.id, &ending.events).await
             {
                 tracing::error!(run = ending.id, "cannot record events: {e}");
+            }
+            if ending.events_folded > 0
+                && let Err(e) = self
+                    .store
+                    .set_events_folded(ending.id, ending.events_folded)
+                    .await
+            {
+                tracing::error!(run = ending.id, "cannot record the folded events: {e}");
             }
             let outcome = &ending.outcome;
             match self.store.finish_run(ending.id, outcome).await {
@@ -232,7 +242,11 @@ impl Manager {
             active.host_end = Some((RunState::Interrupted, interrupted.to_owned()));
         }
         if self.active.is_some() {
-            self.run_event(self.bench_time(), "run", "the daemon is shutting down");
+            self.run_event(
+                self.bench_time(),
+                RunEventKind::Run,
+                "the daemon is shutting down",
+            );
             if self.connected {
                 // Leave the bench in the safe state; a lost answer is no
                 // reason to keep the daemon up.
@@ -259,7 +273,7 @@ impl Manager {
         match &mut self.active {
             Some(active) if active.id == id => {
                 active.abort_requested = true;
-                self.run_event(None, "operator", "abort requested");
+                self.run_event(None, RunEventKind::Operator, "abort requested");
                 // The abort must reach the MCU; its answer (the safe state)
                 // comes as a state change and `RunFinished`.
                 self.bench.abort().await?;
@@ -283,7 +297,7 @@ impl Manager {
         if let Some(active) = &mut self.active {
             active.estop_requested = true;
         }
-        self.run_event(None, "operator", "e-stop");
+        self.run_event(None, RunEventKind::Operator, "e-stop");
         let answer = self.bench.estop().await;
         self.drain_link_events();
         answer?;
@@ -333,7 +347,7 @@ impl Manager {
                     text: text.clone(),
                 });
                 if self.active.is_some() {
-                    self.run_event(self.bench_time(), "link", &text);
+                    self.run_event(self.bench_time(), RunEventKind::Link, &text);
                 }
             }
             LinkEvent::Disconnected(reason) => {
@@ -351,7 +365,7 @@ impl Manager {
                     } else {
                         format!("link lost: {reason}")
                     };
-                    self.run_event(self.bench_time(), "link", &why);
+                    self.run_event(self.bench_time(), RunEventKind::Link, &why);
                     self.finish(RunState::Failed, Some(why));
                 }
             }
@@ -360,6 +374,7 @@ impl Manager {
     }
 
     pub(super) fn on_message(&mut self, msg: McuToHost, received: Instant) {
+        self.settle_fault_safety(&msg);
         match msg {
             McuToHost::Telemetry(t) => self.on_telemetry(&t, received),
             McuToHost::State(sc) => self.on_state(sc.state, sc.reason),
@@ -373,12 +388,16 @@ impl Manager {
                 }
                 active.mcu_reported_samples = Some(u64::from(samples));
                 let text = format!("run finished: {reason:?}, {samples} samples sent");
-                self.run_event(self.bench_time(), "run", &text);
+                self.run_event(self.bench_time(), RunEventKind::Run, &text);
                 let (state, why) = self.end_of_run(reason);
                 self.finish(state, why);
             }
             McuToHost::Log { level, text } => {
-                self.run_event(self.bench_time(), "log", &format!("{level:?}: {text}"));
+                self.run_event(
+                    self.bench_time(),
+                    RunEventKind::Log,
+                    &format!("{level:?}: {text}"),
+                );
             }
             McuToHost::PlantReport(report) => {
                 if let Some(a) = &mut self.active {
@@ -393,12 +412,20 @@ impl Manager {
     }
 
     /// A fault the MCU reports. During a run it fails the run with the
-    /// fault in words — whether the MCU entered its safe state or not; when
-    /// it did not, the host aborts the run (the MCU's `Abort` is its way to
-    /// the safe state).
+    /// fault in words — whether the MCU entered its safe state or not. The
+    /// SPEC orders `Fault` then `State(SafeState)`: whether the MCU went
+    /// safe is decided by the next frame that says ([`Self::settle_fault_safety`]).
     fn on_fault(&mut self, reason: Reason, detail: i32) {
         let words = fault_words(reason, detail);
-        self.run_event(self.bench_time(), "fault", &format!("MCU fault: {words}"));
+        self.run_event(
+            self.bench_time(),
+            RunEventKind::Fault,
+            &format!("MCU fault: {words}"),
+        );
+        let safe = matches!(
+            self.mcu_state,
+            Some((BenchState::SafeState | BenchState::EStopLatched, _))
+        );
         let Some(a) = &mut self.active else {
             return;
         };
@@ -409,24 +436,53 @@ impl Manager {
                 words,
             });
         }
-        let safe = matches!(
-            self.mcu_state,
-            Some((BenchState::SafeState | BenchState::EStopLatched, _))
-        );
         if !safe && a.terminal.is_none() {
-            let bench = self.bench.clone();
-            let id = a.id;
-            tokio::spawn(async move {
-                if let Err(e) = bench.abort().await {
-                    tracing::warn!(run = id, "abort after an MCU fault: {e}");
-                }
-            });
-            self.run_event(
-                self.bench_time(),
-                "run",
-                "the MCU reported a fault without entering its safe state: aborting the run",
-            );
+            a.fault_awaits_safe_state = true;
         }
+    }
+
+    /// After a fault, the next frame that tells: `State(SafeState)` (or
+    /// `EStopLatched`) — the MCU went safe as the SPEC orders; anything
+    /// else (telemetry, another state, a log, the run's end) — it did not,
+    /// and the host aborts the run (the MCU's `Abort` is its way to the
+    /// safe state). Answers to commands do not tell.
+    fn settle_fault_safety(&mut self, msg: &McuToHost) {
+        let Some(a) = &mut self.active else {
+            return;
+        };
+        if !a.fault_awaits_safe_state {
+            return;
+        }
+        let went_safe = match msg {
+            McuToHost::State(sc) => {
+                matches!(sc.state, BenchState::SafeState | BenchState::EStopLatched)
+            }
+            McuToHost::Ack { .. }
+            | McuToHost::Nack { .. }
+            | McuToHost::ChunkAck { .. }
+            | McuToHost::HelloReply(_)
+            | McuToHost::Fault(_)
+            | McuToHost::PlantReport(_) => return,
+            McuToHost::Telemetry(_) | McuToHost::Log { .. } | McuToHost::RunFinished { .. } => {
+                false
+            }
+        };
+        a.fault_awaits_safe_state = false;
+        if went_safe {
+            return;
+        }
+        let bench = self.bench.clone();
+        let id = a.id;
+        tokio::spawn(async move {
+            if let Err(e) = bench.abort().await {
+                tracing::warn!(run = id, "abort after an MCU fault: {e}");
+            }
+        });
+        self.run_event(
+            self.bench_time(),
+            RunEventKind::Run,
+            "the MCU reported a fault without entering its safe state: aborting the run",
+        );
     }
 
     pub(super) fn bench_time(&self) -> Option<u64> {
@@ -441,7 +497,7 @@ impl Manager {
             _ => {}
         }
         let text = format!("MCU state {state:?} ({reason:?})");
-        self.run_event(self.bench_time(), "state", &text);
+        self.run_event(self.bench_time(), RunEventKind::State, &text);
         let Some(active) = &mut self.active else {
             return;
         };
@@ -490,7 +546,7 @@ impl Manager {
             let text = format!(
                 "protocol violation: telemetry faster than the configured rate (one sample per {period_us} µs)"
             );
-            self.run_event(Some(t.mcu_time_us), "protocol", &text);
+            self.run_event(Some(t.mcu_time_us), RunEventKind::Protocol, &text);
             return;
         }
         let elapsed_s = active.elapsed_s();
@@ -508,7 +564,7 @@ impl Manager {
                     }
                 });
                 let text = format!("fault injected at {at_s} s: {fault:?}");
-                self.run_event(Some(t.mcu_time_us), "fault", &text);
+                self.run_event(Some(t.mcu_time_us), RunEventKind::Fault, &text);
                 return;
             }
         }
@@ -521,7 +577,7 @@ impl Manager {
         {
             // Everything recorded so far stays; the bench goes safe.
             let why = full.to_string();
-            self.run_event(self.bench_time(), "run", &why);
+            self.run_event(self.bench_time(), RunEventKind::Run, &why);
             if let Some(active) = &mut self.active {
                 active.host_end = Some((RunState::Failed, why.clone()));
             }
@@ -568,7 +624,7 @@ impl Manager {
                     None => "no end-of-run report from the MCU; closed after the trajectory's end"
                         .to_owned(),
                 };
-                self.run_event(self.bench_time(), "run", &text);
+                self.run_event(self.bench_time(), RunEventKind::Run, &text);
                 self.finish(state, why);
             } else {
                 active.silent_since = None;
@@ -606,7 +662,7 @@ impl Manager {
             "{why} (the last sample came off the wire {silent_ms} ms ago; link {:?}, {} frames received)",
             link.state, link.counters.rx_frames
         );
-        self.run_event(self.bench_time(), "run", &text);
+        self.run_event(self.bench_time(), RunEventKind::Run, &text);
         self.finish(RunState::Failed, Some(why));
     }
 
@@ -632,13 +688,19 @@ impl Manager {
             }
         }
         let before = self.mcu_state.map(|(s, _)| s);
-        let abort = said(
-            self.bench.abort().await,
-            "Abort → SafeState",
-            "Abort refused (already safe or disarmed)",
-        );
-        self.drain_link_events();
-        let abort = abort?;
+        // The MCU said it is safe or disarmed: an `Abort` it must refuse is
+        // not sent.
+        let abort = if matches!(before, Some(BenchState::SafeState | BenchState::Disarmed)) {
+            "no Abort (the MCU reported it is safe or disarmed)"
+        } else {
+            let abort = said(
+                self.bench.abort().await,
+                "Abort → SafeState",
+                "Abort refused (already safe or disarmed)",
+            );
+            self.drain_link_events();
+            abort?
+        };
         let stop = said(
             self.bench.stop().await,
             "Stop → Disarmed",
@@ -678,7 +740,7 @@ impl Manager {
         let event = RunEvent {
             at: now_rfc3339(),
             bench_time_us: None,
-            kind: "bench".to_owned(),
+            kind: RunEventKind::Bench,
             text,
         };
         if let Err(e) = self.store.append_events(id, &[event]).await {
@@ -748,7 +810,8 @@ impl Manager {
     // ----- starting and finishing ---------------------------------------
 
     pub(super) async fn start(&mut self, q: Queued) {
-        let writer = match SampleWriter::create(&self.store.samples_path(q.id)) {
+        let inputs = run_inputs(&q.request, &q.plan);
+        let writer = match SampleWriter::create(&self.store.samples_path(q.id), &inputs) {
             Ok(w) => w,
             Err(e) => {
                 let outcome = self.outcome_without_samples(
@@ -787,7 +850,7 @@ impl Manager {
             link_at_start: self.bench.health().counters,
             observers,
             batch: Vec::new(),
-            pending_events: Vec::new(),
+            events: Default::default(),
             timed_faults,
             abort_requested: false,
             host_end: None,
@@ -798,11 +861,12 @@ impl Manager {
             ending_since: None,
             terminal: None,
             fault: None,
+            fault_awaits_safe_state: false,
             rate_reported: 0,
             mcu_reported_samples: None,
             stream: None,
         });
-        self.run_event(None, "run", "started on the bench");
+        self.run_event(None, RunEventKind::Run, "started on the bench");
         let plan = match &self.active {
             Some(a) => a.plan.clone(),
             None => return,
@@ -815,12 +879,12 @@ impl Manager {
                     a.last_telemetry = a.last_telemetry.max(Instant::now());
                 }
                 for f in started.injected {
-                    self.run_event(None, "fault", &format!("fault injected: {f:?}"));
+                    self.run_event(None, RunEventKind::Fault, &format!("fault injected: {f:?}"));
                 }
             }
             Err(e) => {
                 let why = e.to_string();
-                self.run_event(None, "run", &why);
+                self.run_event(None, RunEventKind::Run, &why);
                 self.finish(RunState::Failed, Some(why));
             }
         }
@@ -847,19 +911,19 @@ impl Manager {
     /// Record an event in the current run's log (if any) and publish it.
     /// The log is written in batches (one transaction per [`EVENT_BATCH`]
     /// events or per tick).
-    pub(super) fn run_event(&mut self, bench_time_us: Option<u64>, kind: &str, text: &str) {
+    pub(super) fn run_event(&mut self, bench_time_us: Option<u64>, kind: RunEventKind, text: &str) {
         self.bus_event(bench_time_us, text.to_owned());
         let Some(active) = &mut self.active else {
             return;
         };
         active.flush_observers();
         for o in &mut active.observers {
-            o.on_event(bench_time_us, text);
+            o.on_event(bench_time_us, kind, text);
         }
-        active.pending_events.push(RunEvent {
+        active.events.push(RunEvent {
             at: now_rfc3339(),
             bench_time_us,
-            kind: kind.to_owned(),
+            kind,
             text: text.to_owned(),
         });
     }

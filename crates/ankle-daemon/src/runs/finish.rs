@@ -6,37 +6,19 @@
 //! `TrajectoryDone` → completed, an operator abort → aborted, anything else
 //! → failed with that reason), on link loss (failed, "link lost"), or —
 //! when the end-of-run report itself was lost on a faulty link —
-//! [`END_GRACE`] after the trajectory's end or a terminal MCU state.
-
-use std::time::Duration;
+//! [`super::rules::END_GRACE`] after the trajectory's end or a terminal MCU state.
 
 use ankle_analysis::MetricsAccumulator;
-use ankle_protocol::{Configure, FaultInjection, FaultText, Reason};
+use ankle_protocol::{FaultInjection, Reason};
 
-use super::actor::{Ending, Manager};
-use super::model::{RunMetricsView, RunState, Verdict};
+use super::actor::{BenchActor, Ending};
+use super::rules::reason_text;
 use super::verdict::{evaluate, verdict};
-use crate::link::FirmwareInfo;
 use crate::observer::RunEnd;
+use crate::record::{RunMetricsView, RunState, Verdict};
 use crate::store::RunOutcome;
 
-/// How long after the trajectory's end (or a terminal MCU state) a run
-/// waits for the MCU's `RunFinished` before it is closed without it.
-pub const END_GRACE: Duration = Duration::from_millis(1500);
-/// A running run that receives no telemetry for this long fails.
-/// A running run that receives no telemetry for this long fails — judged
-/// on the arrival stamps the link thread puts on the frames as they come
-/// off the wire, once every frame the link has handed over is taken.
-pub const TELEMETRY_SILENCE: Duration = Duration::from_secs(5);
-/// How long the silence must last with the link's deliveries taken at
-/// every tick before it is declared: the link thread's own backlog (frames
-/// it holds while the channel is full) reaches the channel meanwhile. A
-/// silent bench thus fails within `TELEMETRY_SILENCE + SILENCE_CONFIRM`
-/// (plus a tick); one that stops answering at all is lost far sooner
-/// ([`crate::link::LOST_AFTER`]).
-pub const SILENCE_CONFIRM: Duration = Duration::from_millis(500);
-
-impl Manager {
+impl BenchActor {
     /// The run's final state and reason for the MCU's end-of-run `reason`:
     /// a fault reported during the run fails it with the fault in words,
     /// whatever the end; an operator's e-stop is "e-stop (operator)" even
@@ -72,6 +54,7 @@ impl Manager {
         }
         // The samples the accounting still holds belong to the record.
         active.close_accounting(&self.bus);
+        let bench_time = active.bench_time();
         active.flush_observers();
         if let Err(e) = active.writer.flush() {
             tracing::error!(run = active.id, "cannot flush samples: {e}");
@@ -82,8 +65,11 @@ impl Manager {
         // One count of the missing samples: the accounting's (it sees the
         // head and the tail through the MCU's own count).
         analysis.sequence.missing_samples = accounting.missing_samples;
-        analysis.sequence.out_of_order_samples =
-            accounting.duplicate_samples + accounting.reordered_samples + accounting.late_samples;
+        // Each counter one event: a duplicate is not out of order, a late
+        // sample (given up as missing) is not a reordered one.
+        analysis.sequence.out_of_order_samples = accounting.reordered_samples;
+        analysis.sequence.duplicate_samples = accounting.duplicate_samples;
+        analysis.sequence.mcu_resets = accounting.mcu_resets;
         let metrics = RunMetricsView {
             corrupted_frames: link_now
                 .corrupted_frames()
@@ -155,17 +141,19 @@ impl Manager {
         self.endings.push(Ending {
             id: active.id,
             outcome,
-            events: std::mem::take(&mut active.pending_events),
+            events_folded: active.events.folded(),
+            events: active.events.close(bench_time),
         });
     }
 
     /// The end of a run that never took samples; recorded (and announced)
-    /// by the loop ([`Manager::record_pending`]).
+    /// by the loop ([`BenchActor::record_pending`]).
     pub(super) fn record_outcome(&mut self, id: i64, outcome: RunOutcome) {
         self.endings.push(Ending {
             id,
             outcome,
             events: Vec::new(),
+            events_folded: 0,
         });
     }
 
@@ -184,60 +172,5 @@ impl Manager {
             verdict: Verdict::Fail,
             reason: Some(reason.to_owned()),
         }
-    }
-}
-
-/// The MCU's end-of-run or state-change reason in words.
-pub(super) fn reason_text(reason: Reason) -> String {
-    match reason {
-        Reason::HeartbeatLost => "heartbeat lost (MCU watchdog)".into(),
-        Reason::AngleLimit => "limit: angle".into(),
-        Reason::PressureLimit => "limit: pressure".into(),
-        Reason::ForceLimit => "limit: force".into(),
-        Reason::SensorFault => "fault: sensor".into(),
-        Reason::InternalFault => "fault: MCU internal".into(),
-        Reason::McuReset => "MCU reset".into(),
-        Reason::ConfigInvalid => "configuration rejected by the MCU".into(),
-        Reason::HostAbort => "aborted (host)".into(),
-        Reason::HostStop => "stopped (host)".into(),
-        Reason::EStop => "e-stop".into(),
-        Reason::EStopReset => "e-stop reset".into(),
-        other => format!("{other:?}"),
-    }
-}
-
-/// A `Fault` in words: its reason and what its detail means (the
-/// protocol's [`FaultText`], the table both ends share).
-pub fn fault_words(reason: Reason, detail: i32) -> String {
-    FaultText { reason, detail }.to_string()
-}
-
-/// The run's sample period, µs: the configured one (control period ×
-/// telemetry divider), or the MCU's declared highest rate if that is slower.
-pub(super) fn sample_period_us(configure: &Configure, firmware: Option<&FirmwareInfo>) -> u64 {
-    let configured =
-        u64::from(configure.control_period_us) * u64::from(configure.telemetry_divider);
-    let declared = firmware
-        .map(|f| f.max_telemetry_hz)
-        .filter(|hz| *hz > 0)
-        .map_or(0, |hz| 1_000_000 / u64::from(hz));
-    configured.max(declared)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fault_details_are_in_words() {
-        assert_eq!(
-            fault_words(
-                Reason::SensorFault,
-                ankle_protocol::fault_detail::SENSOR_FORCE_INVALID
-            ),
-            "sensor fault: force reading invalid"
-        );
-        assert!(fault_words(Reason::AngleLimit, 31_250).contains("31.250°"));
-        assert!(fault_words(Reason::HeartbeatLost, 95).contains("95 ms"));
     }
 }

@@ -14,94 +14,18 @@
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use ankle_protocol::ErrorCode;
-use serde::Serialize;
 use tokio::sync::{Notify, mpsc, oneshot};
-use utoipa::ToSchema;
 
-use super::actor::Manager;
+use super::actor::BenchActor;
 pub use super::actor::QUEUE_RECHECK;
-use super::model::{Progress, RunState};
+use super::commands::Command;
+pub use super::commands::{BenchView, ManagerError};
 use super::plan::{PlanOptions, ProfileCatalog};
 use crate::events::EventBus;
-use crate::link::{BenchClient, BenchError, LinkError, LinkEvent};
+use crate::link::{BenchClient, LinkEvent};
 use crate::observer::ObserverFactory;
+use crate::store::Store;
 use crate::store::disk::DiskGuard;
-use crate::store::{Store, StoreError};
-
-/// Why the manager refused a command.
-#[derive(Debug, thiserror::Error)]
-pub enum ManagerError {
-    /// The e-stop is latched: no run can start until it is reset.
-    #[error("the e-stop is latched; reset it with POST /api/v1/estop/reset")]
-    EStopLatched,
-    /// No run with this id.
-    #[error("no run {0}")]
-    NotFound(i64),
-    /// The run has already ended.
-    #[error("run {0} has already ended ({1:?})")]
-    AlreadyFinished(i64, RunState),
-    /// The run is running on another bench of the lab.
-    #[error("run {0} is running on bench {1}: abort it through that bench's daemon")]
-    OnOtherBench(i64, String),
-    /// The bench is not connected.
-    #[error("the bench is not connected")]
-    NotConnected,
-    /// The link failed to deliver the command.
-    #[error("link: {0}")]
-    Link(LinkError),
-    /// The MCU refused the command.
-    #[error("the MCU refused the command: {0:?}")]
-    Refused(ErrorCode),
-    /// The records could not be written.
-    #[error("records: {0}")]
-    Store(#[from] StoreError),
-    /// The manager task is gone (daemon stopping).
-    #[error("the run manager has stopped")]
-    Stopped,
-}
-
-impl From<BenchError> for ManagerError {
-    fn from(e: BenchError) -> Self {
-        match e.cause {
-            LinkError::Refused(code) => Self::Refused(code),
-            cause => Self::Link(cause),
-        }
-    }
-}
-
-/// What `GET /api/v1/bench` shows of the run manager.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, ToSchema)]
-pub struct BenchView {
-    /// Last state the MCU reported (`Disarmed`, `Armed`, `Running`, …).
-    pub mcu_state: Option<String>,
-    /// Reason of the last MCU state change.
-    pub mcu_state_reason: Option<String>,
-    /// E-stop latched.
-    pub estop_latched: bool,
-    /// The run on the bench.
-    pub current_run: Option<i64>,
-    /// Its progress.
-    pub progress: Option<Progress>,
-    /// Queued runs, in order.
-    pub queued: Vec<i64>,
-}
-
-pub(super) enum Command {
-    Abort {
-        id: i64,
-        reply: oneshot::Sender<Result<(), ManagerError>>,
-    },
-    EStop {
-        reply: oneshot::Sender<Result<(), ManagerError>>,
-    },
-    EStopReset {
-        reply: oneshot::Sender<Result<(), ManagerError>>,
-    },
-    Shutdown {
-        reply: oneshot::Sender<Result<(), ManagerError>>,
-    },
-}
 
 /// Handle to the run manager (cheap to clone).
 #[derive(Debug, Clone)]
@@ -109,12 +33,6 @@ pub struct ManagerHandle {
     commands: mpsc::Sender<Command>,
     view: Arc<Mutex<BenchView>>,
     wake: Arc<Notify>,
-}
-
-impl std::fmt::Debug for Command {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Command")
-    }
 }
 
 impl ManagerHandle {
@@ -195,7 +113,7 @@ pub fn spawn_manager(
     let (commands, command_rx) = mpsc::channel(64);
     let view = Arc::new(Mutex::new(BenchView::default()));
     let wake = Arc::new(Notify::new());
-    let manager = Manager {
+    let manager = BenchActor {
         store,
         profiles: planning.profiles,
         plan_options: planning.options,

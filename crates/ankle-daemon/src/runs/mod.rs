@@ -1,16 +1,24 @@
-//! Runs: the request and record model ([`model`]), turning a request into
+//! Runs: turning a request (the record model is [`crate::record`]) into
 //! the bench's messages ([`plan`]), the run manager's handle ([`manager`])
-//! and actor ([`actor`]) with the run on the bench ([`active`]), the bench
-//! sequencing of a run ([`sequence`]), its end and record ([`finish`]), the
-//! measurements and verdict ([`verdict`]), and retention of old records
-//! ([`retention`]).
+//! and its actor ([`actor`]: the one task that owns the bench), what they
+//! say to each other ([`commands`]), the run on the bench ([`active`]) and
+//! its bounded event log ([`event_log`]), the bench sequencing of a run
+//! ([`sequence`]), its end and record ([`finish`]) by the rules in
+//! [`rules`], the measurements and verdict ([`verdict`]), and retention of
+//! old records ([`retention`]).
 
 mod active;
 mod actor;
+mod commands;
+mod event_log;
 mod finish;
 pub mod manager;
-pub mod model;
 pub mod plan;
 pub mod retention;
+mod rules;
 pub mod sequence;
 pub mod verdict;
+
+/// The request and record model, by its former path (for users of the
+/// library; the daemon's own code names [`crate::record`]).
+pub use crate::record as model;

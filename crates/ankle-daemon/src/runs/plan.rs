@@ -2,18 +2,17 @@
 
 use std::collections::BTreeMap;
 
+use ankle_analysis::RunInputs;
 use ankle_protocol::{Configure, EmulatorCommand, FaultInjection, Side, TrajPoint, Trajectory};
 
-use super::model::{FaultKind, MeasurementLimit, SideName};
-use ankle_profile::{
-    BenchProfile, GainSet, MAX_DURATION_S, TrajectorySpec, controller_name, mode_name,
-    parse_controller,
-};
+use crate::record::{FaultKind, MeasurementLimit, SideName};
+use ankle_profile::{BenchProfile, MAX_DURATION_S, TrajectorySpec, mode_name};
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use super::model::{
-    FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest, bounds,
+use crate::record::{
+    Controller, FaultRequest, MEASUREMENT_NAMES, PointRequest, RunRequest, TrajectoryRequest,
+    bounds,
 };
 
 /// The trajectory as the MCU takes it.
@@ -102,8 +101,7 @@ pub fn is_link_fault(f: &FaultInjection) -> bool {
 // Profiles and request validation
 // ---------------------------------------------------------------------------
 
-/// Most points a point-table trajectory may have.
-pub const MAX_POINTS: usize = 100_000;
+pub use crate::record::bounds::{MAX_POINTS, MAX_SEED};
 /// Largest load mass a request may ask for, kg.
 pub const MAX_LOAD_KG: f64 = bounds::LOAD_KG.1;
 
@@ -211,11 +209,6 @@ pub struct PlanError {
     pub message: String,
 }
 
-/// Largest accepted seed: the OpenAPI document's `int64` range (the plant
-/// takes any `u64`, JSON clients and SQLite tools expect a signed 64-bit
-/// integer).
-pub const MAX_SEED: u64 = i64::MAX as u64;
-
 fn invalid(field: impl Into<String>, message: impl Into<String>) -> PlanError {
     PlanError {
         field: field.into(),
@@ -260,16 +253,10 @@ pub fn build_plan(
             ),
         )
     })?;
-    let gains = match &request.gains {
-        None => profile.default_gain_set(),
-        Some(name) => name
-            .parse::<GainSet>()
-            .map_err(|e| invalid("gains", e.to_string()))?,
-    };
-    let controller = match &request.controller {
-        None => profile.control.controller,
-        Some(name) => parse_controller(name).map_err(|e| invalid("controller", e.to_string()))?,
-    };
+    let gains = request.gains.unwrap_or_else(|| profile.default_gain_set());
+    let controller = request
+        .controller
+        .map_or(profile.control.controller, Controller::kind);
     let load_kg = within(
         "load_kg",
         request.load_kg.unwrap_or(profile.ankle.load_mass_kg),
@@ -294,8 +281,8 @@ pub fn build_plan(
     }
     request.load_kg = Some(load_kg);
     request.seed = Some(seed);
-    request.gains = Some(gains.to_string());
-    request.controller = Some(controller_name(controller).to_owned());
+    request.gains = Some(gains);
+    request.controller = Some(Controller::of(controller));
     let plan = RunPlan {
         configure,
         set_plant: EmulatorCommand::SetPlant {
@@ -311,6 +298,26 @@ pub fn build_plan(
         limits,
     };
     Ok((request, plan))
+}
+
+/// What the run is made from, for its samples CSV's `# run:` line: the
+/// request with its defaults filled in (as [`build_plan`] returns it) and
+/// the plan's telemetry period.
+pub fn run_inputs(request: &RunRequest, plan: &RunPlan) -> RunInputs {
+    let c = &plan.configure;
+    RunInputs {
+        profile: Some(request.profile.clone()),
+        controller: Some(Controller::of(c.controller).as_str().to_owned()),
+        gains: request.gains.map(|g| g.as_str().to_owned()),
+        seed: Some(plan.seed),
+        load_kg: request.load_kg,
+        trajectory: serde_json::to_value(&request.trajectory).ok(),
+        duration_s: Some(plan.duration_s),
+        telemetry_period_us: Some(
+            c.control_period_us
+                .saturating_mul(u32::from(c.telemetry_divider)),
+        ),
+    }
 }
 
 fn check_angle(profile: &BenchProfile, field: &str, lo: f64, hi: f64) -> Result<(), PlanError> {
@@ -506,11 +513,11 @@ fn plan_faults(
         let at_s = within(&at_field, f.at_s, (0.0, duration_s))?;
         match f.fault {
             FaultKind::CorruptFrames { per_million } | FaultKind::DropFrames { per_million }
-                if per_million > 1_000_000 =>
+                if u64::from(per_million) > bounds::PER_MILLION_MAX =>
             {
                 return Err(invalid(
                     format!("faults[{i}].fault.per_million"),
-                    "must be at most 1000000",
+                    format!("must be at most {}", bounds::PER_MILLION_MAX),
                 ));
             }
             FaultKind::StuckValve { index, .. } | FaultKind::LeakingPma { index, .. }
@@ -574,8 +581,8 @@ mod tests {
             build_plan(&catalog(), &PlanOptions::default(), r).expect("valid request");
         assert_eq!(resolved.load_kg, Some(3.0));
         assert_eq!(resolved.seed, Some(1));
-        assert_eq!(resolved.gains.as_deref(), Some("experiment"));
-        assert_eq!(resolved.controller.as_deref(), Some("paper"));
+        assert_eq!(resolved.gains, Some(ankle_profile::GainSet::Experiment));
+        assert_eq!(resolved.controller, Some(Controller::Paper));
         assert_eq!(plan.duration_s, 12.0);
         assert_eq!(plan.configure.pmas_per_side, 4);
         assert_eq!(plan.configure.controller, ControllerKind::Paper);
@@ -589,7 +596,7 @@ mod tests {
         );
         let (resolved, plan) =
             build_plan(&catalog(), &PlanOptions::default(), r).expect("valid request");
-        assert_eq!(resolved.controller.as_deref(), Some("model"));
+        assert_eq!(resolved.controller, Some(Controller::Model));
         assert_eq!(plan.configure.controller, ControllerKind::ModelBased);
         assert_eq!(
             field_of(

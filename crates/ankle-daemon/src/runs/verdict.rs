@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use super::model::{Measurement, MeasurementLimit, RunMetricsView, RunState, Verdict};
+use crate::record::{Measurement, MeasurementLimit, RunMetricsView, RunState, Verdict};
 
 /// Limits the daemon applies unless the profile or the request says otherwise:
 /// a run that lost samples on the way cannot pass (its record is

@@ -11,7 +11,7 @@ use sqlx::Row;
 use utoipa::ToSchema;
 
 use super::{Store, StoreError, now_ms, now_rfc3339, rfc3339_of_ms};
-use crate::runs::model::RunRequest;
+use crate::record::RunRequest;
 
 /// A bench row not renewed for this long is expired: its bench is not
 /// alive, and a run it holds is interrupted by the lab.

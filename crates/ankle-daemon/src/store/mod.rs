@@ -23,6 +23,7 @@
 //! recomputed from the samples it left, and nothing recorded is dropped.
 //! With PostgreSQL a queued run stays queued: it belongs to the lab.
 
+use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -41,11 +42,12 @@ pub(crate) mod testdb;
 #[cfg(test)]
 mod tests;
 
-pub use samples::{SampleRow, SampleWriter};
+pub use samples::SampleWriter;
 pub use schema::Backend;
 
-use crate::runs::model::{
-    Measurement, Run, RunEvent, RunMetricsView, RunPage, RunRequest, RunState, Verdict,
+use crate::record::{
+    Measurement, Run, RunEvent, RunEventKind, RunEventPage, RunEventSummary, RunMetricsView,
+    RunPage, RunRequest, RunState, SUMMARY_LATEST_EVENTS, Verdict,
 };
 
 /// Errors of the record store.
@@ -63,6 +65,9 @@ pub enum StoreError {
     /// A samples file could not be written or parsed.
     #[error("samples csv: {0}")]
     Csv(#[from] csv::Error),
+    /// A samples file could not be written or its header read.
+    #[error("{0}")]
+    Samples(#[from] ankle_analysis::SamplesCsvError),
     /// A stored JSON column could not be (de)serialised.
     #[error("stored json: {0}")]
     Json(#[from] serde_json::Error),
@@ -131,22 +136,7 @@ pub struct RunFiles {
     pub recording: PathBuf,
 }
 
-/// Host time now, RFC 3339 with milliseconds.
-pub fn now_rfc3339() -> String {
-    chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Millis, true)
-}
-
-/// Host time now, milliseconds since the Unix epoch (expiry times).
-pub fn now_ms() -> i64 {
-    chrono::Utc::now().timestamp_millis()
-}
-
-/// RFC 3339 of `ms` since the epoch.
-pub fn rfc3339_of_ms(ms: i64) -> String {
-    chrono::DateTime::from_timestamp_millis(ms)
-        .unwrap_or_default()
-        .to_rfc3339_opts(chrono::SecondsFormat::Millis, true)
-}
+pub use crate::clock::{now_ms, now_rfc3339, rfc3339_of_ms};
 
 /// Attempts of one suite entry at most (the first and two re-queues): a
 /// run that keeps losing its bench ends the suite's entry as failed.
@@ -172,7 +162,7 @@ pub fn default_db_url(data_dir: &Path) -> Result<String, StoreError> {
 }
 
 const RUN_COLUMNS: &str = "id, state, request, created_at, started_at, finished_at, metrics, \
-     measurements, verdict, reason, bench_id, submitted_by, suite_id";
+     measurements, verdict, reason, bench_id, submitted_by, suite_id, events_folded";
 
 impl Store {
     /// Open (or create) the store at `db_url` (see [`default_db_url`]) for
@@ -395,6 +385,58 @@ impl Store {
         Ok(())
     }
 
+    /// Record that `folded` events of run `id` were not stored (beyond its
+    /// bound).
+    pub async fn set_events_folded(&self, id: i64, folded: u64) -> Result<(), StoreError> {
+        sqlx::query("UPDATE runs SET events_folded = $2 WHERE id = $1")
+            .bind(id)
+            .bind(clamp_i64(folded))
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    /// A page of run `id`'s event log, oldest first (`page` from 1); `None`
+    /// when the run does not exist.
+    pub async fn list_events(
+        &self,
+        id: i64,
+        page: u64,
+        per_page: u64,
+    ) -> Result<Option<RunEventPage>, StoreError> {
+        let mut conn = self.pool.acquire().await?;
+        let Some(row) = sqlx::query("SELECT events_folded FROM runs WHERE id = $1")
+            .bind(id)
+            .fetch_optional(&mut *conn)
+            .await?
+        else {
+            return Ok(None);
+        };
+        let folded: i64 = row.try_get(0)?;
+        let total: i64 = sqlx::query("SELECT COUNT(*) FROM run_events WHERE run_id = $1")
+            .bind(id)
+            .fetch_one(&mut *conn)
+            .await?
+            .try_get(0)?;
+        let offset = page.saturating_sub(1).saturating_mul(per_page);
+        let rows = sqlx::query(
+            "SELECT at, bench_time_us, kind, text FROM run_events WHERE run_id = $1
+             ORDER BY id LIMIT $2 OFFSET $3",
+        )
+        .bind(id)
+        .bind(clamp_i64(per_page))
+        .bind(clamp_i64(offset))
+        .fetch_all(&mut *conn)
+        .await?;
+        Ok(Some(RunEventPage {
+            events: rows.iter().map(event_of_row).collect::<Result<_, _>>()?,
+            total: total.max(0) as u64,
+            folded: folded.max(0) as u64,
+            page,
+            per_page,
+        }))
+    }
+
     /// Run `id`, if it exists.
     pub async fn get_run(&self, id: i64) -> Result<Option<Run>, StoreError> {
         let mut conn = self.pool.acquire().await?;
@@ -405,7 +447,7 @@ impl Store {
         match row {
             Some(row) => {
                 let stored = StoredRun::from_row(&row)?;
-                let events = events_on(&mut conn, id).await?;
+                let events = event_summary_on(&mut conn, id, stored.events_folded).await?;
                 Ok(Some(stored.into_run(events)?))
             }
             None => Ok(None),
@@ -450,7 +492,7 @@ impl Store {
         let mut runs = Vec::with_capacity(rows.len());
         for row in rows {
             let stored = StoredRun::from_row(&row)?;
-            let events = events_on(&mut conn, stored.id).await?;
+            let events = event_summary_on(&mut conn, stored.id, stored.events_folded).await?;
             runs.push(stored.into_run(events)?);
         }
         Ok(RunPage {
@@ -591,7 +633,7 @@ impl Store {
                 &RunEvent {
                     at: now_rfc3339(),
                     bench_time_us: None,
-                    kind: "run".into(),
+                    kind: RunEventKind::Run,
                     text: event.to_owned(),
                 },
             )
@@ -618,10 +660,10 @@ fn truncate_partial_row_if_mine(store: &Store, path: &Path) -> Result<(), StoreE
 pub fn metrics_from_samples_at(path: &Path) -> Result<RunMetricsView, StoreError> {
     let mut acc = MetricsAccumulator::default();
     if path.exists() {
-        let mut reader = csv::Reader::from_path(path)?;
-        for row in reader.deserialize::<SampleRow>() {
+        let mut reader = ankle_analysis::samples_csv::reader(std::fs::File::open(path)?);
+        for row in reader.deserialize::<ankle_analysis::SampleRow>() {
             match row {
-                Ok(row) => acc.push(&row.telemetry()),
+                Ok(row) => acc.push_row(&row),
                 // A row cut short by a crash ends the usable data.
                 Err(_) => break,
             }
@@ -675,30 +717,61 @@ pub(crate) async fn append_event_on(
     .bind(id)
     .bind(&event.at)
     .bind(event.bench_time_us.map(clamp_i64))
-    .bind(&event.kind)
+    .bind(event.kind.as_str())
     .bind(&event.text)
     .execute(&mut *conn)
     .await?;
     Ok(())
 }
 
-async fn events_on(conn: &mut AnyConnection, id: i64) -> Result<Vec<RunEvent>, StoreError> {
+fn event_of_row(r: &AnyRow) -> Result<RunEvent, StoreError> {
+    Ok(RunEvent {
+        at: r.try_get(0)?,
+        bench_time_us: r.try_get::<Option<i64>, _>(1)?.map(|t| t.max(0) as u64),
+        kind: event_kind(&r.try_get::<String, _>(2)?)?,
+        text: r.try_get(3)?,
+    })
+}
+
+/// A stored event kind, checked.
+fn event_kind(name: &str) -> Result<RunEventKind, StoreError> {
+    RunEventKind::parse(name).ok_or_else(|| StoreError::Corrupt(format!("event kind {name:?}")))
+}
+
+/// The summary of run `id`'s event log: counts per kind and the latest
+/// [`SUMMARY_LATEST_EVENTS`].
+async fn event_summary_on(
+    conn: &mut AnyConnection,
+    id: i64,
+    folded: i64,
+) -> Result<RunEventSummary, StoreError> {
     let rows = sqlx::query(
-        "SELECT at, bench_time_us, kind, text FROM run_events WHERE run_id = $1 ORDER BY id",
+        "SELECT kind, COUNT(*) FROM run_events WHERE run_id = $1 GROUP BY kind ORDER BY kind",
     )
     .bind(id)
     .fetch_all(&mut *conn)
     .await?;
-    rows.iter()
-        .map(|r| {
-            Ok(RunEvent {
-                at: r.try_get(0)?,
-                bench_time_us: r.try_get::<Option<i64>, _>(1)?.map(|t| t.max(0) as u64),
-                kind: r.try_get(2)?,
-                text: r.try_get(3)?,
-            })
-        })
-        .collect()
+    let mut by_kind = BTreeMap::new();
+    for r in &rows {
+        let n: i64 = r.try_get(1)?;
+        by_kind.insert(event_kind(&r.try_get::<String, _>(0)?)?, n.max(0) as u64);
+    }
+    let rows = sqlx::query(
+        "SELECT at, bench_time_us, kind, text FROM run_events WHERE run_id = $1
+         ORDER BY id DESC LIMIT $2",
+    )
+    .bind(id)
+    .bind(clamp_i64(SUMMARY_LATEST_EVENTS))
+    .fetch_all(&mut *conn)
+    .await?;
+    let mut latest: Vec<RunEvent> = rows.iter().map(event_of_row).collect::<Result<_, _>>()?;
+    latest.reverse();
+    Ok(RunEventSummary {
+        total: by_kind.values().sum(),
+        folded: folded.max(0) as u64,
+        by_kind,
+        latest,
+    })
 }
 
 pub(crate) fn clamp_i64(v: u64) -> i64 {
@@ -719,6 +792,7 @@ struct StoredRun {
     bench_id: Option<String>,
     submitted_by: String,
     suite_id: Option<i64>,
+    events_folded: i64,
 }
 
 impl StoredRun {
@@ -737,10 +811,11 @@ impl StoredRun {
             bench_id: r.try_get(10)?,
             submitted_by: r.try_get(11)?,
             suite_id: r.try_get(12)?,
+            events_folded: r.try_get(13)?,
         })
     }
 
-    fn into_run(self, events: Vec<RunEvent>) -> Result<Run, StoreError> {
+    fn into_run(self, event_summary: RunEventSummary) -> Result<Run, StoreError> {
         let state = RunState::parse(&self.state)
             .ok_or_else(|| StoreError::Corrupt(format!("run state {:?}", self.state)))?;
         let verdict = match self.verdict.as_deref() {
@@ -773,7 +848,7 @@ impl StoredRun {
             bench_id: self.bench_id,
             submitted_by: self.submitted_by,
             suite_id: self.suite_id,
-            events,
+            event_summary,
         })
     }
 }

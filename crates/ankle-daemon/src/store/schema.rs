@@ -57,6 +57,7 @@ impl Backend {
 const MIGRATIONS: &[(i64, &str, &str)] = &[
     (1, "runs", include_str!("../../migrations/0001_runs.sql")),
     (2, "lab", include_str!("../../migrations/0002_lab.sql")),
+    (3, "rows", include_str!("../../migrations/0003_rows.sql")),
 ];
 
 /// The migrator of `backend`: every migration with its id column spelled.

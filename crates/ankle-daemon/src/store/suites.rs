@@ -10,7 +10,7 @@ use sqlx::{AnyConnection, Row};
 use utoipa::ToSchema;
 
 use super::{MAX_ATTEMPTS, NewRun, Store, StoreError, append_event_on, insert_run_on, now_rfc3339};
-use crate::runs::model::{RunEvent, RunMetricsView, RunRequest};
+use crate::record::{RunEvent, RunMetricsView, RunRequest, RunState, Verdict};
 
 /// What a suite does with a run that ends `interrupted`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
@@ -30,6 +30,13 @@ impl OnInterrupt {
             Self::Report => "report",
         }
     }
+
+    /// Parse a stored name.
+    pub fn parse(name: &str) -> Option<Self> {
+        [Self::Requeue, Self::Report]
+            .into_iter()
+            .find(|p| p.as_str() == name)
+    }
 }
 
 /// One entry of a suite as stored, with its current run.
@@ -44,9 +51,9 @@ pub struct StoredEntry {
     /// The run's bench.
     pub bench_id: Option<String>,
     /// The run's state (`None`: the run was deleted by retention).
-    pub state: Option<String>,
+    pub state: Option<RunState>,
     /// The run's verdict.
-    pub verdict: Option<String>,
+    pub verdict: Option<Verdict>,
     /// The run's reason.
     pub reason: Option<String>,
     /// The run's RMSE, degrees.
@@ -61,7 +68,7 @@ pub struct StoredSuite {
     /// Name.
     pub name: String,
     /// Interruption policy.
-    pub on_interrupt: String,
+    pub on_interrupt: OnInterrupt,
     /// Its entries in order.
     pub entries: Vec<StoredEntry>,
 }
@@ -155,8 +162,8 @@ impl Store {
                 run_id: r.try_get(1)?,
                 attempt: r.try_get(2)?,
                 bench_id: r.try_get(3)?,
-                state: r.try_get(4)?,
-                verdict: r.try_get(5)?,
+                state: checked(r.try_get(4)?, RunState::parse, "run state")?,
+                verdict: checked(r.try_get(5)?, Verdict::parse, "verdict")?,
                 reason: r.try_get(6)?,
                 rmse_deg,
             });
@@ -164,10 +171,23 @@ impl Store {
         Ok(Some(StoredSuite {
             id: suite.try_get(0)?,
             name: suite.try_get(1)?,
-            on_interrupt: suite.try_get(2)?,
+            on_interrupt: checked(Some(suite.try_get(2)?), OnInterrupt::parse, "on_interrupt")?
+                .unwrap_or(OnInterrupt::Report),
             entries,
         }))
     }
+}
+
+/// A stored name read back as its type; a name the daemon never writes is
+/// a corrupt record.
+fn checked<T>(
+    stored: Option<String>,
+    parse: fn(&str) -> Option<T>,
+    what: &str,
+) -> Result<Option<T>, StoreError> {
+    stored
+        .map(|name| parse(&name).ok_or_else(|| StoreError::Corrupt(format!("{what} {name:?}"))))
+        .transpose()
 }
 
 /// If run `id` (just recorded `interrupted`) is the current run of an
@@ -214,7 +234,7 @@ pub(super) async fn requeue_on(
     let note = |text: String| RunEvent {
         at: now_rfc3339(),
         bench_time_us: None,
-        kind: "run".into(),
+        kind: crate::record::RunEventKind::Run,
         text,
     };
     append_event_on(

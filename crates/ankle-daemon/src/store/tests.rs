@@ -3,6 +3,7 @@
 use std::fs;
 use std::time::Duration;
 
+use ankle_analysis::{RunInputs, SampleRow};
 use ankle_protocol::Telemetry;
 use sqlx::Row;
 
@@ -10,7 +11,7 @@ use super::lab::{Heartbeat, LeaseReleased, LeaseTaken};
 use super::suites::{NewEntry, OnInterrupt};
 use super::testdb::{test_dbs, with_database};
 use super::*;
-use crate::runs::model::TrajectoryRequest;
+use crate::record::TrajectoryRequest;
 
 fn request() -> RunRequest {
     RunRequest {
@@ -93,9 +94,9 @@ async fn a_running_run_is_interrupted_at_reopen_and_keeps_its_samples() -> anyho
             let store = Store::open(&db.url, dir.path(), "rig-1").await?;
             let id = insert(&store, &request()).await;
             store.set_running(id, &now_rfc3339()).await?;
-            let mut w = SampleWriter::create(&store.samples_path(id))?;
+            let mut w = SampleWriter::create(&store.samples_path(id), &RunInputs::default())?;
             for i in 0..10 {
-                w.write(&SampleRow::new(&telemetry(i), u64::from(i)))?;
+                w.write(&SampleRow::from_telemetry(&telemetry(i)).with_host_rx_us(u64::from(i)))?;
             }
             w.flush()?;
             // A crash in the middle of a row.
@@ -117,7 +118,11 @@ async fn a_running_run_is_interrupted_at_reopen_and_keeps_its_samples() -> anyho
         assert_eq!(run.submitted_by, "anonymous");
         assert_eq!(run.metrics.map(|m| m.analysis.samples), Some(10));
         let text = fs::read_to_string(store.samples_path(id))?;
-        assert_eq!(text.lines().count(), 11, "header and the 10 complete rows");
+        assert_eq!(
+            text.lines().count(),
+            13,
+            "schema and run lines, header and the 10 complete rows"
+        );
         assert_eq!(run.verdict, Some(Verdict::Fail));
         let files = store.run_files(id).await?.expect("files");
         assert_eq!(files.samples, store.samples_path(id));
@@ -141,12 +146,6 @@ async fn queued_runs_end_with_one_bench_and_stay_for_the_lab() -> anyhow::Result
         }
     }
     Ok(())
-}
-
-#[test]
-fn sample_rows_round_trip_to_telemetry() {
-    let t = telemetry(7);
-    assert_eq!(SampleRow::new(&t, 5).telemetry(), t);
 }
 
 #[test]
@@ -200,7 +199,7 @@ async fn retention_deletes_files_and_rows_of_old_finished_runs_only() -> anyhow:
                     &RunEvent {
                         at: now_rfc3339(),
                         bench_time_us: None,
-                        kind: "run".into(),
+                        kind: crate::record::RunEventKind::Run,
                         text: "t".into(),
                     },
                 )
@@ -501,8 +500,8 @@ async fn an_interrupted_suite_run_is_requeued_once_per_attempt_or_reported() -> 
             }
         }
         let suite = store.get_suite(requeue).await?.expect("suite");
-        assert_eq!(suite.entries[0].state.as_deref(), Some("interrupted"));
-        assert_eq!(suite.entries[1].state.as_deref(), Some("queued"));
+        assert_eq!(suite.entries[0].state, Some(RunState::Interrupted));
+        assert_eq!(suite.entries[1].state, Some(RunState::Queued));
         let done = store
             .interrupt(report_runs[0], "bench gone", "test")
             .await?;

@@ -107,6 +107,31 @@ impl<'a> SimulateRequest<'a> {
         }
     }
 
+    /// What the run is made from, for the samples CSV's `# run:` line (the
+    /// trajectory in the shape of the daemon's run request, so a bench run's
+    /// line and this one compare equal).
+    pub fn run_inputs(&self) -> ankle_analysis::RunInputs {
+        let mut trajectory = serde_json::to_value(self.trajectory).ok();
+        if let Some(serde_json::Value::Object(map)) = trajectory.as_mut() {
+            map.insert("duration_s".into(), self.duration_s.into());
+        }
+        let control = &self.profile.control;
+        ankle_analysis::RunInputs {
+            profile: Some(self.profile.name().to_owned()),
+            controller: Some(ankle_profile::controller_name(self.controller()).to_owned()),
+            gains: Some(self.gains.to_string()),
+            seed: Some(self.seed),
+            load_kg: Some(self.load_kg()),
+            trajectory,
+            duration_s: Some(self.duration_s),
+            telemetry_period_us: Some(
+                control
+                    .control_period_us
+                    .saturating_mul(u32::from(control.telemetry_divider)),
+            ),
+        }
+    }
+
     /// Load mass of the run (the plant's), kg.
     pub fn load_kg(&self) -> f64 {
         self.load_kg.unwrap_or(self.profile.ankle.load_mass_kg)
@@ -216,16 +241,8 @@ impl Host {
 
 /// What the plant really did at the instant of a telemetry sample (the
 /// emulator knows more than the bench's sensors: the forces of the paper's
-/// Fig. 8–10 per side).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantTruth {
-    /// Tendon force of side A and B, sum over the recruited PMAs (eq 13, 16), N.
-    pub tendon_force_n: [f64; 2],
-    /// Most force the recruited PMAs of side A and B could give at supply
-    /// pressure, n · F(ε, p_supply) (eq 13, 16, 17): the "theoretical
-    /// maximum output force" of Fig. 8–10, N.
-    pub max_force_n: [f64; 2],
-}
+/// Fig. 8–10 per side) — the plant-truth columns of the samples row.
+pub type PlantTruth = ankle_analysis::PlantTruthColumns;
 
 const SIDES: [ankle_model::Side; 2] = [ankle_model::Side::A, ankle_model::Side::B];
 

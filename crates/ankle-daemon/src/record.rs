@@ -4,6 +4,8 @@
 use std::collections::BTreeMap;
 
 use ankle_analysis::RunMetrics;
+use ankle_profile::GainSet;
+use ankle_protocol::ControllerKind;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -28,6 +30,13 @@ pub mod bounds {
     pub const LEAK_ORIFICE_MM: (f64, f64) = (0.0, 10.0);
     /// Load mass, kg.
     pub const LOAD_KG: (f64, f64) = (0.0, 50.0);
+    /// Most points of a point table.
+    pub const MAX_POINTS: usize = 100_000;
+    /// Largest accepted seed: the OpenAPI document's `int64` range (the
+    /// plant takes any `u64`).
+    pub const MAX_SEED: u64 = i64::MAX as u64;
+    /// Most frames per million of a frame fault.
+    pub const PER_MILLION_MAX: u64 = 1_000_000;
 }
 
 /// `POST /api/v1/runs` body: what to run on the bench.
@@ -41,23 +50,21 @@ pub struct RunRequest {
     pub trajectory: TrajectoryRequest,
     /// Load mass m2, kilograms (default: the profile's load).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.0, maximum = 50.0)]
     pub load_kg: Option<f64>,
     /// Seed of the plant's sensor noise (emulator only; default 1; at most
     /// 2⁶³ − 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0, maximum = 9_223_372_036_854_775_807_i64)]
     pub seed: Option<u64>,
     /// Gain set of the profile: `simulation` or `experiment` (default: the
     /// profile's default gain set).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub gains: Option<String>,
+    #[schema(value_type = Option<String>)]
+    pub gains: Option<GainSet>,
     /// Control law: `paper` (the paper's PID + force matching) or `model`
     /// (model-based feed-forward, docs/model.md §3.5) (default: the profile's
     /// `[control] controller`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = "model")]
-    pub controller: Option<String>,
+    pub controller: Option<Controller>,
     /// Measurement limits by measurement name (see [`MEASUREMENT_NAMES`]);
     /// they override the profile's and the daemon's defaults.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
@@ -69,13 +76,46 @@ pub struct RunRequest {
     /// daemon's bench (SQLite), or the first free bench of the lab serving
     /// `profile` (PostgreSQL).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = "rig-2", min_length = 1, max_length = 128)]
+    #[schema(example = "rig-2")]
     pub bench: Option<String>,
     /// Who submits the run (a bench leased by someone else refuses it);
     /// default `anonymous`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(example = "alice", min_length = 1, max_length = 128)]
+    #[schema(example = "alice")]
     pub submitted_by: Option<String>,
+}
+
+/// A control law, by its name (`ankle_profile::CONTROLLER_NAMES`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Controller {
+    /// The paper's PID + 20 Hz PWM + force-matching recruitment.
+    Paper,
+    /// Model-based feed-forward (docs/model.md §3.5).
+    Model,
+}
+
+impl Controller {
+    /// The firmware's law.
+    pub fn kind(self) -> ControllerKind {
+        match self {
+            Self::Paper => ControllerKind::Paper,
+            Self::Model => ControllerKind::ModelBased,
+        }
+    }
+
+    /// The name of the firmware's law `kind`.
+    pub fn of(kind: ControllerKind) -> Self {
+        match kind {
+            ControllerKind::Paper => Self::Paper,
+            ControllerKind::ModelBased => Self::Model,
+        }
+    }
+
+    /// Its name (`paper`, `model`).
+    pub fn as_str(self) -> &'static str {
+        ankle_profile::controller_name(self.kind())
+    }
 }
 
 /// A reference trajectory, tagged by `kind`. Angles in degrees, times in seconds.
@@ -85,62 +125,46 @@ pub enum TrajectoryRequest {
     /// θd = offset + amplitude · sin(ω t).
     Sine {
         /// Amplitude, degrees.
-        #[schema(minimum = -180.0, maximum = 180.0)]
         amplitude_deg: f64,
         /// Angular frequency ω, rad/s.
-        #[schema(minimum = 0.0, maximum = 1000.0)]
         omega_rad_s: f64,
         /// Offset, degrees.
         #[serde(default)]
-        #[schema(minimum = -180.0, maximum = 180.0)]
         offset_deg: f64,
         /// Run length, seconds.
-        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
     /// θd = from before `at_s`, `to` afterwards.
     Step {
         /// Angle before the step, degrees.
-        #[schema(minimum = -180.0, maximum = 180.0)]
         from_deg: f64,
         /// Angle after the step, degrees.
-        #[schema(minimum = -180.0, maximum = 180.0)]
         to_deg: f64,
         /// Time of the step, seconds.
-        #[schema(minimum = 0.0, maximum = 86400.0)]
         at_s: f64,
         /// Run length, seconds.
-        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
     /// θd moves from `from_deg` towards `to_deg` at `rate_deg_s`, then holds.
     Ramp {
         /// Start angle, degrees.
-        #[schema(minimum = -180.0, maximum = 180.0)]
         from_deg: f64,
         /// End angle, degrees.
-        #[schema(minimum = -180.0, maximum = 180.0)]
         to_deg: f64,
         /// Rate magnitude, degrees per second.
-        #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
         rate_deg_s: f64,
         /// Run length, seconds.
-        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
     /// Linear chirp θd = amplitude · sin(2π (f0 t + (f1 − f0) t² / (2 T))).
     Chirp {
         /// Amplitude, degrees.
-        #[schema(minimum = -180.0, maximum = 180.0)]
         amplitude_deg: f64,
         /// Start frequency, hertz.
-        #[schema(minimum = 0.0, maximum = 500.0)]
         f0_hz: f64,
         /// End frequency (reached at t = duration), hertz.
-        #[schema(minimum = 0.0, maximum = 500.0)]
         f1_hz: f64,
         /// Run length T, seconds.
-        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
     /// Piecewise-linear table of points (sent to the MCU in chunks).
@@ -148,7 +172,6 @@ pub enum TrajectoryRequest {
         /// Vertices, strictly increasing in time.
         points: Vec<PointRequest>,
         /// Run length, seconds (θd holds after the last point).
-        #[schema(minimum = 0.001, maximum = 86400.0)]
         duration_s: f64,
     },
 }
@@ -171,10 +194,8 @@ impl TrajectoryRequest {
 #[serde(deny_unknown_fields)]
 pub struct PointRequest {
     /// Time since start, seconds.
-    #[schema(minimum = 0.0, maximum = 86400.0)]
     pub t_s: f64,
     /// Desired angle, degrees.
-    #[schema(minimum = -180.0, maximum = 180.0)]
     pub angle_deg: f64,
 }
 
@@ -213,7 +234,6 @@ pub const MEASUREMENT_NAMES: &[&str] = &[
 pub struct FaultRequest {
     /// Bench time after start at which to inject it, seconds (0 = before start).
     #[serde(default)]
-    #[schema(minimum = 0.0, maximum = 86400.0)]
     pub at_s: f64,
     /// The fault.
     pub fault: FaultKind,
@@ -236,13 +256,11 @@ pub enum FaultKind {
     /// Flip a bit in this many of every million MCU → host frames.
     CorruptFrames {
         /// Frames per million.
-        #[schema(maximum = 1000000)]
         per_million: u32,
     },
     /// Drop this many of every million MCU → host frames.
     DropFrames {
         /// Frames per million.
-        #[schema(maximum = 1000000)]
         per_million: u32,
     },
     /// Reset the virtual MCU.
@@ -263,7 +281,6 @@ pub enum FaultKind {
         /// PMA index on that side, 0-based.
         index: u8,
         /// Leak orifice diameter, millimetres.
-        #[schema(exclusive_minimum = 0.0, maximum = 10.0)]
         leak_orifice_mm: f64,
     },
     /// Add an offset to the encoder once.
@@ -344,6 +361,13 @@ impl Verdict {
             Self::Fail => "fail",
         }
     }
+
+    /// Parse a stored name.
+    pub fn parse(name: &str) -> Option<Self> {
+        [Self::Pass, Self::Fail]
+            .into_iter()
+            .find(|v| v.as_str() == name)
+    }
 }
 
 /// One measurement of a finished run, with its limits and outcome.
@@ -369,11 +393,14 @@ pub struct RunMetricsView {
     /// The metrics of `ankle-analysis` (`samples`, `rmse_deg`, `err_min_deg`,
     /// `err_max_deg`, `stall_time_s`, `recruitment_histogram`, …), flattened.
     #[serde(flatten)]
-    #[schema(value_type = Object)]
     pub analysis: RunMetrics,
-    /// Frames that failed their CRC or COBS decoding during the run.
+    /// Frames received during the run that failed their CRC, COBS,
+    /// length or payload decoding (each bad frame counts one).
     pub corrupted_frames: u64,
-    /// Samples the MCU produced that never arrived (sequence gaps).
+    /// Frames the MCU sent during the run that never arrived, by the
+    /// link's envelope sequence numbers (every message kind): the numbers
+    /// skipped and not received later. A swapped pair or a duplicate is
+    /// not a drop.
     pub dropped_frames: u64,
     /// Telemetry samples the MCU says it produced during the run (its
     /// end-of-run report; `None` when that report did not arrive).
@@ -383,7 +410,6 @@ pub struct RunMetricsView {
     /// received, distinct samples, duplicates dropped, reordered, late,
     /// missing (against the MCU's own count too), surplus, rate violations.
     #[serde(default)]
-    #[schema(value_type = Object)]
     pub accounting: ankle_analysis::AccountingStats,
 }
 
@@ -406,10 +432,72 @@ pub struct RunEvent {
     /// Bench (MCU) time, microseconds, when known.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bench_time_us: Option<u64>,
-    /// Machine-readable kind: `state`, `fault`, `log`, `operator`, `link`, `run`.
-    pub kind: String,
+    /// What the event is about.
+    pub kind: RunEventKind,
     /// Human-readable text.
     pub text: String,
+}
+
+/// What a run event is about.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, ToSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum RunEventKind {
+    /// The MCU changed state (`State` frame).
+    State,
+    /// The MCU reported a fault, or a fault was injected.
+    Fault,
+    /// A `Log` frame of the MCU.
+    Log,
+    /// The operator asked for something (abort, e-stop).
+    Operator,
+    /// The link went stale, answers again, or was lost.
+    Link,
+    /// The run itself: started, finished, ended by the daemon.
+    Run,
+    /// The MCU broke the protocol (e.g. telemetry faster than configured).
+    Protocol,
+    /// The bench was brought back to a known state after the run.
+    Bench,
+}
+
+impl RunEventKind {
+    /// Every kind.
+    pub const ALL: [Self; 8] = [
+        Self::State,
+        Self::Fault,
+        Self::Log,
+        Self::Operator,
+        Self::Link,
+        Self::Run,
+        Self::Protocol,
+        Self::Bench,
+    ];
+
+    /// Name as stored and sent.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::State => "state",
+            Self::Fault => "fault",
+            Self::Log => "log",
+            Self::Operator => "operator",
+            Self::Link => "link",
+            Self::Run => "run",
+            Self::Protocol => "protocol",
+            Self::Bench => "bench",
+        }
+    }
+
+    /// The kind named `name`, if it is one.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+
+    /// Events a device can produce at will (bounded harder per run).
+    pub fn is_chatty(self) -> bool {
+        matches!(self, Self::Log | Self::Protocol)
+    }
 }
 
 /// A run, as `GET /api/v1/runs/{id}` returns it.
@@ -445,8 +533,50 @@ pub struct Run {
     pub submitted_by: String,
     /// Its suite, if it is part of one.
     pub suite_id: Option<i64>,
-    /// Event log of the run.
+    /// A summary of the run's event log (the log itself, paged:
+    /// `GET /runs/{id}/events`).
+    pub event_summary: RunEventSummary,
+}
+
+/// Most events one run's log keeps ([`MAX_CHATTY_EVENTS`] of them at most
+/// of the kinds a device can flood: `log` and `protocol`); what comes
+/// beyond is counted per kind (`folded`), not stored.
+pub const MAX_RUN_EVENTS: u64 = 1_000;
+/// Most `log` and `protocol` events one run's log keeps.
+pub const MAX_CHATTY_EVENTS: u64 = 200;
+/// Events in [`RunEventSummary::latest`].
+pub const SUMMARY_LATEST_EVENTS: u64 = 10;
+/// Most events per page of `GET /runs/{id}/events`.
+pub const MAX_EVENTS_PER_PAGE: u64 = 500;
+
+/// A small summary of a run's event log.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RunEventSummary {
+    /// Events stored (at most [`MAX_RUN_EVENTS`] plus the folding note).
+    pub total: u64,
+    /// Events of the run that were not stored, beyond the run's bound (a
+    /// device flooding `Log` frames): their count.
+    pub folded: u64,
+    /// Stored events per kind.
+    pub by_kind: BTreeMap<RunEventKind, u64>,
+    /// The last few stored events (at most 10), oldest first.
+    pub latest: Vec<RunEvent>,
+}
+
+/// A page of a run's event log, oldest first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RunEventPage {
+    /// The events of this page.
     pub events: Vec<RunEvent>,
+    /// Events stored.
+    pub total: u64,
+    /// Events of the run not stored, beyond its bound (counted, see
+    /// [`RunEventSummary::folded`]).
+    pub folded: u64,
+    /// Page number, from 1.
+    pub page: u64,
+    /// Events per page.
+    pub per_page: u64,
 }
 
 /// A page of runs, newest first.
