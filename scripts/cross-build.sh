@@ -3,7 +3,7 @@
 # and check that the STM32F103C8 board binary fits its flash and RAM.
 #
 # Toolchain: Debian's packages (rustup cannot add targets or rust-src here):
-# rustc-web + cargo-web (rustc/cargo 1.85 that know thumbv7m-none-eabi),
+# rustc-web + cargo-web (rustc/cargo 1.96 that know thumbv7m-none-eabi),
 # rust-web-src (the core sources -Zbuild-std compiles), lld (ld.lld) and
 # qemu-system-arm (the PIL tests run the firmware under QEMU). Installed
 # with apt-get when missing. RUSTC_BOOTSTRAP=1 allows the -Z flags.
@@ -34,21 +34,9 @@ export CARGO_TARGET_DIR="$PWD/firmware/target"
 CARGO=/usr/bin/cargo
 echo "== cross toolchain: $($RUSTC --version), $($CARGO --version)"
 
-# heapless 0.9.4 with the rustc-1.85 patch (see firmware/.cargo/config.toml).
-vendor=firmware/target/vendor/heapless-0.9.4
-if [ ! -f "$vendor/.patched" ]; then
-    "$CARGO" fetch -q --manifest-path firmware/patches/fetch-heapless/Cargo.toml
-    src=$(ls -d "${CARGO_HOME:-$HOME/.cargo}"/registry/src/*/heapless-0.9.4 | head -n 1)
-    rm -rf "$vendor"
-    mkdir -p "$(dirname "$vendor")"
-    cp -a "$src" "$vendor"
-    patch -s -p1 -d "$vendor" < firmware/patches/heapless-0.9.4-rustc-1.85.patch
-    touch "$vendor/.patched"
-fi
-
 echo "== cargo build --release (firmware/: ankle-pil, ankle-stm32f103)"
 start=$(date +%s)
-(cd firmware && "$CARGO" build --release --ignore-rust-version --locked)
+(cd firmware && "$CARGO" build --release --locked)
 echo "== firmware build took $(( $(date +%s) - start )) s"
 
 bash scripts/firmware-size.sh

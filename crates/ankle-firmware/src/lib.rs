@@ -86,6 +86,7 @@ pub mod pwm;
 pub mod recruitment;
 pub mod safety;
 pub mod trajectory;
+pub mod trig;
 pub mod wire;
 
 #[cfg(any(test, feature = "test-double"))]

@@ -26,7 +26,7 @@
 //! standard deviation of about r σ / √(n_eff · mean φ²) — with a 2 s memory
 //! (n_eff ≈ 2000 samples) and ±20° swings, σ = 2 N gives ≈ 0.01 N·m on
 //! G ≈ 5.5 N·m. Four multiplications, four additions and one division per
-//! period.
+//! period (everything else is computed once, at `new`).
 
 use crate::config::LoadModel;
 use crate::pma::GRAVITY_M_S2;
@@ -40,16 +40,25 @@ pub struct LoadEstimator {
     prior: LoadModel,
     prior_gravity_nm: f32,
     prior_weight: f32,
+    /// w0 · G0, the prior's share of the numerator.
+    prior_term_nm: f32,
     forgetting: f32,
+    /// Bounds of Ĝ: no load and [`MAX_ESTIMATED_LOAD_KG`].
+    gravity_range_nm: (f32, f32),
+    /// d1 / g: Ĵ − J_prior per N·m of Ĝ − G0 (eq 10, module docs).
+    inertia_per_gravity_s2: f32,
     sum_y_phi: f32,
     sum_phi_sq: f32,
     gravity_nm: f32,
+    inertia_kgm2: f32,
 }
 
 impl LoadEstimator {
     /// An estimator starting from the configured load `prior`, with a
     /// memory of `memory_s` (forgetting factor λ = 1 − dt / memory) at the
     /// control period `dt_s`, and the prior worth `prior_weight` samples.
+    /// Everything that does not change during a run (the bounds of Ĝ, d1 / g,
+    /// w0 G0) is computed here, so a period costs one division.
     pub fn new(prior: LoadModel, memory_s: f32, dt_s: f32, prior_weight: f32) -> Self {
         let prior_gravity_nm = gravity_coefficient_nm(&prior);
         let forgetting = if memory_s > dt_s {
@@ -57,14 +66,26 @@ impl LoadEstimator {
         } else {
             0.0
         };
+        let prior_weight = prior_weight.max(1e-3);
+        let with_load = |load_mass_kg| LoadModel {
+            load_mass_kg,
+            ..prior
+        };
         Self {
             prior,
             prior_gravity_nm,
-            prior_weight: prior_weight.max(1e-3),
+            prior_weight,
+            prior_term_nm: prior_weight * prior_gravity_nm,
             forgetting,
+            gravity_range_nm: (
+                gravity_coefficient_nm(&with_load(0.0)),
+                gravity_coefficient_nm(&with_load(MAX_ESTIMATED_LOAD_KG)),
+            ),
+            inertia_per_gravity_s2: prior.sole_distance_m / GRAVITY_M_S2,
             sum_y_phi: 0.0,
             sum_phi_sq: 0.0,
             gravity_nm: prior_gravity_nm,
+            inertia_kgm2: prior.inertia_kgm2,
         }
     }
 
@@ -81,19 +102,20 @@ impl LoadEstimator {
         if !(force_n.is_finite() && angle_deg.is_finite() && velocity_deg_s.is_finite()) {
             return;
         }
-        let phi = libm::sinf(angle_deg.to_radians());
+        let phi = crate::trig::sin(angle_deg.to_radians());
         let y = pulley_radius_m * force_n
-            - self.inertia_kgm2() * desired_accel_deg_s2.to_radians()
+            - self.inertia_kgm2 * desired_accel_deg_s2.to_radians()
             - self.prior.damping_nms_per_rad * velocity_deg_s.to_radians();
         let lambda = self.forgetting;
         self.sum_y_phi = lambda * self.sum_y_phi + y * phi;
         self.sum_phi_sq = lambda * self.sum_phi_sq + phi * phi;
-        let g = (self.sum_y_phi + self.prior_weight * self.prior_gravity_nm)
-            / (self.sum_phi_sq + self.prior_weight);
-        self.gravity_nm = g.clamp(
-            gravity_coefficient_nm(&self.with_load(0.0)),
-            gravity_coefficient_nm(&self.with_load(MAX_ESTIMATED_LOAD_KG)),
-        );
+        let g = (self.sum_y_phi + self.prior_term_nm) / (self.sum_phi_sq + self.prior_weight);
+        let (lo, hi) = self.gravity_range_nm;
+        self.gravity_nm = g.clamp(lo, hi);
+        // Ĵ = J_prior + (m̂2 − m2_prior) d1², m̂2 − m2_prior = (Ĝ − G0) / (g d1).
+        self.inertia_kgm2 = (self.prior.inertia_kgm2
+            + (self.gravity_nm - self.prior_gravity_nm) * self.inertia_per_gravity_s2)
+            .max(self.prior.inertia_kgm2 * 0.1);
     }
 
     /// Ĝ, the gravity torque amplitude ((m1 + 2 m2)/2) g d1 (T_m, defined with eq 10), N·m.
@@ -112,9 +134,12 @@ impl LoadEstimator {
 
     /// Ĵ = J_prior + (m̂2 − m2_prior) d1² (eq 10: the load adds 4 m2 d1² / 4), kg·m².
     pub fn inertia_kgm2(&self) -> f32 {
-        let d1 = self.prior.sole_distance_m;
-        (self.prior.inertia_kgm2 + (self.load_mass_kg() - self.prior.load_mass_kg) * d1 * d1)
-            .max(self.prior.inertia_kgm2 * 0.1)
+        self.inertia_kgm2
+    }
+
+    /// The damping c of the load model (not estimated), N·m·s/rad.
+    pub fn damping_nms_per_rad(&self) -> f32 {
+        self.prior.damping_nms_per_rad
     }
 
     /// The load model with the estimated mass: T_m, J and c for eq 9.
@@ -126,11 +151,19 @@ impl LoadEstimator {
         }
     }
 
-    fn with_load(&self, load_mass_kg: f32) -> LoadModel {
-        LoadModel {
-            load_mass_kg,
-            ..self.prior
-        }
+    /// Eq 9 solved for T with the estimate, τ_d = 0: Ĝ sin θ + Ĵ θ̈d + c θ̇d
+    /// (θ in degrees, rates in deg/s and deg/s²), N·m — what
+    /// `load_model().required_torque_nm(…)` gives, without rebuilding the
+    /// model (no division) and with the control loop's sine ([`crate::trig`]).
+    pub fn required_torque_nm(
+        &self,
+        angle_deg: f32,
+        desired_velocity_deg_s: f32,
+        desired_accel_deg_s2: f32,
+    ) -> f32 {
+        self.gravity_nm * crate::trig::sin(angle_deg.to_radians())
+            + self.inertia_kgm2 * desired_accel_deg_s2.to_radians()
+            + self.prior.damping_nms_per_rad * desired_velocity_deg_s.to_radians()
     }
 }
 

@@ -86,7 +86,8 @@ pub fn holding_duty(pressure_mpa: f32, supply_mpa: f32) -> f32 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoldingDutyTable {
     supply_mpa: f32,
-    step_mpa: f32,
+    /// 1 / the table's pressure step, per MPa (a multiplication per look-up, not a division).
+    inv_step_per_mpa: f32,
     duty: [f32; HOLDING_TABLE_INTERVALS + 1],
 }
 
@@ -100,7 +101,7 @@ impl HoldingDutyTable {
         }
         Self {
             supply_mpa,
-            step_mpa,
+            inv_step_per_mpa: HOLDING_TABLE_INTERVALS as f32 / supply_mpa,
             duty,
         }
     }
@@ -118,7 +119,7 @@ impl HoldingDutyTable {
         if pressure_mpa >= self.supply_mpa {
             return 1.0;
         }
-        let x = pressure_mpa / self.step_mpa;
+        let x = pressure_mpa * self.inv_step_per_mpa;
         let i = (x as usize).min(HOLDING_TABLE_INTERVALS - 1);
         let frac = x - i as f32;
         self.duty[i] + frac * (self.duty[i + 1] - self.duty[i])

@@ -372,7 +372,7 @@ impl Trajectory {
 
 fn sine(amplitude_deg: f32, omega_rad_s: f32, offset_deg: f32, t_s: f32) -> Reference {
     let phase = omega_rad_s * t_s;
-    let (s, c) = (libm::sinf(phase), libm::cosf(phase));
+    let (s, c) = crate::trig::sincos(phase);
     Reference {
         angle_deg: offset_deg + amplitude_deg * s,
         velocity_deg_s: amplitude_deg * omega_rad_s * c,
@@ -402,7 +402,7 @@ fn chirp(amplitude_deg: f32, f0_hz: f32, f1_hz: f32, duration_s: f32, t_s: f32) 
     let phase = 2.0 * PI * (f0_hz * t_s + 0.5 * sweep * t_s * t_s);
     let phase_rate = 2.0 * PI * (f0_hz + sweep * t_s);
     let phase_accel = 2.0 * PI * sweep;
-    let (s, c) = (libm::sinf(phase), libm::cosf(phase));
+    let (s, c) = crate::trig::sincos(phase);
     Reference {
         angle_deg: amplitude_deg * s,
         velocity_deg_s: amplitude_deg * c * phase_rate,

@@ -83,7 +83,7 @@
 //! the same ≈ 2× ratio as the cycle counts above.
 
 use crate::board::{MAX_PMAS_PER_SIDE, Side};
-use crate::config::{ActuatorModel, ControlConfig, LoadModel, ModelTuning};
+use crate::config::{ActuatorModel, ControlConfig, ModelTuning};
 use crate::law::interface::{ControlLaw, LawInput, LawOutput};
 use crate::load_estimator::LoadEstimator;
 use crate::pma::{LoadTorque, PmaForce};
@@ -102,16 +102,229 @@ pub struct Allocation {
     pub saturated: bool,
 }
 
+/// The drive's constants (eq 13, 17, 18) as the law evaluates them every
+/// period, computed once per configuration: reciprocals instead of
+/// divisions, and eq 13's polynomials re-expanded around the pretension
+/// ε0 in u = r θ, so that both sides' a(ε) and b(ε) (ε = ε0 ± u, eq 17)
+/// come from one even and one odd part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive {
+    act: ActuatorModel,
+    tuning: ModelTuning,
+    /// 1 / r, 1/m.
+    inv_radius_per_m: f32,
+    /// r · 1000 · π / 180: u = r θ in mm per degree of θ.
+    mm_per_deg: f32,
+    /// a(ε0 + u) = α0 + α1 u + α2 u².
+    alpha: [f32; 3],
+    /// b(ε0 + u) = β0 + β1 u + … + β4 u⁴.
+    beta: [f32; 5],
+    /// 1 / n for n = 0..=N (index 0 unused: at least one PMA pulls).
+    inv_count: [f32; MAX_PMAS_PER_SIDE as usize + 1],
+    /// Pressure recruitment plans with, MPa.
+    usable_mpa: f32,
+    /// 1 + the recruitment margin.
+    margin_factor: f32,
+}
+
+/// 1 / n (exact constants: the same bits as a division at run time).
+const INV_COUNT: [f32; MAX_PMAS_PER_SIDE as usize + 1] = [1.0, 1.0, 1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0];
+
+/// a(ε) and b(ε) of eq 13 for both sides at one angle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Stretch {
+    a_n_per_mpa: [f32; 2],
+    b_n: [f32; 2],
+}
+
+impl Drive {
+    /// The constants for `act` with the recruitment's `tuning`.
+    pub fn new(act: &ActuatorModel, tuning: &ModelTuning) -> Self {
+        // Taylor coefficients at ε0, in f64 (once per configuration).
+        let e0 = f64::from(act.pretension_mm);
+        let [a0, a1, a2] = act.a.map(f64::from);
+        let [b0, b1, b2, b3, b4] = act.b.map(f64::from);
+        // a(ε) = a2 + a1 ε + a0 ε²; b(ε) = b4 + b3 ε + b2 ε² + b1 ε³ + b0 ε⁴.
+        let alpha = [a2 + e0 * (a1 + e0 * a0), a1 + 2.0 * a0 * e0, a0];
+        let beta = [
+            b4 + e0 * (b3 + e0 * (b2 + e0 * (b1 + e0 * b0))),
+            b3 + e0 * (2.0 * b2 + e0 * (3.0 * b1 + e0 * 4.0 * b0)),
+            b2 + e0 * (3.0 * b1 + e0 * 6.0 * b0),
+            b1 + e0 * 4.0 * b0,
+            b0,
+        ];
+        Self {
+            act: *act,
+            tuning: *tuning,
+            inv_radius_per_m: 1.0 / act.pulley_radius_m,
+            mm_per_deg: act.pulley_radius_m * 1000.0 * core::f32::consts::PI / 180.0,
+            alpha: alpha.map(|c| c as f32),
+            beta: beta.map(|c| c as f32),
+            inv_count: INV_COUNT,
+            usable_mpa: tuning.usable_supply_fraction * act.supply_mpa,
+            margin_factor: 1.0 + tuning.recruit_margin,
+        }
+    }
+
+    /// Whether these are the constants of `act` and `tuning`.
+    fn is_for(&self, act: &ActuatorModel, tuning: &ModelTuning) -> bool {
+        self.act == *act && self.tuning == *tuning
+    }
+
+    /// a(ε) and b(ε) of both sides at θ (eq 13, 17: ε_A = ε0 + u, ε_B = ε0 − u).
+    fn stretch(&self, angle_deg: f32) -> Stretch {
+        let u = self.mm_per_deg * angle_deg;
+        let u2 = u * u;
+        let [a0, a1, a2] = self.alpha;
+        let [b0, b1, b2, b3, b4] = self.beta;
+        let a_even = a0 + a2 * u2;
+        let a_odd = a1 * u;
+        let b_even = b0 + u2 * (b2 + u2 * b4);
+        let b_odd = u * (b1 + u2 * b3);
+        Stretch {
+            a_n_per_mpa: [a_even + a_odd, a_even - a_odd],
+            b_n: [b_even + b_odd, b_even - b_odd],
+        }
+    }
+
+    /// Steps 4–5 of the module docs: the net torque `torque_nm` at angle θ
+    /// (deg) with `counts` PMAs per side and the sides' measured pressures →
+    /// the target pressure of each side.
+    pub fn allocate(
+        &self,
+        torque_nm: f32,
+        angle_deg: f32,
+        counts: [u8; 2],
+        measured_mpa: [f32; 2],
+    ) -> Allocation {
+        let supply_mpa = self.act.supply_mpa;
+        let net_n = torque_nm * self.inv_radius_per_m;
+        let active = if net_n >= 0.0 { Side::A } else { Side::B };
+        let (a, p) = (index(active), index(active.other()));
+        let stretch = self.stretch(angle_deg);
+        let n_pas = f32::from(counts[p]);
+        let n_act = usize::from(counts[a].clamp(1, MAX_PMAS_PER_SIDE));
+        let p_pas = measured_mpa[p].max(0.0);
+        let f_pas = stretch.a_n_per_mpa[p] * p_pas + stretch.b_n[p];
+        let resistance_n = n_pas * if f_pas > 0.0 { f_pas } else { 0.0 };
+        let per_pma_n = (net_n.abs() + resistance_n) * self.inv_count[n_act];
+        let a_act = stretch.a_n_per_mpa[a];
+        let wanted = if a_act <= 0.0 {
+            f32::INFINITY
+        } else {
+            (per_pma_n - stretch.b_n[a]) / a_act
+        };
+        let mut pressure_mpa = [0.0; 2];
+        pressure_mpa[a] = wanted.clamp(0.0, supply_mpa);
+        Allocation {
+            pressure_mpa,
+            active,
+            saturated: wanted > supply_mpa,
+        }
+    }
+
+    /// The fewest PMAs (1..=`max_count`) of each side that give the
+    /// feed-forward torque `torque_nm` against one vented antagonist, with
+    /// the margin at the usable pressure (module docs, recruitment), at the
+    /// stretch of one angle.
+    fn needed_counts(&self, torque_nm: f32, stretch: &Stretch, max_count: u8) -> [u8; 2] {
+        let mut need = [1u8; 2];
+        for side in [Side::A, Side::B] {
+            let pull_n = side.direction() * torque_nm * self.inv_radius_per_m;
+            if pull_n <= 0.0 {
+                continue;
+            }
+            let (s, o) = (index(side), index(side.other()));
+            let b_other = stretch.b_n[o];
+            let resistance_n = if b_other > 0.0 { b_other } else { 0.0 };
+            let demand_n = self.margin_factor * (pull_n + resistance_n);
+            let per_pma = stretch.a_n_per_mpa[s] * self.usable_mpa + stretch.b_n[s];
+            let per_pma_n = if per_pma > 0.0 { per_pma } else { 0.0 };
+            let mut n = 1u8;
+            while n < max_count && f32::from(n) * per_pma_n < demand_n {
+                n += 1;
+            }
+            need[s] = n;
+        }
+        need
+    }
+}
+
+/// One look-ahead point of the next recruitment decision, computed over
+/// four control periods ([`PlanStage`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct PlannedPoint {
+    reference: Reference,
+    torque_nm: f32,
+    stretch: Stretch,
+}
+
+/// What the recruitment planner does in one control period.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PlanStage {
+    /// θd and its rates at the point.
+    Reference,
+    /// The feed-forward torque there, with the load estimated now.
+    Torque,
+    /// a(ε) and b(ε) of both sides there.
+    Stretch,
+    /// The count each side needs there (folded into the plan's maximum).
+    Count,
+}
+
+/// Control periods one planned point takes (one per [`PlanStage`]).
+const STAGES_PER_POINT: u32 = 4;
+
+/// The next decision's look-ahead, spread over the last periods of the PWM
+/// period before it (module docs, "Cost").
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RecruitPlan {
+    point: PlannedPoint,
+    /// Points fully counted so far.
+    done: u8,
+    /// The largest count each side needs over the counted points.
+    need: [u8; 2],
+}
+
+impl RecruitPlan {
+    const EMPTY: Self = Self {
+        point: PlannedPoint {
+            reference: Reference {
+                angle_deg: 0.0,
+                velocity_deg_s: 0.0,
+                accel_deg_s2: 0.0,
+            },
+            torque_nm: 0.0,
+            stretch: Stretch {
+                a_n_per_mpa: [0.0; 2],
+                b_n: [0.0; 2],
+            },
+        },
+        done: 0,
+        need: [1, 1],
+    };
+}
+
 /// The model-based law (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelLaw {
     tuning: ModelTuning,
     holding: HoldingDutyTable,
+    drive: Drive,
+    /// The estimator as a run starts (kept: a run's reset copies it).
+    initial_estimator: LoadEstimator,
+    /// The load model and control period `initial_estimator` was made for.
+    estimator_for: (crate::config::LoadModel, u32),
     estimator: LoadEstimator,
     integral_nm: f32,
     counts: [u8; 2],
     recruited_once: bool,
     last_torque_nm: f32,
+    /// Control periods per PWM period (the PWM generator's count).
+    periods_per_pwm: u32,
+    /// Control periods since the last PWM period start.
+    phase: u32,
+    plan: RecruitPlan,
 }
 
 fn index(side: Side) -> usize {
@@ -132,20 +345,46 @@ impl ModelLaw {
     }
 
     fn with_table(config: &ControlConfig, tuning: ModelTuning, holding: HoldingDutyTable) -> Self {
-        let n = fixed_count(config.mode).unwrap_or(1);
-        Self {
-            tuning,
+        let estimator = LoadEstimator::new(
+            config.load_model,
+            tuning.estimator_memory_s,
+            config.control_period_s(),
+            tuning.estimator_prior_weight,
+        );
+        Self::with_constants(
+            config,
             holding,
-            estimator: LoadEstimator::new(
-                config.load_model,
-                tuning.estimator_memory_s,
-                config.control_period_s(),
-                tuning.estimator_prior_weight,
-            ),
+            Drive::new(&config.actuator, &tuning),
+            estimator,
+        )
+    }
+
+    /// A fresh law from constants already computed for `config`.
+    fn with_constants(
+        config: &ControlConfig,
+        holding: HoldingDutyTable,
+        drive: Drive,
+        estimator: LoadEstimator,
+    ) -> Self {
+        let n = fixed_count(config.mode).unwrap_or(1);
+        let periods_per_pwm = config
+            .pwm_period_us
+            .div_ceil(config.control_period_us.max(1))
+            .max(1);
+        Self {
+            tuning: drive.tuning,
+            holding,
+            drive,
+            initial_estimator: estimator,
+            estimator_for: (config.load_model, config.control_period_us),
+            estimator,
             integral_nm: 0.0,
             counts: [n, n],
             recruited_once: false,
             last_torque_nm: 0.0,
+            periods_per_pwm,
+            phase: 0,
+            plan: RecruitPlan::EMPTY,
         }
     }
 
@@ -187,33 +426,118 @@ impl ModelLaw {
         input.trajectory.reference(input.t_s + ahead_s)
     }
 
-    fn recruit(&mut self, input: &LawInput<'_>, load: &LoadModel) {
-        let cfg = input.config;
-        if let Some(n) = fixed_count(cfg.mode) {
-            self.counts = [n, n];
+    /// Look-ahead points of one decision (the recruitment window's samples + 1).
+    fn points(&self) -> u32 {
+        u32::from(self.tuning.recruit_samples.max(1)) + 1
+    }
+
+    /// Offset of point `j` in the recruitment window, s.
+    fn window_offset_s(&self, j: u32) -> f32 {
+        let samples = self.tuning.recruit_samples.max(1);
+        self.tuning.recruit_horizon_s * j as f32 / f32::from(samples)
+    }
+
+    /// The phase (periods since the PWM period start) at which planning the
+    /// next decision begins: one stage per period, in the PWM period's last
+    /// periods. `None` when the PWM period is too short for that (the
+    /// decision then samples the whole window itself, in one period).
+    fn plan_start_phase(&self) -> Option<u32> {
+        let stages = STAGES_PER_POINT * self.points();
+        (self.periods_per_pwm > stages).then(|| self.periods_per_pwm - stages)
+    }
+
+    /// One stage of the plan for the next decision (if this period has one).
+    fn plan_step(&mut self, input: &LawInput<'_>, max_count: u8) {
+        let Some(start) = self.plan_start_phase() else {
+            return;
+        };
+        if self.phase < start {
             return;
         }
-        let max_count = cfg.pmas_per_side.clamp(1, MAX_PMAS_PER_SIDE);
-        let samples = self.tuning.recruit_samples.max(1);
-        let mut need = [1u8; 2];
-        for j in 0..=samples {
-            let ahead_s = self.tuning.recruit_horizon_s * f32::from(j) / f32::from(samples);
-            let reference = Self::reference_ahead(input, ahead_s);
-            let torque_nm = feedforward_torque_nm(load, &reference);
-            for side in [Side::A, Side::B] {
-                let n = needed_count(
-                    &cfg.actuator,
-                    side,
-                    torque_nm,
-                    reference.angle_deg,
-                    &self.tuning,
-                    max_count,
+        let k = self.phase - start;
+        let (j, stage) = (
+            k / STAGES_PER_POINT,
+            match k % STAGES_PER_POINT {
+                0 => PlanStage::Reference,
+                1 => PlanStage::Torque,
+                2 => PlanStage::Stretch,
+                _ => PlanStage::Count,
+            },
+        );
+        if j >= self.points() || u32::from(self.plan.done) != j {
+            return;
+        }
+        let mut point = self.plan.point;
+        match stage {
+            PlanStage::Reference => {
+                // The decision is `periods_per_pwm − phase` periods from now.
+                let to_decision_s =
+                    (self.periods_per_pwm - self.phase) as f32 * input.config.control_period_s();
+                point.reference =
+                    Self::reference_ahead(input, to_decision_s + self.window_offset_s(j));
+            }
+            PlanStage::Torque => {
+                let r = point.reference;
+                point.torque_nm = self.estimator.required_torque_nm(
+                    r.angle_deg,
+                    r.velocity_deg_s,
+                    r.accel_deg_s2,
                 );
-                need[index(side)] = need[index(side)].max(n);
+            }
+            PlanStage::Stretch => point.stretch = self.drive.stretch(point.reference.angle_deg),
+            PlanStage::Count => {
+                let need = self
+                    .drive
+                    .needed_counts(point.torque_nm, &point.stretch, max_count);
+                for (plan, n) in self.plan.need.iter_mut().zip(need) {
+                    *plan = (*plan).max(n);
+                }
+                self.plan.done += 1;
             }
         }
+        self.plan.point = point;
+    }
+
+    /// The need of the whole window sampled now, in one period (when the
+    /// plan is not complete: a PWM period too short to plan in, or a
+    /// decision the planning periods did not precede).
+    fn need_now(&self, input: &LawInput<'_>, max_count: u8) -> [u8; 2] {
+        let mut need = [1u8; 2];
+        for j in 0..self.points() {
+            let reference = Self::reference_ahead(input, self.window_offset_s(j));
+            let torque_nm = self.estimator.required_torque_nm(
+                reference.angle_deg,
+                reference.velocity_deg_s,
+                reference.accel_deg_s2,
+            );
+            let stretch = self.drive.stretch(reference.angle_deg);
+            let n = self.drive.needed_counts(torque_nm, &stretch, max_count);
+            for (need, n) in need.iter_mut().zip(n) {
+                *need = (*need).max(n);
+            }
+        }
+        need
+    }
+
+    /// The recruitment decision at a PWM period start (module docs). The
+    /// first PWM period of a run keeps the initial one PMA a side (a run
+    /// starts from rest) while the next decision is planned.
+    fn recruit(&mut self, input: &LawInput<'_>, max_count: u8) {
+        if !self.recruited_once {
+            self.recruited_once = true;
+            self.plan = RecruitPlan::EMPTY;
+            return;
+        }
+        let planned =
+            self.plan_start_phase().is_some() && u32::from(self.plan.done) == self.points();
+        let need = if planned {
+            self.plan.need
+        } else {
+            self.need_now(input, max_count)
+        };
+        self.plan = RecruitPlan::EMPTY;
         for (count, need) in self.counts.iter_mut().zip(need) {
-            *count = if need > *count || !self.recruited_once {
+            *count = if need > *count {
                 need
             } else if need < *count {
                 *count - 1
@@ -221,7 +545,6 @@ impl ModelLaw {
                 *count
             };
         }
-        self.recruited_once = true;
     }
 
     fn duty(&self, target_mpa: f32, measured_mpa: f32) -> f32 {
@@ -235,7 +558,7 @@ impl ModelLaw {
 
 /// Eq 9 solved for the drive torque with τ_d = 0 along a reference:
 /// T_ff = T_m(θd) + J θ̈d + c θ̇d, N·m (`load` gives G, J and c).
-pub fn feedforward_torque_nm(load: &LoadModel, reference: &Reference) -> f32 {
+pub fn feedforward_torque_nm(load: &crate::config::LoadModel, reference: &Reference) -> f32 {
     load.required_torque_nm(
         reference.angle_deg,
         reference.velocity_deg_s,
@@ -255,9 +578,7 @@ pub fn pressure_for_force_mpa(act: &ActuatorModel, contraction_mm: f32, force_n:
     (force_n - act.b_n(contraction_mm)) / a
 }
 
-/// Steps 4–5 of the module docs: the net torque `torque_nm` at angle θ
-/// (deg) with `counts` PMAs per side and the sides' measured pressures →
-/// the target pressure of each side.
+/// [`Drive::allocate`] for `act` (builds the constants: for tests and tools).
 pub fn allocate(
     act: &ActuatorModel,
     torque_nm: f32,
@@ -265,25 +586,7 @@ pub fn allocate(
     counts: [u8; 2],
     measured_mpa: [f32; 2],
 ) -> Allocation {
-    let net_n = torque_nm / act.pulley_radius_m;
-    let active = if net_n >= 0.0 { Side::A } else { Side::B };
-    let passive = active.other();
-    let n_pas = f32::from(counts[index(passive)]);
-    let n_act = f32::from(counts[index(active)].max(1));
-    let resistance_n = n_pas
-        * act.force_n(
-            act.contraction_mm(passive, angle_deg),
-            measured_mpa[index(passive)].max(0.0),
-        );
-    let per_pma_n = (net_n.abs() + resistance_n) / n_act;
-    let wanted = pressure_for_force_mpa(act, act.contraction_mm(active, angle_deg), per_pma_n);
-    let mut pressure_mpa = [0.0; 2];
-    pressure_mpa[index(active)] = wanted.clamp(0.0, act.supply_mpa);
-    Allocation {
-        pressure_mpa,
-        active,
-        saturated: wanted > act.supply_mpa,
-    }
+    Drive::new(act, &ModelTuning::DEFAULT).allocate(torque_nm, angle_deg, counts, measured_mpa)
 }
 
 /// The fewest PMAs (1..=`max_count`) of `side` that give the feed-forward
@@ -297,21 +600,8 @@ pub fn needed_count(
     tuning: &ModelTuning,
     max_count: u8,
 ) -> u8 {
-    let pull_n = side.direction() * torque_nm / act.pulley_radius_m;
-    if pull_n <= 0.0 {
-        return 1;
-    }
-    let resistance_n = act.force_n(act.contraction_mm(side.other(), angle_deg), 0.0);
-    let demand_n = (1.0 + tuning.recruit_margin) * (pull_n + resistance_n);
-    let per_pma_n = act.force_n(
-        act.contraction_mm(side, angle_deg),
-        tuning.usable_supply_fraction * act.supply_mpa,
-    );
-    let mut n = 1u8;
-    while n < max_count && f32::from(n) * per_pma_n < demand_n {
-        n += 1;
-    }
-    n
+    let drive = Drive::new(act, tuning);
+    drive.needed_counts(torque_nm, &drive.stretch(angle_deg), max_count)[index(side)]
 }
 
 fn permille(duty: f32) -> u16 {
@@ -326,13 +616,22 @@ fn permille(duty: f32) -> u16 {
 }
 
 impl ControlLaw for ModelLaw {
+    /// At the start of every run: the constants (holding-duty table, drive,
+    /// estimator prior) are kept when the configuration they were made for
+    /// is the one in force, so a run's first period only copies them.
     fn reset(&mut self, config: &ControlConfig) {
         let holding = if self.holding.supply_mpa() == config.actuator.supply_mpa {
             self.holding
         } else {
             HoldingDutyTable::new(config.actuator.supply_mpa)
         };
-        *self = Self::with_table(config, config.model_tuning, holding);
+        let same_constants = self.drive.is_for(&config.actuator, &config.model_tuning)
+            && self.estimator_for == (config.load_model, config.control_period_us);
+        *self = if same_constants {
+            Self::with_constants(config, holding, self.drive, self.initial_estimator)
+        } else {
+            Self::with_table(config, config.model_tuning, holding)
+        };
     }
 
     fn update(&mut self, input: &LawInput<'_>) -> LawOutput {
@@ -345,22 +644,41 @@ impl ControlLaw for ModelLaw {
             input.reference.accel_deg_s2,
             act.pulley_radius_m,
         );
-        let load = self.estimator.load_model();
-        if input.pwm_period_start || !self.recruited_once {
-            self.recruit(input, &load);
+        if input.pwm_period_start {
+            self.phase = 0;
         }
+        match fixed_count(cfg.mode) {
+            Some(n) => {
+                self.counts = [n, n];
+                self.recruited_once = true;
+            }
+            None => {
+                let max_count = cfg.pmas_per_side.clamp(1, MAX_PMAS_PER_SIDE);
+                if input.pwm_period_start || !self.recruited_once {
+                    self.recruit(input, max_count);
+                } else {
+                    self.plan_step(input, max_count);
+                }
+            }
+        }
+        self.phase = self.phase.saturating_add(1);
         let t = &self.tuning;
         let lead = Self::reference_ahead(input, t.pressure_lead_s);
         let error_deg = input.error_deg();
         let rate_error_deg_s = input.reference.velocity_deg_s - input.velocity_deg_s;
-        let torque_nm = feedforward_torque_nm(&load, &lead)
-            + t.kp_nm_per_deg * error_deg
+        let torque_nm = self.estimator.required_torque_nm(
+            lead.angle_deg,
+            lead.velocity_deg_s,
+            lead.accel_deg_s2,
+        ) + t.kp_nm_per_deg * error_deg
             + t.kd_nm_s_per_deg * rate_error_deg_s
             + self.integral_nm;
         self.last_torque_nm = torque_nm;
         let predicted_angle_deg = input.angle_deg + (lead.angle_deg - input.reference.angle_deg);
         let measured = [input.pressure_a_mpa, input.pressure_b_mpa];
-        let alloc = allocate(act, torque_nm, predicted_angle_deg, self.counts, measured);
+        let alloc = self
+            .drive
+            .allocate(torque_nm, predicted_angle_deg, self.counts, measured);
         // Anti-windup: no integration that pushes a saturated side further.
         let pushes_saturated = alloc.saturated && error_deg * alloc.active.direction() > 0.0;
         if !pushes_saturated {
