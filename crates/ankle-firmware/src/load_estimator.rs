@@ -51,7 +51,14 @@ pub struct LoadEstimator {
     sum_phi_sq: f32,
     gravity_nm: f32,
     inertia_kgm2: f32,
+    /// Ĵ · π / 180: the inertia torque per deg/s² of θ̈, N·m·s².
+    inertia_nms2_per_deg: f32,
+    /// c · π / 180: the damping torque per deg/s of θ̇, N·m·s.
+    damping_nms_per_deg: f32,
 }
+
+/// Radians per degree.
+const RAD_PER_DEG: f32 = core::f32::consts::PI / 180.0;
 
 impl LoadEstimator {
     /// An estimator starting from the configured load `prior`, with a
@@ -86,6 +93,8 @@ impl LoadEstimator {
             sum_phi_sq: 0.0,
             gravity_nm: prior_gravity_nm,
             inertia_kgm2: prior.inertia_kgm2,
+            inertia_nms2_per_deg: prior.inertia_kgm2 * RAD_PER_DEG,
+            damping_nms_per_deg: prior.damping_nms_per_rad * RAD_PER_DEG,
         }
     }
 
@@ -104,8 +113,8 @@ impl LoadEstimator {
         }
         let phi = crate::trig::sin(angle_deg.to_radians());
         let y = pulley_radius_m * force_n
-            - self.inertia_kgm2 * desired_accel_deg_s2.to_radians()
-            - self.prior.damping_nms_per_rad * velocity_deg_s.to_radians();
+            - self.inertia_nms2_per_deg * desired_accel_deg_s2
+            - self.damping_nms_per_deg * velocity_deg_s;
         let lambda = self.forgetting;
         self.sum_y_phi = lambda * self.sum_y_phi + y * phi;
         self.sum_phi_sq = lambda * self.sum_phi_sq + phi * phi;
@@ -116,6 +125,7 @@ impl LoadEstimator {
         self.inertia_kgm2 = (self.prior.inertia_kgm2
             + (self.gravity_nm - self.prior_gravity_nm) * self.inertia_per_gravity_s2)
             .max(self.prior.inertia_kgm2 * 0.1);
+        self.inertia_nms2_per_deg = self.inertia_kgm2 * RAD_PER_DEG;
     }
 
     /// Ĝ, the gravity torque amplitude ((m1 + 2 m2)/2) g d1 (T_m, defined with eq 10), N·m.
@@ -162,8 +172,8 @@ impl LoadEstimator {
         desired_accel_deg_s2: f32,
     ) -> f32 {
         self.gravity_nm * crate::trig::sin(angle_deg.to_radians())
-            + self.inertia_kgm2 * desired_accel_deg_s2.to_radians()
-            + self.prior.damping_nms_per_rad * desired_velocity_deg_s.to_radians()
+            + self.inertia_nms2_per_deg * desired_accel_deg_s2
+            + self.damping_nms_per_deg * desired_velocity_deg_s
     }
 }
 

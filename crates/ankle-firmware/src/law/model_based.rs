@@ -322,6 +322,10 @@ pub struct ModelLaw {
     last_torque_nm: f32,
     /// Control periods per PWM period (the PWM generator's count).
     periods_per_pwm: u32,
+    /// The control period, s.
+    dt_s: f32,
+    /// Spacing of the recruitment window's points, s.
+    window_step_s: f32,
     /// Control periods since the last PWM period start.
     phase: u32,
     plan: RecruitPlan,
@@ -383,6 +387,9 @@ impl ModelLaw {
             recruited_once: false,
             last_torque_nm: 0.0,
             periods_per_pwm,
+            dt_s: config.control_period_s(),
+            window_step_s: drive.tuning.recruit_horizon_s
+                / f32::from(drive.tuning.recruit_samples.max(1)),
             phase: 0,
             plan: RecruitPlan::EMPTY,
         }
@@ -433,8 +440,7 @@ impl ModelLaw {
 
     /// Offset of point `j` in the recruitment window, s.
     fn window_offset_s(&self, j: u32) -> f32 {
-        let samples = self.tuning.recruit_samples.max(1);
-        self.tuning.recruit_horizon_s * j as f32 / f32::from(samples)
+        self.window_step_s * j as f32
     }
 
     /// The phase (periods since the PWM period start) at which planning the
@@ -471,8 +477,7 @@ impl ModelLaw {
         match stage {
             PlanStage::Reference => {
                 // The decision is `periods_per_pwm − phase` periods from now.
-                let to_decision_s =
-                    (self.periods_per_pwm - self.phase) as f32 * input.config.control_period_s();
+                let to_decision_s = (self.periods_per_pwm - self.phase) as f32 * self.dt_s;
                 point.reference =
                     Self::reference_ahead(input, to_decision_s + self.window_offset_s(j));
             }
@@ -682,13 +687,16 @@ impl ControlLaw for ModelLaw {
         // Anti-windup: no integration that pushes a saturated side further.
         let pushes_saturated = alloc.saturated && error_deg * alloc.active.direction() > 0.0;
         if !pushes_saturated {
-            let dt_s = cfg.control_period_s();
-            self.integral_nm = (self.integral_nm + t.ki_nm_per_deg_s * error_deg * dt_s)
+            self.integral_nm = (self.integral_nm + t.ki_nm_per_deg_s * error_deg * self.dt_s)
                 .clamp(-t.integral_limit_nm, t.integral_limit_nm);
         }
+        // Only the active side has a target; the other is vented (duty 0).
+        let a = index(alloc.active);
+        let mut duty_permille = [0u16; 2];
+        duty_permille[a] = permille(self.duty(alloc.pressure_mpa[a], measured[a]));
         LawOutput {
-            duty_a_permille: permille(self.duty(alloc.pressure_mpa[0], measured[0])),
-            duty_b_permille: permille(self.duty(alloc.pressure_mpa[1], measured[1])),
+            duty_a_permille: duty_permille[0],
+            duty_b_permille: duty_permille[1],
             recruited_a: self.counts[0],
             recruited_b: self.counts[1],
             saturated: alloc.saturated,
