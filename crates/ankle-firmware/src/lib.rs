@@ -85,6 +85,7 @@ pub mod pneumatics;
 pub mod pwm;
 pub mod recruitment;
 pub mod safety;
+pub mod step_cost;
 pub mod trajectory;
 pub mod trig;
 pub mod wire;

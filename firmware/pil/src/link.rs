@@ -234,16 +234,11 @@ impl Outbox for Sink<'_> {
     /// as the plant summed them up: e.g.
     /// `step instructions ctl 8195/9820/9895 rec 11465/13100/13135`.
     fn end_of_run_log(&mut self) -> Option<heapless::String<{ ankle_protocol::LOG_TEXT_LEN }>> {
-        use core::fmt::Write as _;
         let r = self.run_report.take()?;
-        let (c, k) = (r.control, r.recruitment);
-        let mut text = heapless::String::new();
-        // A line longer than the Log's capacity is cut (six-digit counts).
-        let _ = write!(
-            text,
-            "step instructions ctl {}/{}/{} rec {}/{}/{}",
-            c.median, c.p99, c.max, k.median, k.p99, k.max
-        );
-        Some(text)
+        Some(ankle_firmware::step_cost::end_of_run_line(
+            "instructions",
+            &r.control,
+            &r.recruitment,
+        ))
     }
 }

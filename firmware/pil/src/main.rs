@@ -188,13 +188,11 @@ impl Pil {
             valves: (0, 0),
             recruited: (0, 0),
         };
-        let kind = if !self.mcu.run_in_progress() {
-            PeriodKind::Idle
-        } else if self.run_periods % self.pwm_ratio() == 0 {
-            PeriodKind::Recruitment
-        } else {
-            PeriodKind::Control
-        };
+        let kind = ankle_firmware::step_cost::period_kind(
+            self.mcu.run_in_progress(),
+            self.run_periods,
+            self.pwm_ratio(),
+        );
         let now = board.readings.bench_time_us - self.epoch_bench_us;
         let mut sink = self.out.sink(&mut self.plant, now, self.last_heartbeat_mcu_us);
         let t0 = hw::cycle_counter_now();

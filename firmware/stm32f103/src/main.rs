@@ -31,7 +31,9 @@ mod hw;
 
 use core::cell::RefCell;
 
+use ankle_firmware::step_cost::{RunStepCosts, end_of_run_line, period_kind};
 use ankle_firmware::wire::{Dispatch, Identity, Mcu, Outbox};
+use ankle_protocol::plant_link::PeriodKind;
 use ankle_protocol::{
     Envelope, ErrorCode, HostToMcu, MAX_FRAME_LEN, McuDecoder, McuToHost, encode_frame,
 };
@@ -70,18 +72,39 @@ type Frame = heapless::Vec<u8, MAX_FRAME_LEN>;
 /// sample-sequence gap) when the link cannot carry it.
 type TxQueue = Channel<NoopRawMutex, Frame, TX_QUEUE_FRAMES>;
 
-/// The MCU's messages into the transmit queue.
-struct QueueOut<'a>(&'a TxQueue);
+/// The MCU's messages into the transmit queue; at the end of a run, the
+/// DWT cycles its control steps took (median / p99 / max per kind of
+/// period), as an `Info` `Log` (`step cycles ctl …/…/… rec …/…/…`).
+struct QueueOut<'a> {
+    queue: &'a TxQueue,
+    costs: &'a RefCell<RunStepCosts>,
+}
 
 impl Outbox for QueueOut<'_> {
     fn send(&mut self, envelope: Envelope<McuToHost>) {
         let mut buf = [0u8; MAX_FRAME_LEN];
         if let Ok(frame) = encode_frame(&envelope, &mut buf) {
             if let Ok(frame) = Frame::from_slice(frame) {
-                let _ = self.0.try_send(frame);
+                let _ = self.queue.try_send(frame);
             }
         }
     }
+
+    fn end_of_run_log(&mut self) -> Option<heapless::String<{ ankle_protocol::LOG_TEXT_LEN }>> {
+        let costs = self.costs.borrow();
+        Some(end_of_run_line(
+            "cycles",
+            &costs.control.summary(),
+            &costs.recruitment.summary(),
+        ))
+    }
+}
+
+/// Control periods per PWM period in force (the recruitment period), 50 by default.
+fn pwm_ratio(mcu: &Mcu) -> u32 {
+    mcu.controller()
+        .config()
+        .map_or(50, |c| (c.pwm_period_us / c.control_period_us.max(1)).max(1))
 }
 
 fn rcc_config() -> embassy_stm32::Config {
@@ -126,6 +149,9 @@ async fn main(_spawner: Spawner) {
     core::mem::forget(estop_pin);
     let mut cp = cortex_m::Peripherals::take().unwrap_or_else(|| panic!());
     hw::estop_init(&mut cp.NVIC);
+    // DWT's cycle counter times every control step (`step cycles` at the end of a run).
+    cp.DCB.enable_trace();
+    cp.DWT.enable_cycle_counter();
 
     // Sensors.
     let adc = embassy_stm32::adc::Adc::new(p.ADC1);
@@ -162,9 +188,17 @@ async fn main(_spawner: Spawner) {
 
     let mcu = RefCell::new(Mcu::new(IDENTITY));
     let queue = TxQueue::new();
+    // 4 KiB: one 2 KiB histogram per kind of period.
+    let costs = RefCell::new(RunStepCosts::new());
+    let out = || QueueOut {
+        queue: &queue,
+        costs: &costs,
+    };
 
     let control = async {
         let mut ticker = Ticker::every(Duration::from_micros(1_000));
+        let mut was_running = false;
+        let mut run_periods = 0u32;
         loop {
             ticker.next().await;
             watchdog.pet();
@@ -174,9 +208,23 @@ async fn main(_spawner: Spawner) {
             {
                 // The hardware already closed the valves; the core records it.
                 let now = embassy_time::Instant::now().as_micros();
-                let _ = mcu.handle(0, &HostToMcu::EStop, now, &mut QueueOut(&queue));
+                let _ = mcu.handle(0, &HostToMcu::EStop, now, &mut out());
             }
-            mcu.step(&mut board, &mut QueueOut(&queue));
+            let running = mcu.run_in_progress();
+            if running && !was_running {
+                costs.borrow_mut().clear();
+                run_periods = 0;
+            }
+            was_running = running;
+            let kind = period_kind(running, run_periods, pwm_ratio(&mcu));
+            let t0 = cortex_m::peripheral::DWT::cycle_count();
+            mcu.step(&mut board, &mut out());
+            let cycles = cortex_m::peripheral::DWT::cycle_count().wrapping_sub(t0);
+            // The step that ends the run reports the others: not itself.
+            if kind != PeriodKind::Idle && mcu.run_in_progress() {
+                costs.borrow_mut().record(kind, cycles);
+                run_periods = run_periods.wrapping_add(1);
+            }
         }
     };
     let receive = async {
@@ -192,7 +240,7 @@ async fn main(_spawner: Spawner) {
                 };
                 let now = embassy_time::Instant::now().as_micros();
                 let mut mcu = mcu.borrow_mut();
-                let mut out = QueueOut(&queue);
+                let mut out = out();
                 if matches!(envelope.msg, HostToMcu::EStopReset) && !hw::estop_release() {
                     // The contact is still open: the latch stays.
                     mcu.answer(envelope.seq, Err(ErrorCode::EStopLatched), &mut out);
