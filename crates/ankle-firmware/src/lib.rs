@@ -55,18 +55,29 @@
 //!
 //! | law | control periods: median / p99 / max | recruitment periods: median / p99 / max |
 //! |---|---|---|
-//! | paper | 8 195 / 9 820 / 9 895 | 11 465 / 13 100 / 13 135 |
-//! | model-based | 22 025 / 25 240 / 25 340 | 47 150 / 55 155 / 55 300 |
+//! | paper, before (c50362c) | 8 195 / 9 820 / 9 895 | 11 465 / 13 100 / 13 135 |
+//! | model-based, before | 22 025 / 25 240 / 25 340 | 47 150 / 55 155 / 55 300 |
 //!
-//! Instructions are not cycles: at 1.2–1.5 cycles per instruction (two
-//! flash wait states at 72 MHz) the paper law's worst period is ≈ 16–20 k
-//! cycles (< 28 % of the period), the model-based law's worst recruitment
-//! period ≈ 66–83 k — **it may overrun the 1 ms period on a real F103** (the
-//! earlier hand count said < 37 000 cycles). Flash / RAM of the board
-//! binary (`scripts/firmware-size.sh`): 47.6 KiB flash (74 %), 6.0 KiB static
-//! RAM; the [`Controller`] is ≈ 2.7 KiB of it, 2 KiB the point table
-//! ([`TABLE_CAPACITY`] vertices). The PIL binary's painted stack peaks at
-//! 20.4 KiB (its 2 KiB host receive ring included; no recursion, no heap).
+//! and now (issue 20: the sine and cosine in fixed point, [`trig`]; the
+//! model law's recruitment spread over the PWM period and its constants
+//! computed at `Configure`; the per-part profile is
+//! `firmware/pil/src/bin/ankle-pil-profile.rs`) see `docs/firmware.md`,
+//! "Measured on the target ISA": both laws well inside a quarter of the
+//! period (≤ 18 000) in every kind of period. `Controller::step` alone in
+//! open loop (the profile, 12 s of 20 sin t, median / p99 / max): paper
+//! 4 270 / 4 350 / 4 360 and 7 880 / 8 225 / 8 235, model-based
+//! 9 745 / 11 055 / 11 205 and 9 255 / 10 115 / 11 630 (control,
+//! recruitment periods).
+//!
+//! Instructions are not cycles (1.2–1.5 cycles per instruction with two
+//! flash wait states at 72 MHz): the STM32F103 binary measures its own
+//! steps with the DWT cycle counter and reports them at the end of every
+//! run ([`step_cost`]). Flash / RAM of the board binary
+//! (`scripts/firmware-size.sh`): 51.8 KiB flash (81 %), 10.4 KiB static
+//! RAM (4 KiB of it the step-cycle histograms); the [`Controller`] is
+//! ≈ 3 KiB, 2 KiB the point table ([`TABLE_CAPACITY`] vertices). The PIL
+//! binary's painted stack peaks at 20.4 KiB (its 2 KiB host receive ring
+//! included; no recursion, no heap).
 //!
 //! Host figure (criterion, `cargo bench -p ankle-firmware --bench step`,
 //! shared 2-core x86 machine, medians): one step ≈ 140 ns (Multi-PMA N = 4,

@@ -194,6 +194,9 @@ mod tests {
             &costs.control.summary(),
             &costs.recruitment.summary(),
         );
-        assert_eq!(line.as_str(), "step cycles ctl 9000/9000/9000 rec 12000/12000/12000");
+        assert_eq!(
+            line.as_str(),
+            "step cycles ctl 9000/9000/9000 rec 12000/12000/12000"
+        );
     }
 }

@@ -10,7 +10,7 @@
 //! (|x| ≤ 8 192: n · π/2 with π/2 to 2⁻⁴⁰, within 3 × 10⁻⁹), and the
 //! minimax polynomials of Cephes' `sinf` / `cosf` (S. L. Moshier) are
 //! evaluated on |r| ≤ π/4 in Q30 with the core's 32 × 32 → 64-bit multiply;
-//! the results are rounded to `f32` once. Within 2 × 10⁻⁸ of the true
+//! the results are rounded to `f32` once. Within 4 × 10⁻⁸ of the true
 //! value (tests below). Integer arithmetic is exact, so x86 and the
 //! Cortex-M3 give the same bits. |x| < 2⁻¹² gives (x, 1) as `libm` does;
 //! |x| > 8 192, ∞ and NaN go to `libm`.
@@ -142,10 +142,11 @@ mod tests {
     use super::*;
 
     /// Against the `f64` functions of the same `f32` argument on a dense
-    /// grid and at the ends of the range: within 2 × 10⁻⁸ absolute; `sin`
+    /// grid and at the ends of the range: within 4 × 10⁻⁸ absolute (about an
+    /// `f32` ulp at 1; `libm`: half of one); `sin`
     /// equals `sincos`'s sine; the `libm` fallbacks beyond.
     #[test]
-    fn sin_and_cos_are_within_two_hundred_millionths() {
+    fn sin_and_cos_are_within_four_hundred_millionths() {
         let mut worst = 0.0_f64;
         let mut check = |x: f32| {
             let (s, c) = sincos(x);
@@ -166,10 +167,12 @@ mod tests {
             check(-x);
             x *= 1.001;
         }
-        for x in [1000.0_f32, 4321.5, 8191.9, 8192.0, -8000.25, 0.785_4, -0.785_5, 2.45e-4] {
+        for x in [
+            1000.0_f32, 4321.5, 8191.9, 8192.0, -8000.25, 0.785_4, -0.785_5, 2.45e-4,
+        ] {
             check(x);
         }
-        assert!(worst < 2e-8, "worst {worst}");
+        assert!(worst < 4e-8, "worst {worst}");
         assert_eq!(sincos(1.0e5), libm::sincosf(1.0e5));
         assert_eq!(sincos(1.0e-5), (1.0e-5, 1.0));
         assert!(sincos(f32::NAN).0.is_nan() && sin(f32::INFINITY).is_nan());

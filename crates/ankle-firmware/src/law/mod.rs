@@ -19,7 +19,7 @@ use crate::config::{ControlConfig, ControllerKind};
 /// The law the controller runs, chosen by [`ControllerKind`].
 ///
 /// The variants differ in size (the model-based law carries its holding-duty
-/// table and estimator, ≈ 250 bytes): there is no heap to box it on, and the
+/// table, drive constants and estimator, ≈ 600 bytes): there is no heap to box it on, and the
 /// controller holds exactly one law.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]

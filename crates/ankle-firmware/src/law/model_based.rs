@@ -60,27 +60,23 @@
 //! in the names. It uses the configuration's PMA model (eq 13), geometry
 //! (eq 17), supply, and load model (as the estimator's prior and for c).
 //!
-//! # Cost (Cortex-M3, 72 MHz, soft float; counts as in the crate docs)
-//! | part | work | cycles |
-//! |---|---|---|
-//! | look-ahead reference θd(t+τ) | `sinf` + `cosf` + 5 flops | 2 300–3 200 |
-//! | load estimate | `sinf`, 10 flops, 1 div | 1 500–2 000 |
-//! | T_ff, PID, anti-windup | `sinf`, ≈ 15 flops | 1 600–2 200 |
-//! | allocation: eq 13 ×2, eq 17 ×2, inverse (1 div) | ≈ 40 flops, 2 div | 2 000–2 800 |
-//! | 2 × (table look-up + pressure feedback), 2 × `roundf` | ≈ 20 flops | 1 000–1 400 |
-//! | **every period** (law only) | | **≈ 8 400–11 600** |
-//! | recruitment (every 50th period) | 3 points × (`sinf` + `cosf` + `sinf` + 2 × (eq 17 + 2 × eq 13)) | + 16 000–20 000 |
-//!
-//! With the rest of [`crate::Controller::step`] (≈ 3 400–4 900 without the
-//! paper's PID and recruitment) that is ≈ 12 000–17 000 cycles (17–24 % of
-//! the 72 000-cycle period) in a typical period and under 37 000 (52 %) in a
-//! recruitment period. The holding-duty table (33 × 4 `powf`) is built once
+//! # Cost (Cortex-M3, soft float; instructions measured under QEMU)
+//! Per part (`firmware/pil/src/bin/ankle-pil-profile.rs`, docs/firmware.md
+//! "Where the instructions go"): the look-ahead reference θd(t+τ) 720 (the
+//! sine in fixed point, [`crate::trig`]), the load estimate 1 525, T_ff 505,
+//! the allocation 2 195, holding duty and feedback ≈ 900: ≈ 6 400 for the
+//! law in a control period. The recruitment look-ahead is spread over the
+//! last [`STAGES_PER_POINT`] × (samples + 1) periods before each decision
+//! (one stage a period: reference ≈ 900, torque ≈ 500, stretch ≈ 700,
+//! count ≈ 500), so no period carries it whole. `Controller::step` with this
+//! law, 12 s of 20 sin t in open loop: 9 745 / 11 055 / 11 205 (median /
+//! p99 / max) in control periods, 9 255 / 10 115 / 11 630 in recruitment
+//! periods (before: 21 295 / 24 615 / 24 745 and 47 420 / 55 740 / 55 820);
+//! through the daemon on the PIL bench see docs/firmware.md. The
+//! holding-duty table (33 × 4 `powf`) and the drive's constants are built
 //! at configuration, outside the control loop. RAM: [`ModelLaw`] is
-//! ≈ 250 bytes (the 33-entry table is 132 of them). Host figures
-//! (criterion, `cargo bench -p ankle-firmware --bench step`, medians on the
-//! shared 2-core x86 machine): one `Controller::step` with this law ≈ 209 ns
-//! (the paper's law: ≈ 113 ns), a recruitment period ≈ 453 ns (≈ 221 ns) —
-//! the same ≈ 2× ratio as the cycle counts above.
+//! ≈ 600 bytes (the 33-entry table 132 of them, the drive's constants and
+//! the estimator's starting copy most of the rest).
 
 use crate::board::{MAX_PMAS_PER_SIDE, Side};
 use crate::config::{ActuatorModel, ControlConfig, ModelTuning};
@@ -128,7 +124,8 @@ pub struct Drive {
 }
 
 /// 1 / n (exact constants: the same bits as a division at run time).
-const INV_COUNT: [f32; MAX_PMAS_PER_SIDE as usize + 1] = [1.0, 1.0, 1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0];
+const INV_COUNT: [f32; MAX_PMAS_PER_SIDE as usize + 1] =
+    [1.0, 1.0, 1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0];
 
 /// a(ε) and b(ε) of eq 13 for both sides at one angle.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -707,7 +704,7 @@ impl ControlLaw for ModelLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Mode;
+    use crate::config::{LoadModel, Mode};
 
     const ACT: ActuatorModel = ActuatorModel::PAPER;
 
