@@ -54,6 +54,9 @@
 //! `scripts/firmware-size.sh`) — the one place they are kept. The
 //! [`Controller`] and the point table ([`TABLE_CAPACITY`] vertices) are
 //! most of the static RAM.
+//! Instructions are not cycles: the STM32F103 binary measures its own
+//! steps with the DWT cycle counter and reports them at the end of every
+//! run ([`step_cost`]); the sine and cosine are fixed point ([`trig`]).
 //!
 //! Host figure (criterion, `cargo bench -p ankle-firmware --bench step`,
 //! shared 2-core x86 machine, medians): one step ≈ 140 ns (Multi-PMA N = 4,
@@ -72,7 +75,9 @@ pub mod pneumatics;
 pub mod pwm;
 pub mod recruitment;
 pub mod safety;
+pub mod step_cost;
 pub mod trajectory;
+pub mod trig;
 pub mod wire;
 
 #[cfg(any(test, feature = "test-double"))]
