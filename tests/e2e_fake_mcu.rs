@@ -217,7 +217,6 @@ fn a_sample_sequence_jumping_back_is_an_mcu_reset_not_duplicates() {
 fn a_fault_followed_by_the_safe_state_is_not_aborted() {
     let b = connected(Script {
         fault_then_safe_at: Some((0.5, Reason::SensorFault, 1)),
-        state_machine: true,
         ..Script::default()
     });
     let run = one_run(&b);

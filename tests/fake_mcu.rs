@@ -31,8 +31,8 @@ use ankle_protocol::contract::{
 };
 use ankle_protocol::{
     BenchState, Capabilities, ErrorCode, Fault, HelloReply, HostDecoder, HostToMcu, LogLevel,
-    McuDecoder, McuToHost, PROTOCOL_VERSION, Reason, SCHEMA_FINGERPRINT, SeqCounter, StateFlags,
-    Telemetry, encode_frame,
+    McuDecoder, McuToHost, PROTOCOL_VERSION, Reason, SCHEMA_FINGERPRINT, SeqCounter, StateChange,
+    StateFlags, Telemetry, encode_frame,
 };
 use serialport::{SerialPort, TTYPort};
 
@@ -433,7 +433,6 @@ impl Device {
         if self.script.garbage_before_hello > 0 && self.handshake != Handshake::Done {
             // Bytes that never make a valid frame (no zero byte: one
             // long run the decoder discards as oversize).
-                    swapped: None,
             let garbage: Vec<u8> = (0..self.script.garbage_before_hello)
                 .map(|i| (i % 251 + 1) as u8)
                 .collect();
@@ -531,6 +530,7 @@ impl Device {
                 produced: 0,
                 held: None,
                 glued: None,
+                swapped: None,
                 fault_sent: false,
             });
         }
@@ -778,6 +778,12 @@ impl Device {
 pub struct InProcess {
     device: Device,
     decoder: HostDecoder,
+}
+
+impl std::fmt::Debug for InProcess {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("InProcess").finish_non_exhaustive()
+    }
 }
 
 impl InProcess {
