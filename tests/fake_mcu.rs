@@ -728,6 +728,14 @@ pub struct InProcess {
     decoder: HostDecoder,
 }
 
+impl std::fmt::Debug for InProcess {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("InProcess")
+            .field("view", &self.view())
+            .finish_non_exhaustive()
+    }
+}
+
 impl InProcess {
     /// A fake device playing `script`, at power-up.
     pub fn new(script: Script) -> Self {
