@@ -782,7 +782,9 @@ pub struct InProcess {
 
 impl std::fmt::Debug for InProcess {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("InProcess").finish_non_exhaustive()
+        f.debug_struct("InProcess")
+            .field("view", &self.view())
+            .finish_non_exhaustive()
     }
 }
 
