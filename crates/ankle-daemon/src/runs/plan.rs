@@ -598,11 +598,14 @@ mod tests {
             build_plan(&catalog(), &PlanOptions::default(), r).expect("valid request");
         assert_eq!(resolved.controller, Some(Controller::Model));
         assert_eq!(plan.configure.controller, ControllerKind::ModelBased);
-        assert_eq!(
-            field_of(
-                serde_json::json!({"profile": "multi-pma-4", "trajectory": sine, "controller": "pid"})
-            ),
-            Some("controller".to_owned())
+        // An unknown law is refused by the request's type (the API's 422
+        // names the field: `api::json`), before any plan.
+        let unknown = serde_json::from_value::<RunRequest>(
+            serde_json::json!({"profile": "multi-pma-4", "trajectory": sine, "controller": "pid"}),
+        );
+        assert!(
+            unknown.is_err_and(|e| e.to_string().contains("unknown variant `pid`")),
+            "pid is not a law"
         );
     }
 
