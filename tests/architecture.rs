@@ -275,7 +275,10 @@ fn the_map_names_every_crate_and_top_level_folder() {
                 l.split('"')
                     .skip(1)
                     .step_by(2)
-                    .map(|m| format!("{nested}/{m}"))
+                    .map(|m| match m {
+                        "." => nested.to_owned(),
+                        m => format!("{nested}/{m}"),
+                    })
                     .collect()
             })
             .unwrap_or_else(|| vec![nested.to_owned()]);

@@ -18,11 +18,16 @@ use ankle_e2e::{Daemon, csv_lines, csv_rows, profile_path};
 /// * `host_rx_us`: when the daemon received the sample (offline: empty);
 /// * `mcu_time_us`: the bench's MCU clock has run since the emulator
 ///   started (offline: it starts with the run);
+/// * `sample_seq`: the bench's MCU numbers every telemetry sample it has
+///   sent since the handshake (SPEC: telemetry flows before `Configure`
+///   too), offline numbering starts with the run — the two differ by one
+///   constant offset, which [`check_profile`] checks;
 /// * `tendon_force_{a,b}_n`, `max_force_{a,b}_n`: the plant's truth, which
 ///   only an offline run knows (the bench: empty).
-const MUST_DIFFER: [&str; 6] = [
+const MUST_DIFFER: [&str; 7] = [
     "host_rx_us",
     "mcu_time_us",
+    "sample_seq",
     "tendon_force_a_n",
     "tendon_force_b_n",
     "max_force_a_n",
@@ -56,6 +61,24 @@ fn differing_columns(bench: &str, offline: &str) -> BTreeSet<String> {
         }
     }
     differ
+}
+
+/// The values of one integer column of a samples CSV.
+fn column(csv: &str, name: &str) -> Vec<u64> {
+    let mut lines = csv_lines(csv);
+    let header = lines.next().expect("header");
+    let index = header
+        .split(',')
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    lines
+        .map(|row| {
+            row.split(',')
+                .nth(index)
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_else(|| panic!("{name} in {row}"))
+        })
+        .collect()
 }
 
 fn check_profile(profile: &'static str, seed: u64) {
@@ -95,6 +118,19 @@ fn check_profile(profile: &'static str, seed: u64) {
             "{}: columns that must be equal differ: {:?}",
             case.label(),
             differ.difference(&allowed).collect::<Vec<_>>()
+        );
+        let (bench_seq, offline_seq) = (
+            column(&csv, "sample_seq"),
+            column(&offline_text, "sample_seq"),
+        );
+        let offset = bench_seq[0].wrapping_sub(offline_seq[0]);
+        assert!(
+            bench_seq
+                .iter()
+                .zip(&offline_seq)
+                .all(|(b, o)| b.wrapping_sub(*o) == offset),
+            "{}: sample_seq differs by one constant offset",
+            case.label()
         );
         for must in ["host_rx_us", "tendon_force_a_n", "max_force_a_n"] {
             assert!(

@@ -247,6 +247,10 @@ pub struct SeqTracker {
     last: Option<u32>,
     /// Bit i: number `last − i` was seen.
     seen: u64,
+    /// How many numbers, up to `last`, the window covers since the first
+    /// frame (at most 64): an older number was never expected, so it is a
+    /// restart, not a late frame.
+    span: u32,
 }
 
 impl SeqTracker {
@@ -259,6 +263,7 @@ impl SeqTracker {
         let Some(last) = self.last else {
             self.last = Some(seq);
             self.seen = 1;
+            self.span = 1;
             return SeqEvent::InOrder;
         };
         let ahead = seq.wrapping_sub(last);
@@ -270,15 +275,17 @@ impl SeqTracker {
             } else {
                 (self.seen << ahead) | 1
             };
+            self.span = self.span.saturating_add(ahead).min(64);
             return match ahead - 1 {
                 0 => SeqEvent::InOrder,
                 missing => SeqEvent::Gap { missing },
             };
         }
         let back = last.wrapping_sub(seq);
-        if back > Self::WINDOW {
+        if back > Self::WINDOW || back >= self.span {
             self.last = Some(seq);
             self.seen = 1;
+            self.span = 1;
             return SeqEvent::Backwards;
         }
         let bit = 1u64 << back;
@@ -292,8 +299,7 @@ impl SeqTracker {
 
     /// Forget the history (e.g. after a handshake).
     pub fn reset(&mut self) {
-        self.last = None;
-        self.seen = 0;
+        *self = Self::default();
     }
 }
 
@@ -375,6 +381,7 @@ impl<M: DeserializeOwned, const N: usize> FrameDecoder<M, N> {
             seq: SeqTracker {
                 last: None,
                 seen: 0,
+                span: 0,
             },
             _msg: PhantomData,
         }

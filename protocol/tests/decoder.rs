@@ -139,21 +139,54 @@ fn crc_error_is_classified_as_such() {
     assert_eq!(decoder.counters().crc_errors, 1);
 }
 
-#[test]
-fn sequence_gaps_and_restarts_are_counted() {
+fn ack_stream(seqs: &[u32]) -> Vec<u8> {
     let mut stream = Vec::new();
-    for seq in [0u32, 1, 2, 5, 6, 0, 1, u32::MAX, 0] {
+    for &seq in seqs {
         stream.extend(encode_frame_bytes(&Envelope {
             seq,
             msg: McuToHost::Ack { seq },
         }));
     }
-    let (got, counters) = decode_all(&stream);
+    stream
+}
+
+#[test]
+fn sequence_gaps_and_restarts_are_counted() {
+    let (got, counters) = decode_all(&ack_stream(&[0u32, 1, 2, 5, 6, 0, 1, u32::MAX, 0]));
     assert_eq!(got.len(), 9);
-    // 2 → 5 (2 missing), 6 → 0 (restart), 1 → MAX (forward jump of 2^32 − 3
-    // counts as backwards), MAX → 0 is in order (wrap).
-    assert_eq!(counters.seq_gaps, 3);
+    // 2 → 5: a gap of 2 missing; 6 → 0 and 1: numbers seen already, within
+    // the window (duplicates, not a restart); 1 → MAX: older than the first
+    // frame, so never expected (a restart); MAX → 0 is in order (wrap).
+    assert_eq!(counters.seq_gaps, 2);
     assert_eq!(counters.frames_missing, 2);
+    assert_eq!(counters.frames_duplicate, 2);
+    assert_eq!(counters.frames_late, 0);
+}
+
+#[test]
+fn a_reordered_frame_is_late_not_missing_and_a_long_jump_back_is_a_restart() {
+    // 3 and 4 swapped: 4 opens a gap of one, 3 closes it.
+    let (_, counters) = decode_all(&ack_stream(&[0, 1, 2, 4, 3, 5]));
+    assert_eq!(
+        (
+            counters.seq_gaps,
+            counters.frames_missing,
+            counters.frames_late,
+            counters.frames_duplicate
+        ),
+        (1, 0, 1, 0)
+    );
+    // 100 frames, then the peer starts again from 0 (back by 99 > the window).
+    let seqs: Vec<u32> = (0..100).chain(0..10).collect();
+    let (_, counters) = decode_all(&ack_stream(&seqs));
+    assert_eq!(
+        (
+            counters.seq_gaps,
+            counters.frames_missing,
+            counters.frames_duplicate
+        ),
+        (1, 0, 0)
+    );
 }
 
 #[test]

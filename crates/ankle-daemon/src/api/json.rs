@@ -24,7 +24,7 @@ pub fn parse_json<T: DeserializeOwned>(body: &[u8]) -> Result<T, ApiError> {
     serde_path_to_error::deserialize(value.clone()).map_err(|e| {
         let path = e.path().to_string();
         let message = e.inner().to_string();
-        let field = field_of(&path, &message);
+        let field = field_of(&path, &message, &value);
         let field = inside_tagged(&value, &field, &message).unwrap_or(field);
         ApiError::validation(field, message)
     })
@@ -129,20 +129,22 @@ fn inside_tagged(value: &serde_json::Value, field: &str, message: &str) -> Optio
 
 /// The dotted field a serde error is about: its path, completed with the
 /// field or tag the message names (`unknown field `x``, `missing field `x``,
-/// `unknown variant` of a `kind` tag).
-fn field_of(path: &str, message: &str) -> String {
+/// `unknown variant` of a `kind` tag — not of a plain string enum such as
+/// `gains` or `controller`, whose path already names the field).
+fn field_of(path: &str, message: &str, value: &serde_json::Value) -> String {
     let base = if path == "." { "" } else { path };
+    let tagged = base
+        .split('.')
+        .filter(|k| !k.is_empty())
+        .try_fold(value, |v, key| v.get(key))
+        .is_some_and(serde_json::Value::is_object);
     let named = ["unknown field `", "missing field `"]
         .iter()
         .find_map(|prefix| {
             let rest = message.strip_prefix(prefix)?;
             rest.split('`').next().map(str::to_owned)
         })
-        .or_else(|| {
-            message
-                .starts_with("unknown variant")
-                .then(|| "kind".to_owned())
-        });
+        .or_else(|| (tagged && message.starts_with("unknown variant")).then(|| "kind".to_owned()));
     match (base.is_empty(), named) {
         // An unknown field's path already ends with its name.
         (false, Some(n)) if base.rsplit('.').next() == Some(n.as_str()) => base.to_owned(),

@@ -48,7 +48,7 @@ fn refused_here(state: &Option<BenchState>) -> String {
 
 impl BenchError {
     /// The `Nack` code, when the MCU refused the command.
-    pub fn refused(&self) -> Option<ErrorCode> {
+    pub fn nack_code(&self) -> Option<ErrorCode> {
         match self.cause {
             LinkError::Refused(code) => Some(code),
             _ => None,

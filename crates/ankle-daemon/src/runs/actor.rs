@@ -683,7 +683,7 @@ impl BenchActor {
         ) -> Result<&'static str, BenchError> {
             match answer {
                 Ok(()) => Ok(done),
-                Err(e) if e.refused() == Some(ErrorCode::BadState) => Ok(refused),
+                Err(e) if e.nack_code() == Some(ErrorCode::BadState) => Ok(refused),
                 Err(e) => Err(e),
             }
         }

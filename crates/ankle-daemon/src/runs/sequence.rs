@@ -52,7 +52,7 @@ pub async fn set_up_and_start(bench: &BenchClient, plan: &RunPlan) -> Result<Sta
     let virtual_bench = bench.is_virtual();
     match bench.configure(plan.configure).await {
         Ok(()) => {}
-        Err(e) if e.refused() == Some(ErrorCode::BadState) => {
+        Err(e) if e.nack_code() == Some(ErrorCode::BadState) => {
             bench.stop().await?;
             bench.configure(plan.configure).await?;
         }
