@@ -25,6 +25,7 @@ pub mod recruitment;
 mod sample;
 mod sequence;
 pub mod stall;
+pub mod twin;
 
 pub use accounting::{AccountingStats, SampleAccounting};
 pub use metrics::{MetricsAccumulator, RunMetrics};
@@ -32,3 +33,4 @@ pub use recruitment::{RecruitmentHistogram, RecruitmentSegment, summarize_timeli
 pub use sample::Sample;
 pub use sequence::SequenceStats;
 pub use stall::StallCriteria;
+pub use twin::{SidePressureRmse, TwinComparison, TwinRow};

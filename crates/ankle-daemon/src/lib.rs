@@ -15,6 +15,8 @@
 //!   generated from the handlers (utoipa), bearer-token guard.
 //! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
 //! * [`rerun`]: the rerun recording of every run (`.rrd`, `--rerun` live viewer).
+//! * [`twin`]: every run held against its model (the emulator binary's
+//!   `twin`), and a bench's calibrations (its `calibrate`), as child processes.
 //! * [`client`]: `ankle-daemon run …`, the operator's command-line client.
 //! * [`suite_file`]: suite files (`bench-configs/suites/*.toml`) → the
 //!   `POST /api/v1/suites` body; [`suite_client`]: `ankle-daemon suite FILE`.
@@ -33,3 +35,4 @@ pub mod server;
 pub mod store;
 pub mod suite_client;
 pub mod suite_file;
+pub mod twin;

@@ -106,6 +106,17 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
     let link = spawn_link(target, link_tx);
     let (bus, _) = broadcast::channel(4096);
     let disk = Arc::new(DiskGuard::new(&args.data_dir, args.min_free_mb));
+    // Every run held against its model (crate::twin): the emulator binary
+    // replays it; without one, twin checks fail saying so.
+    let twin = Arc::new(crate::twin::TwinConfig {
+        store: store.clone(),
+        profiles_dir: std::fs::canonicalize(&dir).unwrap_or_else(|_| dir.clone()),
+        emulator_bin: locate_emulator(args.emulator_bin.as_deref())
+            .inspect_err(|e| tracing::warn!("twin checks and calibrations unavailable: {e}"))
+            .ok(),
+    });
+    let mut observers = observers;
+    observers.push(crate::twin::observer_factory(twin.clone()));
     let manager = spawn_manager(
         store.clone(),
         link.clone(),
@@ -154,6 +165,7 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
         bus,
         closing: closing_rx,
         disk,
+        twin,
     };
     let exposure = Exposure {
         access: Access {
@@ -210,6 +222,18 @@ pub fn checked_token(raw: Option<&str>) -> anyhow::Result<Option<String>> {
     }
 }
 
+/// The extra arguments of the emulator child: `--emulate-plant FILE`
+/// becomes its `--plant FILE` (passed on unread), then `--emulator-arg`s.
+fn emulator_args(args: &ServeArgs) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(plant) = &args.emulate_plant {
+        out.push("--plant".to_owned());
+        out.push(plant.display().to_string());
+    }
+    out.extend(args.emulator_args.iter().cloned());
+    out
+}
+
 async fn bench_target(
     args: &ServeArgs,
     stop: watch::Receiver<bool>,
@@ -220,7 +244,7 @@ async fn bench_target(
             bin: locate_emulator(args.emulator_bin.as_deref())?,
             link_path: args.data_dir.join("emulator.pty"),
             speed: args.emulate_speed,
-            extra_args: args.emulator_args.clone(),
+            extra_args: emulator_args(args),
         };
         tracing::info!(bin = %spec.bin.display(), speed = spec.speed.as_arg(), "starting the emulated bench");
         let (task, link) = supervise_emulator(spec, stop).await?;

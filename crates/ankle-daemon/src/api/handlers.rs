@@ -144,7 +144,10 @@ pub(super) async fn load_run(s: &AppState, RunId(id): RunId) -> Result<Run, ApiE
     params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses((status = 200, body = Run), (status = 404, body = ErrorBody)))]
 pub async fn get_run(State(s): State<AppState>, id: RunId) -> Result<Json<Run>, ApiError> {
-    load_run(&s, id).await.map(Json)
+    let mut run = load_run(&s, id).await?;
+    run.twin = crate::twin::view_of(&s.store, &s.profiles, &run).await?;
+    crate::twin::judge(&mut run);
+    Ok(Json(run))
 }
 
 /// The run's telemetry samples as CSV, one row per sample, streamed from
@@ -222,7 +225,7 @@ const CSV: &str = "text/csv; charset=utf-8";
 
 /// Stream `path` with tower-http's file service (constant memory, `Range`,
 /// conditional requests), under `content_type`.
-async fn serve_file(
+pub(super) async fn serve_file(
     path: std::path::PathBuf,
     request: Request,
     content_type: &'static str,

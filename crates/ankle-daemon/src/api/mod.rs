@@ -16,6 +16,7 @@ pub mod model;
 pub mod normalize;
 mod sse;
 pub mod suites;
+pub mod twin;
 #[cfg(test)]
 mod tests;
 
@@ -75,6 +76,8 @@ pub struct AppState {
     pub closing: tokio::sync::watch::Receiver<bool>,
     /// Free space of the data directory.
     pub disk: Arc<DiskGuard>,
+    /// The twin check and calibrations (the emulator binary, profiles).
+    pub twin: Arc<crate::twin::TwinConfig>,
 }
 
 /// How the daemon is exposed: token, read protection, hosts and origins.
@@ -196,7 +199,11 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(lab::list_benches))
         .routes(routes!(lab::take_lease, lab::release_lease))
         .routes(routes!(suites::create_suite))
-        .routes(routes!(suites::get_suite));
+        .routes(routes!(suites::get_suite))
+        .routes(routes!(twin::get_twin_csv))
+        .routes(routes!(twin::get_bench))
+        .routes(routes!(twin::create_calibration))
+        .routes(routes!(twin::get_calibration));
     let (router, mut openapi) = OpenApiRouter::with_openapi(ApiDoc::openapi())
         .nest("/api/v1", v1)
         .split_for_parts();

@@ -79,6 +79,11 @@ async fn fixture_on(
         bus,
         closing,
         disk,
+        twin: Arc::new(crate::twin::TwinConfig {
+            store: store.clone(),
+            profiles_dir: std::path::PathBuf::from("bench-configs"),
+            emulator_bin: None,
+        }),
     };
     let exposure = Exposure {
         access: Access {

@@ -447,6 +447,10 @@ pub struct Run {
     pub suite_id: Option<i64>,
     /// Event log of the run.
     pub events: Vec<RunEvent>,
+    /// The run held against its model (docs/model.md §5): in `GET
+    /// /runs/{id}` once the run ended with samples.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub twin: Option<crate::twin::model::TwinView>,
 }
 
 /// A page of runs, newest first.

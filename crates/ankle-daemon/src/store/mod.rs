@@ -36,6 +36,7 @@ pub mod lab;
 pub mod samples;
 pub mod schema;
 pub mod suites;
+pub mod twin;
 #[cfg(test)]
 pub(crate) mod testdb;
 #[cfg(test)]
@@ -488,7 +489,8 @@ impl Store {
             let Some(files) = self.run_files(id).await? else {
                 continue;
             };
-            let removed = [&files.samples, &files.recording].iter().try_for_each(|f| {
+            let twin_csv = self.twin_csv_path(id);
+            let removed = [&files.samples, &files.recording, &twin_csv].iter().try_for_each(|f| {
                 match fs::remove_file(f) {
                     Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
                     _ => Ok(()),
@@ -503,6 +505,7 @@ impl Store {
                 .bind(id)
                 .execute(&mut *tx)
                 .await?;
+            twin::delete_on(&mut tx, id).await?;
             sqlx::query("DELETE FROM runs WHERE id = $1")
                 .bind(id)
                 .execute(&mut *tx)
@@ -774,6 +777,7 @@ impl StoredRun {
             submitted_by: self.submitted_by,
             suite_id: self.suite_id,
             events,
+            twin: None,
         })
     }
 }

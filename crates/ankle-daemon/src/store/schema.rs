@@ -57,6 +57,7 @@ impl Backend {
 const MIGRATIONS: &[(i64, &str, &str)] = &[
     (1, "runs", include_str!("../../migrations/0001_runs.sql")),
     (2, "lab", include_str!("../../migrations/0002_lab.sql")),
+    (4, "twin", include_str!("../../migrations/0004_twin.sql")),
 ];
 
 /// The migrator of `backend`: every migration with its id column spelled.
