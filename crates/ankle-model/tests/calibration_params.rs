@@ -52,7 +52,11 @@ fn the_force_scale_multiplies_eq_13() {
     }
     let (fa, fb) = (a.tendon_force_n(Side::A), b.tendon_force_n(Side::A));
     assert!(fa > 50.0, "{fa}");
-    assert!((fb - 0.8 * fa).abs() < 1e-9 * fa, "{fb} vs 0.8 · {fa}");
+    // The same pressure (up to the small motion within a period) …
+    let (pa, pb) = (a.pma_pressure_mpa(Side::A, 0), b.pma_pressure_mpa(Side::A, 0));
+    assert!((pa - pb).abs() < 0.01 * pa, "{pa} vs {pb}");
+    // … gives 0.8 of the force (exactly 0.8 at the same pressure).
+    assert!((fb - 0.8 * fa).abs() < 0.01 * fa, "{fb} vs 0.8 · {fa}");
 }
 
 #[test]
