@@ -184,7 +184,7 @@ pub async fn create_calibration(
             ));
         }
     }
-    let held_out = req.held_out.map(|_| samples.pop()).flatten();
+    let held_out = req.held_out.and_then(|_| samples.pop());
     let id = s.store.insert_calibration(&bench, &profile, &req).await?;
     let job = Job {
         id,

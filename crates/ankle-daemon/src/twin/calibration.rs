@@ -3,7 +3,7 @@
 //! its report go to the store, and a done job is the bench's next
 //! calibration version, applied to the twin checks of later runs.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -34,7 +34,7 @@ pub struct ParamInfo {
 }
 
 /// The calibratable parameters, from the emulator binary.
-pub async fn list_params(config: &TwinConfig, profile: &PathBuf) -> Result<Vec<ParamInfo>, String> {
+pub async fn list_params(config: &TwinConfig, profile: &Path) -> Result<Vec<ParamInfo>, String> {
     let bin = config
         .emulator_bin
         .as_ref()
@@ -163,12 +163,12 @@ async fn fit(config: &TwinConfig, job: &Job) -> Result<(serde_json::Value, Strin
             return last_line;
         };
         let mut lines = BufReader::new(stderr).lines();
-        let mut written = Instant::now() - PROGRESS_EVERY;
+        let mut written: Option<Instant> = None;
         while let Ok(Some(line)) = lines.next_line().await {
             match serde_json::from_str::<serde_json::Value>(&line) {
                 Ok(v) if v.get("evaluations").is_some() => {
-                    if written.elapsed() >= PROGRESS_EVERY {
-                        written = Instant::now();
+                    if written.is_none_or(|t| t.elapsed() >= PROGRESS_EVERY) {
+                        written = Some(Instant::now());
                         let _ = store.calibration_progress(id, &v).await;
                     }
                 }
