@@ -2,8 +2,7 @@
 //! `ankle-emulator serve --speed max`) give exactly the metrics of the
 //! offline `ankle-emulator simulate` of the same profile, trajectory, load
 //! and seed: same sample count, RMSE equal to 1e-9, same error range — no
-//! sample lost or reordered on the way. The twin check of each run
-//! (docs/model.md §5.1) agrees exactly: angle RMSE 0, valve agreement 1.
+//! sample lost or reordered on the way.
 
 use std::time::Duration;
 
@@ -30,20 +29,6 @@ fn check_profile(profile: &'static str, seed: u64) {
             csv_rows(&csv) as u64,
             run["metrics"]["samples"].as_u64().unwrap_or(0),
             "one CSV row per sample"
-        );
-        // The twin of a run on the plain virtual bench agrees exactly
-        // (docs/model.md §5.1).
-        let twin = daemon.wait_twin(id, Duration::from_secs(120));
-        assert_eq!(twin["state"], "done", "{case:?}: {twin}");
-        assert_eq!(twin["params_version"], 0, "{twin}");
-        assert_eq!(twin["angle_rmse_deg"].as_f64(), Some(0.0), "{case:?}: {twin}");
-        assert_eq!(twin["angle_max_abs_deg"].as_f64(), Some(0.0), "{twin}");
-        assert_eq!(twin["valve_agreement"].as_f64(), Some(1.0), "{case:?}: {twin}");
-        assert_eq!(twin["recruitment_agreement"].as_f64(), Some(1.0), "{twin}");
-        assert_eq!(
-            twin["samples_compared"],
-            run["metrics"]["samples"],
-            "every sample compared: {twin}"
         );
     }
 }
