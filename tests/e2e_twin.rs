@@ -94,35 +94,68 @@ fn a_perturbed_bench_diverges_from_its_twin_until_calibrated() {
             twin["angle_rmse_deg"].as_f64().unwrap_or(0.0) > 0.05,
             "the twin sees the bench's other plant: {twin}"
         );
-        assert!(twin["valve_agreement"].as_f64().unwrap_or(1.0) < 1.0, "{twin}");
+        assert!(
+            twin["valve_agreement"].as_f64().unwrap_or(1.0) < 1.0,
+            "{twin}"
+        );
     }
     let csv = daemon.get(&format!("/api/v1/runs/{a}/twin.csv"));
     assert_eq!(csv.status, 200, "{}", csv.text);
-    assert!(csv.text.starts_with("time_s,desired_deg,bench_angle_deg,twin_angle_deg"));
+    assert!(
+        csv.text
+            .starts_with("time_s,desired_deg,bench_angle_deg,twin_angle_deg")
+    );
 
     // Bad requests: refused naming the item, nothing stored.
-    let params = json!(["pma.force_scale", "valve.dead_time_ms",
-        "valve.discharge_coefficient", "ankle.damping_nms_per_rad"]);
+    let params = json!([
+        "pma.force_scale",
+        "valve.dead_time_ms",
+        "valve.discharge_coefficient",
+        "ankle.damping_nms_per_rad"
+    ]);
     let (other, _) = {
         let id = daemon.submit(&daemon.for_this_bench(sine("multi-pma-2", 10.0, 1.0, 0.0)));
         let run = daemon.wait_finished(id, Duration::from_secs(120));
         (id, run)
     };
     for (body, field, words) in [
-        (json!({"runs": [a], "params": ["valve.dead_time"]}), "params[0]", "unknown parameter"),
-        (json!({"runs": [a], "params": ["valve.dead_time_ms=-5:10"]}), "params[0]", "physical range"),
-        (json!({"runs": [a, other], "params": params}), "runs[1]", "profile"),
-        (json!({"runs": [a, 999_999], "params": params}), "runs[1]", "no run"),
+        (
+            json!({"runs": [a], "params": ["valve.dead_time"]}),
+            "params[0]",
+            "unknown parameter",
+        ),
+        (
+            json!({"runs": [a], "params": ["valve.dead_time_ms=-5:10"]}),
+            "params[0]",
+            "physical range",
+        ),
+        (
+            json!({"runs": [a, other], "params": params}),
+            "runs[1]",
+            "profile",
+        ),
+        (
+            json!({"runs": [a, 999_999], "params": params}),
+            "runs[1]",
+            "no run",
+        ),
         (json!({"runs": [], "params": params}), "runs", "run ids"),
     ] {
         let (status, answer) = calibrate(&daemon, &bench, &body);
         assert_eq!(status, 422, "{body} → {answer}");
         assert_eq!(answer["field"], field, "{body} → {answer}");
-        assert!(answer["message"].as_str().unwrap_or("").contains(words), "{body} → {answer}");
+        assert!(
+            answer["message"].as_str().unwrap_or("").contains(words),
+            "{body} → {answer}"
+        );
     }
     let detail = daemon.get(&format!("/api/v1/benches/{bench}"));
     assert_eq!(detail.status, 200, "{}", detail.text);
-    assert!(detail.json()["calibration"].is_null(), "nothing stored: {}", detail.text);
+    assert!(
+        detail.json()["calibration"].is_null(),
+        "nothing stored: {}",
+        detail.text
+    );
 
     // The calibration job.
     let (status, job) = calibrate(
@@ -140,7 +173,10 @@ fn a_perturbed_bench_diverges_from_its_twin_until_calibrated() {
         if job["state"] != "running" {
             break job;
         }
-        assert!(Instant::now() < deadline, "calibration still running: {job}");
+        assert!(
+            Instant::now() < deadline,
+            "calibration still running: {job}"
+        );
         std::thread::sleep(Duration::from_millis(200));
     };
     assert_eq!(job["state"], "done", "{job}");
@@ -160,7 +196,10 @@ fn a_perturbed_bench_diverges_from_its_twin_until_calibrated() {
         ("ankle.damping_nms_per_rad", 2.5),
     ] {
         let v = fitted(key);
-        assert!((v - truth).abs() <= 0.05 * truth, "{key}: {v} vs {truth}\n{job}");
+        assert!(
+            (v - truth).abs() <= 0.05 * truth,
+            "{key}: {v} vs {truth}\n{job}"
+        );
     }
     assert!((fitted("valve.dead_time_ms") - 8.0).abs() <= 1.0, "{job}");
     let detail = daemon.get(&format!("/api/v1/benches/{bench}")).json();
@@ -171,7 +210,12 @@ fn a_perturbed_bench_diverges_from_its_twin_until_calibrated() {
     assert_eq!(twin_after["params_version"], 1, "{twin_after}");
     let (before, after) = (
         twin_before["angle_rmse_deg"].as_f64().unwrap_or(0.0),
-        twin_after["angle_rmse_deg"].as_f64().unwrap_or(f64::INFINITY),
+        twin_after["angle_rmse_deg"]
+            .as_f64()
+            .unwrap_or(f64::INFINITY),
     );
-    assert!(after <= 0.1 * before, "twin RMSE {after}° after vs {before}° before");
+    assert!(
+        after <= 0.1 * before,
+        "twin RMSE {after}° after vs {before}° before"
+    );
 }

@@ -118,8 +118,7 @@ pub fn compare(
         pa_sq += dpa * dpa;
         pb_sq += dpb * dpb;
         valves_same += u64::from(b.valve_mask == t.valve_mask);
-        recruit_same +=
-            u64::from(b.recruited_a == t.recruited_a && b.recruited_b == t.recruited_b);
+        recruit_same += u64::from(b.recruited_a == t.recruited_a && b.recruited_b == t.recruited_b);
         out.samples_compared += 1;
         on_row(&TwinRow {
             time_s,
@@ -177,8 +176,12 @@ mod tests {
 
     #[test]
     fn identical_runs_agree_exactly_whatever_their_clock_offset() {
-        let bench: Vec<_> = (0..100).map(|k| sample(5_000 + k * 1000, k as i32, 1)).collect();
-        let twin: Vec<_> = (0..100).map(|k| sample(9_000 + k * 1000, k as i32, 1)).collect();
+        let bench: Vec<_> = (0..100)
+            .map(|k| sample(5_000 + k * 1000, k as i32, 1))
+            .collect();
+        let twin: Vec<_> = (0..100)
+            .map(|k| sample(9_000 + k * 1000, k as i32, 1))
+            .collect();
         let mut rows = 0;
         let c = compare(&bench, &twin, |_| rows += 1);
         assert_eq!((c.samples_compared, rows), (100, 100));
@@ -197,7 +200,11 @@ mod tests {
         let c = compare(&bench, &twin, |_| {});
         assert_eq!(c.samples_compared, 90);
         assert!((c.largest_divergence_s - 0.05).abs() < 1e-12);
-        assert!((c.angle_max_abs_deg - 3.6).abs() < 1e-9, "{}", c.angle_max_abs_deg);
+        assert!(
+            (c.angle_max_abs_deg - 3.6).abs() < 1e-9,
+            "{}",
+            c.angle_max_abs_deg
+        );
         assert!(c.angle_rmse_deg > 0.0);
         assert!((c.valve_agreement - 45.0 / 90.0).abs() < 1e-12);
     }

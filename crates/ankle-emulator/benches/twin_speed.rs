@@ -10,7 +10,9 @@
 use std::path::Path;
 use std::time::Instant;
 
-use ankle_emulator::offline::calibrate::{CalibrationRequest, Recording, calibrate, parse_fit_param};
+use ankle_emulator::offline::calibrate::{
+    CalibrationRequest, Recording, calibrate, parse_fit_param,
+};
 use ankle_emulator::offline::replay::replay_open_loop;
 use ankle_emulator::offline::twin::twin;
 use ankle_emulator::offline::{SimulateRequest, plant_params, simulate};

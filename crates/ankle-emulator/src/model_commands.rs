@@ -85,7 +85,9 @@ fn load_profile(explicit: Option<&Path>, dir: &Path, name: Option<&str>) -> Resu
             }
             dir.join(format!("{name}.toml"))
         }
-        (None, None) => bail!("the samples file names no profile (no `# run:` line): give --profile"),
+        (None, None) => {
+            bail!("the samples file names no profile (no `# run:` line): give --profile")
+        }
     };
     BenchProfile::load(&path).with_context(|| format!("loading {}", path.display()))
 }
@@ -129,7 +131,9 @@ pub fn run_twin(args: &TwinArgs) -> Result<()> {
         .or(inputs.duration_s)
         .context("no duration: the samples file has none, give --duration")?;
     let gains = match args.gains.clone().or(inputs.gains) {
-        Some(g) => g.parse::<GainSet>().map_err(|e| anyhow::anyhow!("gains: {e}"))?,
+        Some(g) => g
+            .parse::<GainSet>()
+            .map_err(|e| anyhow::anyhow!("gains: {e}"))?,
         None => profile.default_gain_set(),
     };
     let controller: Option<ControllerKind> = match args.controller.clone().or(inputs.controller) {
@@ -280,7 +284,8 @@ fn render_report(report: &CalibrationReport) -> String {
             p.key,
             p.initial,
             p.value,
-            p.std_error.map_or_else(|| "—".to_owned(), |s| format!("{s:.3e}")),
+            p.std_error
+                .map_or_else(|| "—".to_owned(), |s| format!("{s:.3e}")),
             if p.identifiable { "yes" } else { "NO" }
         ));
     }

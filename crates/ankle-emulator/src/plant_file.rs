@@ -72,10 +72,12 @@ impl PlantFile {
 
     /// Parses plant-file text; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Self, PlantFileError> {
-        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| PlantFileError::Syntax {
-            file: file.to_owned(),
-            reason: e.message().to_owned(),
-        })?;
+        let table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| PlantFileError::Syntax {
+                    file: file.to_owned(),
+                    reason: e.message().to_owned(),
+                })?;
         for (section, value) in &table {
             if !PLANT_SECTIONS.contains(&section.as_str()) {
                 return Err(PlantFileError::Key {
@@ -250,9 +252,12 @@ mod tests {
             .expect("parse")
             .apply(&base)
             .expect_err("unknown key");
-        assert!(unknown.to_string().contains("valve.dead_tim_ms"), "{unknown}");
-        let section = PlantFile::parse("p.toml", "[control]\ncontrol_period_us = 1\n")
-            .expect_err("section");
+        assert!(
+            unknown.to_string().contains("valve.dead_tim_ms"),
+            "{unknown}"
+        );
+        let section =
+            PlantFile::parse("p.toml", "[control]\ncontrol_period_us = 1\n").expect_err("section");
         assert!(section.to_string().contains("`control`"), "{section}");
         let range = PlantFile::parse("p.toml", "[valve]\ndead_time_ms = -1\n")
             .expect("parse")

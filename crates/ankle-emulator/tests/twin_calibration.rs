@@ -65,7 +65,12 @@ fn recording(name: &str, samples: Vec<Telemetry>) -> Recording {
     }
 }
 
-fn twin_rmse(profile: &BenchProfile, plant: PlantParams, trajectory: &str, bench: &[Telemetry]) -> f64 {
+fn twin_rmse(
+    profile: &BenchProfile,
+    plant: PlantParams,
+    trajectory: &str,
+    bench: &[Telemetry],
+) -> f64 {
     let mut req = SimulateRequest::new(
         profile,
         TrajectorySpec::parse(trajectory).expect("trajectory"),
@@ -111,7 +116,12 @@ fn calibration_recovers_a_perturbed_plant_and_closes_the_twin_gap() {
     let held_out = record(&profile, Some(truth), held_out_trajectory);
 
     // The twin on the profile's plant sees the difference.
-    let before = twin_rmse(&profile, plant_params(&profile), held_out_trajectory, &held_out);
+    let before = twin_rmse(
+        &profile,
+        plant_params(&profile),
+        held_out_trajectory,
+        &held_out,
+    );
     assert!(before > 0.05, "twin RMSE before calibration {before}°");
 
     let params = [
@@ -151,7 +161,10 @@ fn calibration_recovers_a_perturbed_plant_and_closes_the_twin_gap() {
     within("valve.discharge_coefficient", 0.55);
     within("ankle.damping_nms_per_rad", 2.5);
     let dead = value("valve.dead_time_ms");
-    assert!((dead - 8.0).abs() <= 1.0, "dead time {dead} ms\n{report:#?}");
+    assert!(
+        (dead - 8.0).abs() <= 1.0,
+        "dead time {dead} ms\n{report:#?}"
+    );
     assert!(report.after.cost < report.before.cost);
     assert!(report.not_identifiable.is_empty(), "{report:#?}");
     assert!(report.params.iter().all(|p| p.std_error.is_some()));
@@ -171,7 +184,10 @@ fn a_pair_the_runs_cannot_separate_is_reported_as_not_identifiable() {
     // The valve flow depends on C_d D² only: the runs cannot tell C_d from D.
     let profile = profile();
     let truth = true_plant(&profile);
-    let runs = vec![recording("sine 2", record(&profile, Some(truth), "sine:20:2"))];
+    let runs = vec![recording(
+        "sine 2",
+        record(&profile, Some(truth), "sine:20:2"),
+    )];
     let req = CalibrationRequest {
         base: plant_params(&profile),
         runs: &runs,
@@ -199,7 +215,10 @@ fn bad_calibration_input_is_refused_naming_the_item() {
     let unknown = parse_fit_param("valve.dead_time").expect_err("unknown");
     assert!(matches!(unknown, CalibrationError::UnknownParam(ref k) if k == "valve.dead_time"));
     let bounds = fit_param("valve.dead_time_ms", -5.0, 10.0).expect_err("bounds");
-    assert!(bounds.to_string().contains("valve.dead_time_ms"), "{bounds}");
+    assert!(
+        bounds.to_string().contains("valve.dead_time_ms"),
+        "{bounds}"
+    );
     let bounds = parse_fit_param("pma.force_scale=0.1:0.9").expect_err("bounds");
     assert!(bounds.to_string().contains("pma.force_scale"), "{bounds}");
     let profile = profile();

@@ -214,8 +214,7 @@ impl Derived {
             .min(STABILITY_STEP_RATE / mechanical_rate_bound_per_s(params));
         if valve_lag_rate_per_s > 0.0 {
             // The lag is a linear mode of rate 1/τ_v: the same RK4 bound.
-            integration_step_s =
-                integration_step_s.min(STABILITY_STEP_RATE / valve_lag_rate_per_s);
+            integration_step_s = integration_step_s.min(STABILITY_STEP_RATE / valve_lag_rate_per_s);
         }
         let mut leaks = [Orifice::new(0.0, 0.0); PMA_SLOTS];
         let mut stuck_open_mask = 0u8;
@@ -633,7 +632,8 @@ impl Plant {
                     f64::from(u8::from(open))
                 };
                 if lag {
-                    dx[OPENING0 + s] = (f64::from(u8::from(open)) - opening) * d.valve_lag_rate_per_s;
+                    dx[OPENING0 + s] =
+                        (f64::from(u8::from(open)) - opening) * d.valve_lag_rate_per_s;
                 }
                 let leak_free = d.no_leak_mask & bit != 0;
                 let twin = if leak_free {

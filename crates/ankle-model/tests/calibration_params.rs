@@ -10,7 +10,11 @@ const CONTROL_PERIOD_S: f64 = 1.0e-3;
 fn drive(plant: &mut Plant) -> Vec<[f64; 4]> {
     let mut out = Vec::new();
     for k in 0..600u32 {
-        let open = if (k / 50) % 2 == 0 { 0b0000_0011 } else { 0b0001_0000 };
+        let open = if (k / 50) % 2 == 0 {
+            0b0000_0011
+        } else {
+            0b0001_0000
+        };
         let recruited = if k < 300 { 0b0001_0001 } else { 0b0011_0011 };
         plant.advance(CONTROL_PERIOD_S, &ValveInputs::new(open, recruited));
         out.push([
@@ -53,7 +57,10 @@ fn the_force_scale_multiplies_eq_13() {
     let (fa, fb) = (a.tendon_force_n(Side::A), b.tendon_force_n(Side::A));
     assert!(fa > 50.0, "{fa}");
     // The same pressure (up to the small motion within a period) …
-    let (pa, pb) = (a.pma_pressure_mpa(Side::A, 0), b.pma_pressure_mpa(Side::A, 0));
+    let (pa, pb) = (
+        a.pma_pressure_mpa(Side::A, 0),
+        b.pma_pressure_mpa(Side::A, 0),
+    );
     assert!((pa - pb).abs() < 0.01 * pa, "{pa} vs {pb}");
     // … gives 0.8 of the force (exactly 0.8 at the same pressure).
     assert!((fb - 0.8 * fa).abs() < 0.01 * fa, "{fb} vs 0.8 · {fa}");
@@ -108,5 +115,9 @@ fn invalid_values_of_the_new_parameters_are_refused() {
         p.validate().expect_err("lag").field,
         "valve.time_constant_ms"
     );
-    assert!(CALIBRATABLE.iter().any(|c| c.key == "valve.time_constant_ms"));
+    assert!(
+        CALIBRATABLE
+            .iter()
+            .any(|c| c.key == "valve.time_constant_ms")
+    );
 }

@@ -16,9 +16,9 @@ pub mod model;
 pub mod normalize;
 mod sse;
 pub mod suites;
-pub mod twin;
 #[cfg(test)]
 mod tests;
+pub mod twin;
 
 use std::sync::Arc;
 use std::time::Duration;

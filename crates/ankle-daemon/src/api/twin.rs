@@ -8,10 +8,10 @@ use axum::response::Response;
 use serde::Serialize;
 use utoipa::ToSchema;
 
+use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, RunId, canonical_id};
 use super::handlers::{load_run, serve_file};
-use super::AppState;
 use crate::runs::model::RunState;
 use crate::store::lab::BenchRow;
 use crate::twin::calibration::{Job, MAX_RUNS, check_param, list_params};
@@ -42,7 +42,10 @@ pub async fn get_twin_csv(
         .await?
         .is_some_and(|t| t.state == crate::twin::model::TwinState::Done);
     if !done || !path.exists() {
-        return Err(ApiError::NotFound(format!("run {} has no twin (yet)", run.id)));
+        return Err(ApiError::NotFound(format!(
+            "run {} has no twin (yet)",
+            run.id
+        )));
     }
     serve_file(path, request, CSV).await
 }
@@ -68,7 +71,11 @@ pub async fn get_bench(
     State(s): State<AppState>,
     Path(bench): Path<String>,
 ) -> Result<Json<BenchDetail>, ApiError> {
-    let row = s.store.bench(&bench).await?.ok_or_else(|| no_bench(&bench))?;
+    let row = s
+        .store
+        .bench(&bench)
+        .await?
+        .ok_or_else(|| no_bench(&bench))?;
     let calibration = s.store.latest_calibration(&bench).await?;
     Ok(Json(BenchDetail {
         bench: row,
@@ -138,7 +145,10 @@ pub async fn create_calibration(
             ));
         }
         if matches!(run.state, RunState::Queued | RunState::Running) {
-            return Err(ApiError::validation(field, format!("run {id} has not ended")));
+            return Err(ApiError::validation(
+                field,
+                format!("run {id} has not ended"),
+            ));
         }
         let n = run.metrics.as_ref().map_or(0, |m| m.analysis.samples);
         let path = s
@@ -147,7 +157,10 @@ pub async fn create_calibration(
             .await?
             .map_or_else(|| s.store.samples_path(*id), |f| f.samples);
         if n == 0 || !path.exists() {
-            return Err(ApiError::validation(field, format!("run {id} has no samples")));
+            return Err(ApiError::validation(
+                field,
+                format!("run {id} has no samples"),
+            ));
         }
         match &profile {
             None => profile = Some(run.request.profile.clone()),

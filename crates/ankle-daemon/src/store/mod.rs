@@ -36,11 +36,11 @@ pub mod lab;
 pub mod samples;
 pub mod schema;
 pub mod suites;
-pub mod twin;
 #[cfg(test)]
 pub(crate) mod testdb;
 #[cfg(test)]
 mod tests;
+pub mod twin;
 
 pub use samples::{SampleRow, SampleWriter};
 pub use schema::Backend;
@@ -490,12 +490,12 @@ impl Store {
                 continue;
             };
             let twin_csv = self.twin_csv_path(id);
-            let removed = [&files.samples, &files.recording, &twin_csv].iter().try_for_each(|f| {
-                match fs::remove_file(f) {
+            let removed = [&files.samples, &files.recording, &twin_csv]
+                .iter()
+                .try_for_each(|f| match fs::remove_file(f) {
                     Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
                     _ => Ok(()),
-                }
-            });
+                });
             if let Err(e) = removed {
                 tracing::warn!(run = id, error = %e, "retention: cannot remove the run's files; its record stays");
                 continue;

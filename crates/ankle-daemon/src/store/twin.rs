@@ -130,7 +130,10 @@ impl Store {
             state: TwinState::parse(&state)
                 .ok_or_else(|| StoreError::Corrupt(format!("twin state {state:?}")))?,
             params_version: row.try_get(1)?,
-            comparison: comparison.as_deref().map(serde_json::from_str).transpose()?,
+            comparison: comparison
+                .as_deref()
+                .map(serde_json::from_str)
+                .transpose()?,
             max_angle_rmse_deg: None,
             outcome: None,
             error: row.try_get(3)?,

@@ -70,9 +70,12 @@ pub fn check_param(spec: &str, known: &[ParamInfo]) -> Result<(), String> {
         ));
     };
     if let Some(b) = bounds {
-        let parsed = b
-            .split_once(':')
-            .and_then(|(lo, hi)| Some((lo.trim().parse::<f64>().ok()?, hi.trim().parse::<f64>().ok()?)));
+        let parsed = b.split_once(':').and_then(|(lo, hi)| {
+            Some((
+                lo.trim().parse::<f64>().ok()?,
+                hi.trim().parse::<f64>().ok()?,
+            ))
+        });
         let ok = parsed.is_some_and(|(lo, hi)| {
             lo.is_finite() && hi.is_finite() && lo < hi && lo >= p.min && hi <= p.max
         });
@@ -111,7 +114,9 @@ pub async fn run(config: Arc<TwinConfig>, job: Job) {
             .calibration_done(job.id, &job.bench_id, &report, &toml)
             .await
         {
-            Ok(version) => tracing::info!(job = job.id, bench = %job.bench_id, version, "calibration done"),
+            Ok(version) => {
+                tracing::info!(job = job.id, bench = %job.bench_id, version, "calibration done")
+            }
             Err(e) => tracing::error!(job = job.id, "calibration: cannot record: {e}"),
         },
         Err(e) => {

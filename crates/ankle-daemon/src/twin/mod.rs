@@ -183,7 +183,11 @@ async fn replay(
         .arg("--profiles-dir")
         .arg(&config.profiles_dir)
         .arg("--profile")
-        .arg(config.profiles_dir.join(format!("{}.toml", request.profile)))
+        .arg(
+            config
+                .profiles_dir
+                .join(format!("{}.toml", request.profile)),
+        )
         .arg("--trajectory")
         .arg(trajectory.to_string())
         .arg("--duration")

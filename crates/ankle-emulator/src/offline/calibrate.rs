@@ -83,7 +83,9 @@ pub enum CalibrationError {
     #[error("parameter `{0}` named twice")]
     DuplicateParam(String),
     /// Search bounds outside the physical range, or empty.
-    #[error("bounds of `{key}` [{min}, {max}] are outside its physical range [{lo}, {hi}] or empty")]
+    #[error(
+        "bounds of `{key}` [{min}, {max}] are outside its physical range [{lo}, {hi}] or empty"
+    )]
     Bounds {
         /// The parameter.
         key: String,
@@ -288,7 +290,10 @@ fn residuals_of(params: &PlantParams, run: &Recording, stride: usize, out: &mut 
                 );
             }
         }
-        Err(_) => out.extend(std::iter::repeat_n(1.0e3, 3 * run.samples.len().div_ceil(stride))),
+        Err(_) => out.extend(std::iter::repeat_n(
+            1.0e3,
+            3 * run.samples.len().div_ceil(stride),
+        )),
     }
 }
 
@@ -324,10 +329,7 @@ impl CostFunction for Problem<'_, '_> {
             .sum();
         // Outside [0, 1]: the cost at the nearest bound plus a penalty that
         // grows with the distance, so the simplex comes back.
-        let outside: f64 = unit
-            .iter()
-            .map(|u| (u - u.clamp(0.0, 1.0)).powi(2))
-            .sum();
+        let outside: f64 = unit.iter().map(|u| (u - u.clamp(0.0, 1.0)).powi(2)).sum();
         let total = cost * (1.0 + 100.0 * outside) + 1.0e3 * outside;
         let n = self.evaluations.get() + 1;
         self.evaluations.set(n);

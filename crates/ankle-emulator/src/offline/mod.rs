@@ -7,8 +7,8 @@ pub mod csv_out;
 pub mod plant_params;
 pub mod pma_curve;
 pub mod replay;
-pub mod run_file;
 pub mod reproduce;
+pub mod run_file;
 pub mod simulate;
 pub mod twin;
 

@@ -49,9 +49,11 @@ pub fn replay_open_loop(
         trace
             .pressure_b_kpa
             .push(plant.side_pressure_mpa(Side::B) * 1.0e3);
-        let dt_us = samples.get(k + 1).map_or(u64::from(control_period_us), |next| {
-            next.mcu_time_us.saturating_sub(s.mcu_time_us)
-        });
+        let dt_us = samples
+            .get(k + 1)
+            .map_or(u64::from(control_period_us), |next| {
+                next.mcu_time_us.saturating_sub(s.mcu_time_us)
+            });
         let inputs = ValveInputs::new(
             s.valve_mask,
             first_n(s.recruited_a) | (first_n(s.recruited_b) << 4),

@@ -114,12 +114,13 @@ impl RunFile {
                 break;
             }
             if let Some(json) = header.trim_end().strip_prefix("# run:") {
-                run = Some(serde_json::from_str(json.trim()).map_err(|e| {
-                    RunFileError::RunLine {
-                        file: file.to_owned(),
-                        reason: e.to_string(),
-                    }
-                })?);
+                run =
+                    Some(
+                        serde_json::from_str(json.trim()).map_err(|e| RunFileError::RunLine {
+                            file: file.to_owned(),
+                            reason: e.to_string(),
+                        })?,
+                    );
             }
         }
         let rest = header.as_bytes().chain(reader);
