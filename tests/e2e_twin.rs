@@ -59,7 +59,6 @@ fn calibrate(daemon: &Daemon, bench: &str, body: &Value) -> (u16, Value) {
 }
 
 #[test]
-#[ignore = "not yet run to the end at the deadline of issue 17's branch: run with --ignored"]
 fn a_perturbed_bench_diverges_from_its_twin_until_calibrated() {
     let dir = tempfile::tempdir().expect("temp dir");
     let plant = dir.path().join("true-plant.toml");
