@@ -15,6 +15,8 @@
 //!   generated from the handlers (utoipa), bearer-token guard.
 //! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
 //! * [`rerun`]: the rerun recording of every run (`.rrd`, `--rerun` live viewer).
+//! * [`console`]: the bench console, one page at `/`; [`viewer`]: rerun's web
+//!   viewer in it and the gRPC proxy it reads the live run from.
 //! * [`client`]: `ankle-daemon run …`, the operator's command-line client.
 //! * [`suite_file`]: suite files (`bench-configs/suites/*.toml`) → the
 //!   `POST /api/v1/suites` body; [`suite_client`]: `ankle-daemon suite FILE`.
@@ -22,6 +24,7 @@
 pub mod api;
 pub mod cli;
 pub mod client;
+pub mod console;
 pub mod emulate;
 pub mod events;
 pub mod lab;
@@ -33,3 +36,4 @@ pub mod server;
 pub mod store;
 pub mod suite_client;
 pub mod suite_file;
+pub mod viewer;

@@ -40,6 +40,16 @@ pub fn profiles_dir(explicit: Option<&Path>) -> PathBuf {
 /// Run the daemon until Ctrl-C / SIGTERM. `observers` build the per-run
 /// observers (e.g. the rerun recorder).
 pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::Result<()> {
+    serve_with_viewer(args, observers, None).await
+}
+
+/// [`serve`] with the console's live viewer reading from `proxy`
+/// (the gRPC proxy the recorders stream to; `None`: no live view).
+pub async fn serve_with_viewer(
+    args: ServeArgs,
+    observers: Vec<ObserverFactory>,
+    proxy: Option<crate::viewer::LiveProxy>,
+) -> anyhow::Result<()> {
     let token = checked_token(args.token.as_deref())?;
     let beyond_loopback = !args.listen.ip().is_loopback();
     if beyond_loopback && token.is_none() {
@@ -162,11 +172,17 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
         },
         guard: SiteGuard::new(args.listen, &args.allow_hosts, &args.allow_origins),
     };
-    let app = api::router(state, exposure);
+    let app = api::router_with(
+        state,
+        exposure,
+        crate::console::routes(),
+        crate::viewer::proxy_routes(proxy),
+    );
     let listener = tokio::net::TcpListener::bind(args.listen)
         .await
         .with_context(|| format!("cannot listen on {}", args.listen))?;
     tracing::info!("HTTP API on http://{}/api/v1", listener.local_addr()?);
+    tracing::info!("bench console on http://{}/", listener.local_addr()?);
     let shutdown = async move {
         shutdown_signal().await;
         // Queued and running runs end `interrupted` with their records, the

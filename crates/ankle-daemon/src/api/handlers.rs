@@ -11,7 +11,7 @@ use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, ApiQuery, RunId};
 pub use super::model::{BenchStatus, Health};
-use crate::runs::model::{Run, RunPage, RunRequest};
+use crate::runs::model::{Run, RunPage, RunRequest, RunState, Verdict};
 use crate::runs::plan::{ProfileSummary, build_plan};
 use crate::store::NewRun;
 
@@ -101,17 +101,26 @@ pub async fn create_run(
         .into_response())
 }
 
-/// Runs, newest first, paged.
+/// Runs, newest first, paged; optionally only those of one bench,
+/// profile, state or verdict (`total` counts the runs selected).
 #[utoipa::path(get, path = "/runs", tag = "runs",
     params(
         ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
         ("per_page" = Option<u64>, Query, minimum = 1, maximum = 200, description = "Runs per page, 1..=200 (default 20)"),
+        ("bench" = Option<String>, Query, min_length = 1, max_length = 128, description = "Only runs of this bench"),
+        ("profile" = Option<String>, Query, min_length = 1, max_length = 128, description = "Only runs of this profile"),
+        ("state" = Option<RunState>, Query, description = "Only runs in this state"),
+        ("verdict" = Option<Verdict>, Query, description = "Only runs with this verdict"),
     ),
     responses((status = 200, body = RunPage), (status = 400, body = ErrorBody)))]
 pub async fn list_runs(State(s): State<AppState>, q: ApiQuery) -> Result<Json<RunPage>, ApiError> {
     let page = q.u64("page", 1, 1..=MAX_PAGE)?;
     let per_page = q.u64("per_page", 20, 1..=200)?;
-    let mut runs = s.store.list_runs(page, per_page).await?;
+    let filter = super::run_query::run_filter(&q)?;
+    let mut runs = s
+        .store
+        .list_runs_filtered(&filter, page, per_page)
+        .await?;
     runs.runs = runs
         .runs
         .into_iter()

@@ -14,6 +14,7 @@ pub mod json;
 pub mod lab;
 pub mod model;
 pub mod normalize;
+mod run_query;
 mod sse;
 pub mod suites;
 #[cfg(test)]
@@ -209,6 +210,18 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
 /// first): JSON error bodies, the Host/Origin/content-type guard, CORS (only
 /// with `--allow-origin`), the request timeout, the body limit, the token.
 pub fn router(state: AppState, exposure: Exposure) -> Router {
+    router_with(state, exposure, Router::new(), Router::new())
+}
+
+/// [`router`] with more routes: `public` ones (the console's files: no
+/// token needed) and `protected` ones (the token guard applies, as to the
+/// API), both behind the same Host/Origin guard, limits and timeout.
+pub fn router_with(
+    state: AppState,
+    exposure: Exposure,
+    public: Router<AppState>,
+    protected: Router<AppState>,
+) -> Router {
     let (api, mut openapi) = api_parts();
     profile_enum(&mut openapi, &state.profiles);
     let mut openapi = serde_json::to_value(&openapi).unwrap_or_default();
@@ -221,11 +234,13 @@ pub fn router(state: AppState, exposure: Exposure) -> Router {
     let router = api
         .route("/api/v1/openapi.json", get(doc.clone()))
         .route("/openapi.json", get(doc))
+        .merge(protected)
         .fallback(handlers::not_found)
         .layer(middleware::from_fn_with_state(
             exposure.access,
             auth::require_token,
         ))
+        .merge(public)
         .layer(DefaultBodyLimit::disable())
         .layer(RequestBodyLimitLayer::new(MAX_BODY_BYTES));
     let router = router
