@@ -28,11 +28,16 @@ async function refreshBench() {
     live.bench = bench;
     live.benches = benches;
     showEstop(bench);
-    document.body.dataset.ready = 'true';
   } catch (e) {
     showEstop(null);
+    return;
   }
   if (current && current.update) current.update('bench', live);
+  if (!document.body.dataset.ready) {
+    // First data drawn (the figure "page ready" reads it).
+    document.body.dataset.ready = 'true';
+    document.body.dataset.readyMs = performance.now().toFixed(1);
+  }
 }
 
 /** Coalesce bursts of events into one GET /bench (at most one in flight). */

@@ -107,8 +107,8 @@ pub async fn create_run(
     params(
         ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
         ("per_page" = Option<u64>, Query, minimum = 1, maximum = 200, description = "Runs per page, 1..=200 (default 20)"),
-        ("bench" = Option<String>, Query, min_length = 1, max_length = 128, description = "Only runs of this bench"),
-        ("profile" = Option<String>, Query, min_length = 1, max_length = 128, description = "Only runs of this profile"),
+        ("bench" = Option<String>, Query, min_length = 1, max_length = 128, pattern = "^[^\\x00-\\x1f\\x7f-\\x9f]+$", description = "Only runs of this bench (no control characters)"),
+        ("profile" = Option<String>, Query, min_length = 1, max_length = 128, pattern = "^[^\\x00-\\x1f\\x7f-\\x9f]+$", description = "Only runs of this profile (no control characters)"),
         ("state" = Option<RunState>, Query, description = "Only runs in this state"),
         ("verdict" = Option<Verdict>, Query, description = "Only runs with this verdict"),
     ),

@@ -17,6 +17,10 @@ fn name(q: &ApiQuery, field: &str) -> Result<Option<String>, ApiError> {
                 message: format!("must be 1 to {MAX_NAME_CHARS} characters"),
             })
         }
+        Some(v) if v.chars().any(char::is_control) => Err(ApiError::BadQuery {
+            field: field.into(),
+            message: "must not contain control characters".into(),
+        }),
         Some(v) => Ok(Some(v.clone())),
     }
 }

@@ -71,3 +71,108 @@ impl Store {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::runs::model::{RunRequest, TrajectoryRequest};
+    use crate::store::testdb::test_dbs;
+    use crate::store::{NewRun, RunOutcome};
+
+    fn request(profile: &str, bench: Option<&str>) -> RunRequest {
+        RunRequest {
+            profile: profile.into(),
+            trajectory: TrajectoryRequest::Sine {
+                amplitude_deg: 20.0,
+                omega_rad_s: 1.0,
+                offset_deg: 0.0,
+                duration_s: 2.0,
+            },
+            load_kg: None,
+            seed: None,
+            gains: None,
+            controller: None,
+            limits: Default::default(),
+            faults: Vec::new(),
+            bench: bench.map(Into::into),
+            submitted_by: None,
+        }
+    }
+
+    #[tokio::test]
+    async fn each_filter_selects_its_runs_and_total_counts_them() -> anyhow::Result<()> {
+        for db in test_dbs().await {
+            let dir = tempfile::tempdir()?;
+            let store = Store::open(&db.url, dir.path(), "rig-1").await?;
+            let mut ids = Vec::new();
+            for (profile, bench) in [
+                ("multi-pma-4", Some("rig-1")),
+                ("d-pma", Some("rig-2")),
+                ("multi-pma-4", None),
+            ] {
+                let req = request(profile, bench);
+                ids.push(
+                    store
+                        .insert_run(NewRun {
+                            request: &req,
+                            bench_id: bench,
+                            suite_id: None,
+                        })
+                        .await?,
+                );
+            }
+            // The first completes and passes; the others stay queued.
+            store.set_running(ids[0], "2026-01-01T00:00:00Z").await?;
+            let outcome = RunOutcome {
+                state: RunState::Completed,
+                metrics: store.metrics_from_samples(ids[0])?,
+                measurements: Vec::new(),
+                verdict: Verdict::Pass,
+                reason: None,
+            };
+            store.finish_run(ids[0], &outcome).await?;
+            let select = |f: RunFilter| {
+                let store = &store;
+                async move {
+                    let page = store.list_runs_filtered(&f, 1, 10).await?;
+                    let got: Vec<i64> = page.runs.iter().map(|r| r.id).collect();
+                    anyhow::Ok((page.total, got))
+                }
+            };
+            let all = select(RunFilter::default()).await?;
+            assert_eq!(all, (3, vec![ids[2], ids[1], ids[0]]), "{}", db.backend.name());
+            let profile = RunFilter {
+                profile: Some("multi-pma-4".into()),
+                ..RunFilter::default()
+            };
+            assert_eq!(select(profile).await?, (2, vec![ids[2], ids[0]]));
+            let bench = RunFilter {
+                bench: Some("rig-2".into()),
+                ..RunFilter::default()
+            };
+            assert_eq!(select(bench).await?, (1, vec![ids[1]]));
+            let queued = RunFilter {
+                state: Some(RunState::Queued),
+                ..RunFilter::default()
+            };
+            assert_eq!(select(queued).await?, (2, vec![ids[2], ids[1]]));
+            let passed = RunFilter {
+                verdict: Some(Verdict::Pass),
+                profile: Some("multi-pma-4".into()),
+                ..RunFilter::default()
+            };
+            assert_eq!(select(passed).await?, (1, vec![ids[0]]));
+            let none = RunFilter {
+                verdict: Some(Verdict::Fail),
+                ..RunFilter::default()
+            };
+            assert_eq!(select(none).await?, (0, vec![]));
+            // Paged in the database: page 2 of 1 per page is the second newest.
+            let page = store
+                .list_runs_filtered(&RunFilter::default(), 2, 1)
+                .await?;
+            assert_eq!((page.total, page.runs[0].id), (3, ids[1]));
+        }
+        Ok(())
+    }
+}
