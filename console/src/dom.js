@@ -3,8 +3,8 @@
 
 /** h('tag.class', {attr: value}, ...children) → element. */
 export function h(spec, attrs = {}, ...children) {
-  const [tagAndId, ...classes] = spec.split('.');
-  const [tag, id] = tagAndId.split('#');
+  const id = (spec.match(/#([\w-]+)/) || [])[1];
+  const [tag, ...classes] = spec.replace(/#[\w-]+/, '').split('.');
   const el = document.createElement(tag || 'div');
   if (id) el.id = id;
   if (classes.length) el.className = classes.join(' ');

@@ -98,7 +98,7 @@ export function render(main, query) {
       .filter((k) => req.properties[k])
       .map((k) => input(k, resolve(doc, req.properties[k]), false));
     const profileInfo = h('p.muted#profile-info');
-    form.append(profileField, profileInfo, h('div.field', {}, kindField), trajectoryBox,
+    form.append(profileField, profileInfo, kindField, trajectoryBox,
       h('fieldset', {}, h('legend', {}, 'Options'), optional),
       h('div.actions', {}, h('button.primary', { type: 'submit' }, 'Submit run')));
 
@@ -113,6 +113,8 @@ export function render(main, query) {
     function drawTrajectory() {
       const kind = form.elements['trajectory.kind'].value;
       const s = kinds[kind];
+      // Values typed so far survive a redraw (another profile, another kind).
+      const typed = new Map([...trajectoryBox.querySelectorAll('input')].map((el) => [el.name, el.value]));
       trajectoryBox.replaceChildren(h('legend', {}, `Trajectory: ${kind}`));
       if (!s) return;
       if (s.description) trajectoryBox.append(h('p.muted', {}, s.description));
@@ -123,6 +125,11 @@ export function render(main, query) {
           ? { maximum: Math.min(maxDuration, resolve(doc, p).maximum ?? Infinity) } : {};
         trajectoryBox.append(input(`trajectory.${k}`, resolve(doc, p), (s.required || []).includes(k), override));
       }
+      for (const el of trajectoryBox.querySelectorAll('input')) {
+        if (typed.has(el.name)) el.value = typed.get(el.name);
+      }
+      form.dataset.profile = form.elements.profile.value;
+      form.dataset.kind = kind;
     }
     form.elements.profile.addEventListener('change', onProfile);
     form.elements['trajectory.kind'].addEventListener('change', drawTrajectory);

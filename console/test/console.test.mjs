@@ -103,7 +103,24 @@ async function openPage(browser) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
   const page = await context.newPage();
   page.problems = [];
-  page.on('console', (m) => { if (m.type() === 'error') page.problems.push(`console: ${m.text()}`); });
+  page.blockedTelemetry = 0;
+  page.foreign = [];
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    const text = m.text();
+    // rerun's web viewer posts usage analytics to tel.rerun.io (its web
+    // build has no opt-out); the viewer's CSP (connect-src 'self') blocks it,
+    // so nothing leaves the machine. Those refusals are counted, not errors.
+    if (/tel\.rerun\.io/.test(text) || (/^TypeError: Failed to fetch/.test(text) && /re_viewer\.js/.test(text))) {
+      page.blockedTelemetry += 1;
+      return;
+    }
+    page.problems.push(`console: ${text}`);
+  });
+  page.on('response', (r) => {
+    const u = new URL(r.url());
+    if (!['127.0.0.1', 'localhost'].includes(u.hostname) && u.protocol.startsWith('http')) page.foreign.push(r.url());
+  });
   page.on('pageerror', (e) => page.problems.push(`pageerror: ${e.message}`));
   return page;
 }
@@ -153,7 +170,8 @@ async function mainTests(browser) {
     await page.goto(`${d.url}/#/submit`);
     await page.waitForSelector('[data-field="trajectory.duration_s"] input');
     await page.selectOption('#field-profile', 'multi-pma-4');
-    await page.waitForSelector('[data-field="trajectory.amplitude_deg"] input');
+    await page.selectOption('#field-trajectory-kind', 'sine');
+    await page.waitForSelector('form.submit[data-profile="multi-pma-4"][data-kind="sine"]');
     await page.fill('#field-trajectory-amplitude-deg', '999');
     await page.fill('#field-trajectory-omega-rad-s', '1');
     await page.fill('#field-trajectory-duration-s', '2');
@@ -198,6 +216,8 @@ async function mainTests(browser) {
     await page.screenshot({ path: join(ROOT, 'docs', 'console-run.png'), fullPage: false });
     const wasm = page.problems.filter((p) => /wasm|webassembly|panick|crash/i.test(p));
     assert(!wasm.length, wasm.join('\n'));
+    assert(!page.foreign.length, `answers from other origins: ${page.foreign}`);
+    log(`     (the viewer's analytics to tel.rerun.io refused by its CSP: ${page.blockedTelemetry} console lines)`);
     await axe(page, 'run page');
   });
 

@@ -25,8 +25,12 @@ macro_rules! asset {
         (
             concat!("/console/", $name),
             $mime,
-            include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../console/src/", $name))
-                .as_slice(),
+            include_bytes!(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../console/src/",
+                $name
+            ))
+            .as_slice(),
         )
     };
 }
@@ -53,7 +57,7 @@ fn serve(path: &str) -> Response {
     } else {
         path
     };
-    let Some((_, mime, bytes)) = ASSETS.iter().find(|(p, _, _)| *p == path) else {
+    let Some(&(_, mime, bytes)) = ASSETS.iter().find(|(p, _, _)| *p == path) else {
         return (StatusCode::NOT_FOUND, "no such console file").into_response();
     };
     let mut response = Response::new(Body::from(Bytes::from_static(bytes)));

@@ -18,12 +18,12 @@
 use std::net::{Ipv4Addr, SocketAddr, TcpListener};
 use std::sync::{Arc, OnceLock};
 
+use axum::Router;
 use axum::body::{Body, Bytes};
 use axum::extract::Request;
 use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
-use axum::Router;
 use base64::Engine as _;
 use futures::TryStreamExt;
 use rerun::external::re_grpc_server;
@@ -162,7 +162,11 @@ async fn viewer_asset(request: Request) -> Response {
         Ok(a) => a,
         Err(e) => {
             tracing::error!("{e}");
-            return (StatusCode::SERVICE_UNAVAILABLE, "the web viewer is unavailable").into_response();
+            return (
+                StatusCode::SERVICE_UNAVAILABLE,
+                "the web viewer is unavailable",
+            )
+                .into_response();
         }
     };
     let data = &assets.data;
@@ -188,7 +192,10 @@ async fn viewer_asset(request: Request) -> Response {
 /// The routes of the viewer's files (public: code, no data).
 pub fn asset_routes<S: Clone + Send + Sync + 'static>() -> Router<S> {
     Router::new()
-        .route("/viewer", get(|| async { axum::response::Redirect::permanent("/viewer/") }))
+        .route(
+            "/viewer",
+            get(|| async { axum::response::Redirect::permanent("/viewer/") }),
+        )
         .route("/viewer/", get(viewer_asset))
         .route("/viewer/{file}", get(viewer_asset))
 }
@@ -204,7 +211,9 @@ impl LiveProxy {
     /// Start rerun's gRPC message proxy on a free loopback port, for the
     /// life of the process (from within a tokio runtime).
     pub fn start() -> anyhow::Result<Self> {
-        let port = TcpListener::bind((Ipv4Addr::LOCALHOST, 0))?.local_addr()?.port();
+        let port = TcpListener::bind((Ipv4Addr::LOCALHOST, 0))?
+            .local_addr()?
+            .port();
         let addr = SocketAddr::from((Ipv4Addr::LOCALHOST, port));
         let shutdown = re_grpc_server::shutdown::never();
         let options = re_grpc_server::ServerOptions {
@@ -217,10 +226,7 @@ impl LiveProxy {
                 tracing::error!("the rerun gRPC proxy on {addr} stopped: {e}");
             }
         });
-        let client = reqwest::Client::builder()
-            .http1_only()
-            .no_proxy()
-            .build()?;
+        let client = reqwest::Client::builder().http1_only().no_proxy().build()?;
         tracing::info!(%addr, "rerun gRPC proxy for the console's viewer");
         Ok(Self { addr, client })
     }
@@ -253,22 +259,27 @@ impl LiveProxy {
             HeaderName::from_static("grpc-timeout"),
         ] {
             if let Some(v) = parts.headers.get(&name) {
-                upstream = upstream.header(name, v);
+                upstream = upstream.header(name, v.clone());
             }
         }
         let answer = match upstream.send().await {
             Ok(a) => a,
             Err(e) => {
                 tracing::warn!("rerun gRPC proxy: {e}");
-                return (StatusCode::BAD_GATEWAY, "the rerun gRPC proxy does not answer")
+                return (
+                    StatusCode::BAD_GATEWAY,
+                    "the rerun gRPC proxy does not answer",
+                )
                     .into_response();
             }
         };
+        let status = answer.status();
+        let headers = answer.headers().clone();
         let mut response = Response::new(Body::from_stream(
             answer.bytes_stream().map_err(std::io::Error::other),
         ));
-        *response.status_mut() = answer.status();
-        for (name, value) in answer.headers() {
+        *response.status_mut() = status;
+        for (name, value) in &headers {
             let hop = [
                 header::CONNECTION,
                 header::TRANSFER_ENCODING,
@@ -348,6 +359,9 @@ mod tests {
         assert!(n >= 2, "the viewer's index.html has its inline scripts");
         let styles = inline_blocks(&html, "<style>", "</style>").len();
         assert_eq!(a.index_csp.matches("'sha256-").count(), n + styles);
-        assert!(a.data.viewer_wasm().len() > 1_000_000, "the wasm is built in");
+        assert!(
+            a.data.viewer_wasm().len() > 1_000_000,
+            "the wasm is built in"
+        );
     }
 }

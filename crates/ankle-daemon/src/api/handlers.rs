@@ -117,10 +117,7 @@ pub async fn list_runs(State(s): State<AppState>, q: ApiQuery) -> Result<Json<Ru
     let page = q.u64("page", 1, 1..=MAX_PAGE)?;
     let per_page = q.u64("per_page", 20, 1..=200)?;
     let filter = super::run_query::run_filter(&q)?;
-    let mut runs = s
-        .store
-        .list_runs_filtered(&filter, page, per_page)
-        .await?;
+    let mut runs = s.store.list_runs_filtered(&filter, page, per_page).await?;
     runs.runs = runs
         .runs
         .into_iter()

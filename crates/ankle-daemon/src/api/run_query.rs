@@ -11,12 +11,10 @@ const MAX_NAME_CHARS: usize = 128;
 fn name(q: &ApiQuery, field: &str) -> Result<Option<String>, ApiError> {
     match q.0.get(field) {
         None => Ok(None),
-        Some(v) if v.is_empty() || v.chars().count() > MAX_NAME_CHARS => {
-            Err(ApiError::BadQuery {
-                field: field.into(),
-                message: format!("must be 1 to {MAX_NAME_CHARS} characters"),
-            })
-        }
+        Some(v) if v.is_empty() || v.chars().count() > MAX_NAME_CHARS => Err(ApiError::BadQuery {
+            field: field.into(),
+            message: format!("must be 1 to {MAX_NAME_CHARS} characters"),
+        }),
         Some(v) if v.chars().any(char::is_control) => Err(ApiError::BadQuery {
             field: field.into(),
             message: "must not contain control characters".into(),

@@ -693,7 +693,12 @@ async fn raw(app: &Router, req: Request<Body>) -> (StatusCode, axum::http::Heade
     let response = app.clone().oneshot(req).await.expect("infallible");
     let status = response.status();
     let headers = response.headers().clone();
-    let bytes = response.into_body().collect().await.expect("body").to_bytes();
+    let bytes = response
+        .into_body()
+        .collect()
+        .await
+        .expect("body")
+        .to_bytes();
     (status, headers, bytes.to_vec())
 }
 
@@ -707,26 +712,58 @@ fn grpc_read() -> axum::http::request::Builder {
 async fn the_console_page_is_public_with_a_strict_csp_while_the_api_keeps_its_token() {
     let f = fixture_with(Some("s3cret"), true, 0).await;
     let empty = || Body::empty();
-    let (status, headers, body) = raw(&f.app, request("GET", "/").body(empty()).expect("req")).await;
+    let (status, headers, body) =
+        raw(&f.app, request("GET", "/").body(empty()).expect("req")).await;
     assert_eq!(status, StatusCode::OK);
-    assert!(headers[header::CONTENT_TYPE].to_str().unwrap_or_default().starts_with("text/html"));
-    let csp = headers[header::CONTENT_SECURITY_POLICY].to_str().unwrap_or_default();
-    assert!(csp.contains("script-src 'self'") && !csp.contains("unsafe"), "{csp}");
+    assert!(
+        headers[header::CONTENT_TYPE]
+            .to_str()
+            .unwrap_or_default()
+            .starts_with("text/html")
+    );
+    let csp = headers[header::CONTENT_SECURITY_POLICY]
+        .to_str()
+        .unwrap_or_default();
+    assert!(
+        csp.contains("script-src 'self'") && !csp.contains("unsafe"),
+        "{csp}"
+    );
     assert!(String::from_utf8_lossy(&body).contains("/console/main.js"));
-    let (status, _, _) = raw(&f.app, request("GET", "/console/main.js").body(empty()).expect("req")).await;
+    let (status, _, _) = raw(
+        &f.app,
+        request("GET", "/console/main.js")
+            .body(empty())
+            .expect("req"),
+    )
+    .await;
     assert_eq!(status, StatusCode::OK);
     // The data still needs the token.
-    let (status, _, _) = send(&f.app, request("GET", "/api/v1/bench").body(empty()).expect("req")).await;
+    let (status, _, _) = send(
+        &f.app,
+        request("GET", "/api/v1/bench").body(empty()).expect("req"),
+    )
+    .await;
     assert_eq!(status, StatusCode::UNAUTHORIZED);
     // The viewer: rerun's page without third-party links, its wasm.
-    let (status, headers, body) = raw(&f.app, request("GET", "/viewer/").body(empty()).expect("req")).await;
+    let (status, headers, body) = raw(
+        &f.app,
+        request("GET", "/viewer/").body(empty()).expect("req"),
+    )
+    .await;
     assert_eq!(status, StatusCode::OK);
-    let csp = headers[header::CONTENT_SECURITY_POLICY].to_str().unwrap_or_default();
-    assert!(csp.contains("'wasm-unsafe-eval'") && !csp.contains("unsafe-inline"), "{csp}");
+    let csp = headers[header::CONTENT_SECURITY_POLICY]
+        .to_str()
+        .unwrap_or_default();
+    assert!(
+        csp.contains("'wasm-unsafe-eval'") && !csp.contains("unsafe-inline"),
+        "{csp}"
+    );
     assert!(!String::from_utf8_lossy(&body).contains("fonts.googleapis.com"));
     let (status, headers, _) = raw(
         &f.app,
-        request("GET", "/viewer/re_viewer_bg.wasm").body(empty()).expect("req"),
+        request("GET", "/viewer/re_viewer_bg.wasm")
+            .body(empty())
+            .expect("req"),
     )
     .await;
     assert_eq!(status, StatusCode::OK);
@@ -734,7 +771,10 @@ async fn the_console_page_is_public_with_a_strict_csp_while_the_api_keeps_its_to
     // A cross-site page cannot read it either (the guards apply to everything).
     let (status, _, _) = raw(
         &f.app,
-        request("GET", "/").header(header::HOST, "evil.example").body(empty()).expect("req"),
+        request("GET", "/")
+            .header(header::HOST, "evil.example")
+            .body(empty())
+            .expect("req"),
     )
     .await;
     assert_eq!(status, StatusCode::MISDIRECTED_REQUEST);
@@ -744,7 +784,11 @@ async fn the_console_page_is_public_with_a_strict_csp_while_the_api_keeps_its_to
 async fn the_viewers_grpc_reads_pass_the_guards_as_reads_and_nothing_else_does() {
     // No token: the read reaches the (absent) proxy: 503, not 415.
     let f = fixture().await;
-    let (status, _, _) = raw(&f.app, grpc_read().body(Body::from(vec![0u8; 5])).expect("req")).await;
+    let (status, _, _) = raw(
+        &f.app,
+        grpc_read().body(Body::from(vec![0u8; 5])).expect("req"),
+    )
+    .await;
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
     // Cross-site: refused like any API request.
     let (status, _, _) = raw(
@@ -759,10 +803,13 @@ async fn the_viewers_grpc_reads_pass_the_guards_as_reads_and_nothing_else_does()
     // The write method is not forwarded, and a grpc-web body elsewhere is still 415.
     let (status, _, _) = raw(
         &f.app,
-        request("POST", "/rerun.sdk_comms.v1alpha1.MessageProxyService/WriteMessages")
-            .header(header::CONTENT_TYPE, "application/grpc-web+proto")
-            .body(Body::from(vec![0u8; 5]))
-            .expect("req"),
+        request(
+            "POST",
+            "/rerun.sdk_comms.v1alpha1.MessageProxyService/WriteMessages",
+        )
+        .header(header::CONTENT_TYPE, "application/grpc-web+proto")
+        .body(Body::from(vec![0u8; 5]))
+        .expect("req"),
     )
     .await;
     assert_eq!(status, StatusCode::UNSUPPORTED_MEDIA_TYPE);
@@ -777,10 +824,18 @@ async fn the_viewers_grpc_reads_pass_the_guards_as_reads_and_nothing_else_does()
     assert_eq!(status, StatusCode::UNSUPPORTED_MEDIA_TYPE);
     // --token: a read, open; --protect-reads: needs the token.
     let f = fixture_with(Some("s3cret"), false, 0).await;
-    let (status, _, _) = raw(&f.app, grpc_read().body(Body::from(vec![0u8; 5])).expect("req")).await;
+    let (status, _, _) = raw(
+        &f.app,
+        grpc_read().body(Body::from(vec![0u8; 5])).expect("req"),
+    )
+    .await;
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
     let f = fixture_with(Some("s3cret"), true, 0).await;
-    let (status, _, _) = raw(&f.app, grpc_read().body(Body::from(vec![0u8; 5])).expect("req")).await;
+    let (status, _, _) = raw(
+        &f.app,
+        grpc_read().body(Body::from(vec![0u8; 5])).expect("req"),
+    )
+    .await;
     assert_eq!(status, StatusCode::UNAUTHORIZED);
     let (status, _, _) = raw(
         &f.app,
@@ -798,16 +853,28 @@ async fn runs_filters_are_checked() {
     let f = fixture().await;
     let empty = || Body::empty();
     for (query, ok) in [
-        ("state=completed&verdict=pass&profile=multi-pma-4&bench=rig-1", true),
+        (
+            "state=completed&verdict=pass&profile=multi-pma-4&bench=rig-1",
+            true,
+        ),
         ("state=done", false),
         ("verdict=maybe", false),
         ("bench=", false),
         ("profile=a%01b", false),
     ] {
-        let (status, _, body) =
-            send(&f.app, request("GET", &format!("/api/v1/runs?{query}")).body(empty()).expect("req")).await;
+        let (status, _, body) = send(
+            &f.app,
+            request("GET", &format!("/api/v1/runs?{query}"))
+                .body(empty())
+                .expect("req"),
+        )
+        .await;
         if ok {
-            assert_eq!((status, body["total"].as_u64()), (StatusCode::OK, Some(0)), "{query}");
+            assert_eq!(
+                (status, body["total"].as_u64()),
+                (StatusCode::OK, Some(0)),
+                "{query}"
+            );
         } else {
             assert_eq!(status, StatusCode::BAD_REQUEST, "{query}: {body}");
         }

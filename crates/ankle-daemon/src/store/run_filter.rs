@@ -35,8 +35,14 @@ impl Store {
         let params = [
             filter.bench.clone().unwrap_or_default(),
             filter.profile.clone().unwrap_or_default(),
-            filter.state.map(|s| s.as_str().to_owned()).unwrap_or_default(),
-            filter.verdict.map(|v| v.as_str().to_owned()).unwrap_or_default(),
+            filter
+                .state
+                .map(|s| s.as_str().to_owned())
+                .unwrap_or_default(),
+            filter
+                .verdict
+                .map(|v| v.as_str().to_owned())
+                .unwrap_or_default(),
         ];
         let mut conn = self.pool.acquire().await?;
         let count = format!("SELECT COUNT(*) FROM runs WHERE {WHERE}");
@@ -46,8 +52,9 @@ impl Store {
         }
         let total: i64 = q.fetch_one(&mut *conn).await?.try_get(0)?;
         let offset = page.saturating_sub(1).saturating_mul(per_page);
-        let select =
-            format!("SELECT {RUN_COLUMNS} FROM runs WHERE {WHERE} ORDER BY id DESC LIMIT $5 OFFSET $6");
+        let select = format!(
+            "SELECT {RUN_COLUMNS} FROM runs WHERE {WHERE} ORDER BY id DESC LIMIT $5 OFFSET $6"
+        );
         let mut q = sqlx::query(&select);
         for p in &params {
             q = q.bind(p.clone());
@@ -99,6 +106,11 @@ mod tests {
         }
     }
 
+    async fn select(store: &Store, f: RunFilter) -> anyhow::Result<(u64, Vec<i64>)> {
+        let page = store.list_runs_filtered(&f, 1, 10).await?;
+        Ok((page.total, page.runs.iter().map(|r| r.id).collect()))
+    }
+
     #[tokio::test]
     async fn each_filter_selects_its_runs_and_total_counts_them() -> anyhow::Result<()> {
         for db in test_dbs().await {
@@ -131,42 +143,39 @@ mod tests {
                 reason: None,
             };
             store.finish_run(ids[0], &outcome).await?;
-            let select = |f: RunFilter| {
-                let store = &store;
-                async move {
-                    let page = store.list_runs_filtered(&f, 1, 10).await?;
-                    let got: Vec<i64> = page.runs.iter().map(|r| r.id).collect();
-                    anyhow::Ok((page.total, got))
-                }
-            };
-            let all = select(RunFilter::default()).await?;
-            assert_eq!(all, (3, vec![ids[2], ids[1], ids[0]]), "{}", db.backend.name());
+            let all = select(&store, RunFilter::default()).await?;
+            assert_eq!(
+                all,
+                (3, vec![ids[2], ids[1], ids[0]]),
+                "{}",
+                db.backend.name()
+            );
             let profile = RunFilter {
                 profile: Some("multi-pma-4".into()),
                 ..RunFilter::default()
             };
-            assert_eq!(select(profile).await?, (2, vec![ids[2], ids[0]]));
+            assert_eq!(select(&store, profile).await?, (2, vec![ids[2], ids[0]]));
             let bench = RunFilter {
                 bench: Some("rig-2".into()),
                 ..RunFilter::default()
             };
-            assert_eq!(select(bench).await?, (1, vec![ids[1]]));
+            assert_eq!(select(&store, bench).await?, (1, vec![ids[1]]));
             let queued = RunFilter {
                 state: Some(RunState::Queued),
                 ..RunFilter::default()
             };
-            assert_eq!(select(queued).await?, (2, vec![ids[2], ids[1]]));
+            assert_eq!(select(&store, queued).await?, (2, vec![ids[2], ids[1]]));
             let passed = RunFilter {
                 verdict: Some(Verdict::Pass),
                 profile: Some("multi-pma-4".into()),
                 ..RunFilter::default()
             };
-            assert_eq!(select(passed).await?, (1, vec![ids[0]]));
+            assert_eq!(select(&store, passed).await?, (1, vec![ids[0]]));
             let none = RunFilter {
                 verdict: Some(Verdict::Fail),
                 ..RunFilter::default()
             };
-            assert_eq!(select(none).await?, (0, vec![]));
+            assert_eq!(select(&store, none).await?, (0, vec![]));
             // Paged in the database: page 2 of 1 per page is the second newest.
             let page = store
                 .list_runs_filtered(&RunFilter::default(), 2, 1)
