@@ -110,7 +110,7 @@ export function render(main, id, ctx) {
     const files = h('p.files', {},
       h('button', { type: 'button', onclick: () => download(`/runs/${id}/samples`, `run-${id}.csv`) }, 'Samples (CSV)'), ' ',
       h('button', { type: 'button', onclick: () => download(`/runs/${id}/recording.rrd`, `run-${id}.rrd`) }, 'Recording (.rrd)'));
-    head.replaceChildren(
+    head.replaceChildren(...[
       h('h1', {}, `Run ${run.id}`),
       h('p.summary', {},
         badge(run.state), ' ', h('span#verdict', { dataset: { verdict: run.verdict || '' } },
@@ -119,14 +119,14 @@ export function render(main, id, ctx) {
       run.state === 'running' ? progressBar(progress, `progress of run ${run.id}`) : null,
       h('p', {}, `${r.profile} · ${r.trajectory.kind} ${JSON.stringify(r.trajectory)} · bench ${run.bench_id || 'any'} · by ${run.submitted_by}`
         + (run.suite_id ? ` · suite ${run.suite_id}` : '')),
-      files);
+      files].filter(Boolean));
     const events = await eventsOf(run);
     if (!alive) return;
-    body.replaceChildren(
+    body.replaceChildren(...[
       h('h2', {}, 'Measurements'), measurements(run),
       twin(run),
-      run.metrics ? [h('h2', {}, 'Metrics'), kvTable('Metrics of the run', run.metrics, 'metrics')] : null,
-      h('h2', {}, 'Events'), eventsTable(events));
+      ...(run.metrics ? [h('h2', {}, 'Metrics'), kvTable('Metrics of the run', run.metrics, 'metrics')] : []),
+      h('h2', {}, 'Events'), eventsTable(events)].filter(Boolean));
     // The viewer follows the run: live while it runs, its .rrd once ended.
     const phase = run.state === 'running' || run.state === 'queued' ? 'live' : 'recorded';
     if (phase !== shownState && (phase === 'live' || run.finished_at)) {

@@ -202,6 +202,7 @@ async function mainTests(browser) {
 
   await test('the rerun viewer starts in the page for the recorded run (canvas, no wasm error)', async () => {
     assert(runId, 'a run was made');
+    const rrd = page.waitForResponse((r) => r.url().endsWith(`/api/v1/runs/${runId}/recording.rrd`), { timeout: 120000 });
     await page.goto(`${d.url}/#/runs/${runId}`);
     await page.waitForSelector('.viewer iframe');
     await page.waitForSelector('.viewer[data-viewer="ready"]', { timeout: 90000 });
@@ -212,7 +213,9 @@ async function mainTests(browser) {
     assert(box && box.width > 100 && box.height > 100, `canvas size ${JSON.stringify(box)}`);
     const src = await page.getAttribute('.viewer iframe', 'src');
     assert(src.includes(encodeURIComponent(`/api/v1/runs/${runId}/recording.rrd`)), src);
-    await sleep(1500);
+    const answer = await rrd;
+    assert(answer.status() === 200 && answer.frame() === frame, `the viewer fetched the .rrd: ${answer.status()}`);
+    await sleep(4000);
     await page.screenshot({ path: join(ROOT, 'docs', 'console-run.png'), fullPage: false });
     const wasm = page.problems.filter((p) => /wasm|webassembly|panick|crash/i.test(p));
     assert(!wasm.length, wasm.join('\n'));
