@@ -6,7 +6,7 @@
 # Installs chromium + chromium-driver when missing. Needs the debug binaries
 # ankle-daemon and ankle-emulator (built here when missing; scripts/test.sh
 # has built them). Writes docs/console-lab.png and docs/console-run.png.
-#   scripts/console-test.sh            the tests (≈ 1 min)
+#   scripts/console-test.sh            the tests (80–115 s on 2 busy cores, most of it the viewer's wasm)
 #   scripts/console-test.sh --figures  the figures of the console (page ready, e-stop, 10 000 runs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
