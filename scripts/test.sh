@@ -28,6 +28,9 @@ echo "== building the binaries the end-to-end tests spawn, and the tests"
 # dependency-unified) features as the tests and `cargo test` rebuilds nothing.
 cargo build --workspace --bins --tests
 
+echo "== records in the field's formats: Parquet, MCAP and /metrics read back by pyarrow, mcap, prometheus_client (scripts/records-check.sh)"
+bash scripts/records-check.sh
+
 echo "== PostgreSQL for the lab tests (scripts/postgres.sh; a failure to start fails the run)"
 trap 'bash scripts/postgres.sh stop' EXIT
 ANKLE_TEST_PG_URL="$(bash scripts/postgres.sh start)"

@@ -13,7 +13,11 @@
 //!   stopped answering, the lab queue's wake-ups (PostgreSQL LISTEN/NOTIFY).
 //! * [`api`]: the axum HTTP API under `/api/v1`, SSE `/events`, OpenAPI
 //!   generated from the handlers (utoipa), bearer-token guard.
+//! * [`metrics`]: `GET /metrics` (Prometheus text): link, runs, queue,
+//!   ingest, HTTP requests, store pool.
 //! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
+//! * [`records`]: a run's samples as Parquet and MCAP, a suite's as one
+//!   Parquet table, produced on request and streamed.
 //! * [`rerun`]: the rerun recording of every run (`.rrd`, `--rerun` live viewer).
 //! * [`client`]: `ankle-daemon run …`, the operator's command-line client.
 //! * [`suite_file`]: suite files (`bench-configs/suites/*.toml`) → the
@@ -26,10 +30,13 @@ pub mod emulate;
 pub mod events;
 pub mod lab;
 pub mod link;
+pub mod metrics;
 pub mod observer;
+pub mod records;
 pub mod rerun;
 pub mod runs;
 pub mod server;
 pub mod store;
 pub mod suite_client;
 pub mod suite_file;
+pub mod tracing_http;

@@ -14,6 +14,7 @@ pub mod json;
 pub mod lab;
 pub mod model;
 pub mod normalize;
+mod records;
 mod sse;
 pub mod suites;
 #[cfg(test)]
@@ -196,7 +197,11 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(lab::list_benches))
         .routes(routes!(lab::take_lease, lab::release_lease))
         .routes(routes!(suites::create_suite))
-        .routes(routes!(suites::get_suite));
+        .routes(routes!(suites::get_suite))
+        .routes(routes!(records::get_run_parquet))
+        .routes(routes!(records::get_run_mcap))
+        .routes(routes!(records::get_suite_parquet))
+        .routes(routes!(records::get_retention));
     let (router, mut openapi) = OpenApiRouter::with_openapi(ApiDoc::openapi())
         .nest("/api/v1", v1)
         .split_for_parts();
@@ -221,6 +226,7 @@ pub fn router(state: AppState, exposure: Exposure) -> Router {
     let router = api
         .route("/api/v1/openapi.json", get(doc.clone()))
         .route("/openapi.json", get(doc))
+        .route("/metrics", get(crate::metrics::scrape))
         .fallback(handlers::not_found)
         .layer(middleware::from_fn_with_state(
             exposure.access,
@@ -244,6 +250,8 @@ pub fn router(state: AppState, exposure: Exposure) -> Router {
             guard::site_guard,
         ))
         .layer(middleware::from_fn(normalize::json_errors))
+        .layer(middleware::from_fn(crate::metrics::track_http))
+        .layer(crate::tracing_http::layer())
 }
 
 /// CORS for the `--allow-origin` origins (none: no CORS headers at all).

@@ -447,6 +447,10 @@ pub struct Run {
     pub suite_id: Option<i64>,
     /// Event log of the run.
     pub events: Vec<RunEvent>,
+    /// Its files retention removed (`--keep-days`, `--keep-gb`): which,
+    /// when, by which rule. Empty while every file is kept.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pruned: Vec<crate::store::pruning::PrunedFile>,
 }
 
 /// A page of runs, newest first.

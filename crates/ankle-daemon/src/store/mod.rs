@@ -33,6 +33,7 @@ use sqlx::{AnyConnection, AnyPool, Executor, Row};
 
 pub mod disk;
 pub mod lab;
+pub mod pruning;
 pub mod samples;
 pub mod schema;
 pub mod suites;
@@ -406,7 +407,10 @@ impl Store {
             Some(row) => {
                 let stored = StoredRun::from_row(&row)?;
                 let events = events_on(&mut conn, id).await?;
-                Ok(Some(stored.into_run(events)?))
+                drop(conn);
+                let mut run = stored.into_run(events)?;
+                run.pruned = self.pruned_files_of(id).await?;
+                Ok(Some(run))
             }
             None => Ok(None),
         }
@@ -774,6 +778,7 @@ impl StoredRun {
             submitted_by: self.submitted_by,
             suite_id: self.suite_id,
             events,
+            pruned: Vec::new(),
         })
     }
 }

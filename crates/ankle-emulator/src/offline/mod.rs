@@ -4,6 +4,7 @@
 pub mod csv_out;
 pub mod plant_params;
 pub mod pma_curve;
+pub mod records_out;
 pub mod reproduce;
 pub mod simulate;
 
