@@ -9,6 +9,7 @@ use ankle_protocol::Telemetry;
 use ankle_records::SampleRow;
 use ankle_records::mcap::{EventMessage, McapRun, SAMPLE_TOPICS, TOPIC_EVENTS};
 use ankle_records::parquet::{ParquetSamples, RunKey, SAMPLE_COLUMNS, schema};
+use arrow_array::Array;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int64Type, UInt8Type, UInt16Type, UInt64Type};
 use arrow_schema::DataType;

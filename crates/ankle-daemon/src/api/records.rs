@@ -27,6 +27,23 @@ pub(super) fn pruned_error(run: &Run, kind: &str) -> Option<ApiError> {
     })
 }
 
+/// A file's bytes: OpenAPI `type: string, format: binary` (what generated
+/// clients turn into a file, not a JSON array of numbers).
+#[derive(Debug)]
+pub struct FileBytes;
+
+impl utoipa::PartialSchema for FileBytes {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{KnownFormat, ObjectBuilder, SchemaFormat, Type};
+        ObjectBuilder::new()
+            .schema_type(Type::String)
+            .format(Some(SchemaFormat::KnownFormat(KnownFormat::Binary)))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for FileBytes {}
+
 const PARQUET: &str = "application/vnd.apache.parquet";
 const MCAP: &str = "application/x-mcap";
 
@@ -51,7 +68,7 @@ fn attachment(content_type: &'static str, name: String, body: axum::body::Body) 
 #[utoipa::path(get, path = "/runs/{id}/samples.parquet", tag = "runs",
     params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses(
-        (status = 200, content_type = "application/vnd.apache.parquet", body = Vec<u8>),
+        (status = 200, content_type = "application/vnd.apache.parquet", body = inline(FileBytes)),
         (status = 307, description = "The file is held by the daemon of another bench", headers(("location" = String, description = "The same resource on that daemon"))),
         (status = 404, body = ErrorBody)))]
 pub async fn get_run_parquet(State(s): State<AppState>, id: RunId) -> Result<Response, ApiError> {
@@ -89,7 +106,7 @@ pub async fn get_run_parquet(State(s): State<AppState>, id: RunId) -> Result<Res
 #[utoipa::path(get, path = "/runs/{id}/recording.mcap", tag = "runs",
     params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses(
-        (status = 200, content_type = "application/x-mcap", body = Vec<u8>),
+        (status = 200, content_type = "application/x-mcap", body = inline(FileBytes)),
         (status = 307, description = "The file is held by the daemon of another bench", headers(("location" = String, description = "The same resource on that daemon"))),
         (status = 404, body = ErrorBody)))]
 pub async fn get_run_mcap(State(s): State<AppState>, id: RunId) -> Result<Response, ApiError> {
@@ -128,7 +145,7 @@ pub async fn get_run_mcap(State(s): State<AppState>, id: RunId) -> Result<Respon
 #[utoipa::path(get, path = "/suites/{id}/samples.parquet", tag = "lab",
     params(("id" = i64, Path, minimum = 1, description = "Suite id (a canonical decimal integer)")),
     responses(
-        (status = 200, content_type = "application/vnd.apache.parquet", body = Vec<u8>),
+        (status = 200, content_type = "application/vnd.apache.parquet", body = inline(FileBytes)),
         (status = 404, body = ErrorBody),
         (status = 409, body = ErrorBody, description = "A run's samples are held on another machine")))]
 pub async fn get_suite_parquet(
