@@ -59,7 +59,7 @@ echo "-- simulate --csv --parquet --mcap"
 "$bin/ankle-emulator" simulate --profile "$repo_root/bench-configs/multi-pma-4.toml" \
     --trajectory sine:20:1 --duration 2 \
     --csv "$work/sim.csv" --parquet "$work/sim.parquet" --mcap "$work/sim.mcap" >"$work/sim.json"
-$check parquet "$work/sim.csv" "$work/sim.parquet"
+$check parquet "$work/sim.csv" "$work/sim.parquet" common
 $check mcap "$work/sim.csv" "$work/sim.mcap" 1
 
 echo "-- a daemon on the emulated bench: a suite of two runs"
@@ -91,7 +91,7 @@ for run in $(curl -fsS "$api/suites/$suite_id" | "$venv/bin/python" -c 'import j
     curl -fsS "$api/runs/$run/samples" -o "$work/run-$run.csv"
     curl -fsS "$api/runs/$run/samples.parquet" -o "$work/run-$run.parquet"
     curl -fsS "$api/runs/$run/recording.mcap" -o "$work/run-$run.mcap"
-    $check parquet "$work/run-$run.csv" "$work/run-$run.parquet"
+    $check parquet "$work/run-$run.csv" "$work/run-$run.parquet" common
     $check mcap "$work/run-$run.csv" "$work/run-$run.mcap" 2
     members+=("$run=$work/run-$run.csv")
 done

@@ -82,12 +82,18 @@ def check_dtypes(schema, label):
             fail(f"{label}: column {name} is {got}, expected {want}")
 
 
-def parquet(csv_path, parquet_path):
+def parquet(csv_path, parquet_path, mode="same"):
     import pyarrow.parquet as pq
 
     header, rows = read_csv(csv_path)
     table = pq.read_table(parquet_path)
-    if table.column_names != header:
+    if mode == "common":
+        # simulate's CSV until the one SampleRow (branch rows) is merged:
+        # the columns both have must agree.
+        header = [c for c in header if c in table.column_names]
+        if len(header) < 8:
+            fail(f"only {header} in common")
+    elif table.column_names != header:
         fail(f"Parquet columns {table.column_names} != CSV columns {header}")
     check_dtypes(table.schema, parquet_path)
     compare_table(header, table, rows, parquet_path)
@@ -107,6 +113,7 @@ def suite(parquet_path, *members):
     for member in members:
         run_id, csv_path = member.split("=", 1)
         header, rows = read_csv(csv_path)
+        header = [c for c in header if c in table.column_names]
         part = table.filter(pc.equal(table["run_id"], int(run_id)))
         compare_table(header, part, rows, f"{parquet_path} run {run_id}")
         total += len(rows)

@@ -45,12 +45,21 @@ fn main() {
         .unwrap_or(600.0);
     let profile = BenchProfile::load(profile_path("multi-pma-4")).expect("profile");
     let trajectory = TrajectorySpec::parse("sine:20:1").expect("trajectory");
-    let req = SimulateRequest::new(&profile, trajectory, duration_s, profile.default_gain_set(), 1);
+    let req = SimulateRequest::new(
+        &profile,
+        trajectory,
+        duration_s,
+        profile.default_gain_set(),
+        1,
+    );
     let t0 = Instant::now();
     let mut telemetry: Vec<Telemetry> = Vec::new();
     simulate_with_truth(&req, |t, _| telemetry.push(*t)).expect("simulate");
     let n = telemetry.len() as u64;
-    eprintln!("simulated {n} samples in {:.1} s", t0.elapsed().as_secs_f64());
+    eprintln!(
+        "simulated {n} samples in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
     let first_us = telemetry.first().map_or(0, |t| t.mcu_time_us);
     // The daemon's rows: the host receive time, no plant truth.
     let rows: Vec<SampleRow> = telemetry
@@ -81,13 +90,19 @@ fn main() {
         .map(|r| r.expect("csv row"))
         .count() as u64;
     assert_eq!(back, n);
-    figures.push(Figure { format: "CSV".into(), bytes: size(&csv_path), write_s, read_s: Some(t.elapsed().as_secs_f64()) });
+    figures.push(Figure {
+        format: "CSV".into(),
+        bytes: size(&csv_path),
+        write_s,
+        read_s: Some(t.elapsed().as_secs_f64()),
+    });
 
     // Parquet
     let pq_path = dir.path().join("run.parquet");
     let t = Instant::now();
     {
-        let mut w = ParquetSamples::new(BufWriter::new(File::create(&pq_path).expect("parquet"))).expect("writer");
+        let mut w = ParquetSamples::new(BufWriter::new(File::create(&pq_path).expect("parquet")))
+            .expect("writer");
         for r in &rows {
             w.push(r).expect("row");
         }
@@ -103,13 +118,22 @@ fn main() {
     .expect("reader");
     let back: u64 = reader.map(|b| b.expect("batch").num_rows() as u64).sum();
     assert_eq!(back, n);
-    figures.push(Figure { format: "Parquet".into(), bytes: size(&pq_path), write_s, read_s: Some(t.elapsed().as_secs_f64()) });
+    figures.push(Figure {
+        format: "Parquet".into(),
+        bytes: size(&pq_path),
+        write_s,
+        read_s: Some(t.elapsed().as_secs_f64()),
+    });
 
     // MCAP
     let mcap_path = dir.path().join("run.mcap");
     let t = Instant::now();
     {
-        let mut w = McapRun::new(BufWriter::new(File::create(&mcap_path).expect("mcap")), &BTreeMap::new()).expect("writer");
+        let mut w = McapRun::new(
+            BufWriter::new(File::create(&mcap_path).expect("mcap")),
+            &BTreeMap::new(),
+        )
+        .expect("writer");
         for r in &rows {
             w.push(r).expect("row");
         }
@@ -118,9 +142,17 @@ fn main() {
     let write_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let bytes = std::fs::read(&mcap_path).expect("mcap");
-    let back = mcap::MessageStream::new(&bytes).expect("mcap").map(|m| m.expect("message")).count() as u64;
+    let back = mcap::MessageStream::new(&bytes)
+        .expect("mcap")
+        .map(|m| m.expect("message"))
+        .count() as u64;
     assert_eq!(back, 4 * n);
-    figures.push(Figure { format: "MCAP".into(), bytes: size(&mcap_path), write_s, read_s: Some(t.elapsed().as_secs_f64()) });
+    figures.push(Figure {
+        format: "MCAP".into(),
+        bytes: size(&mcap_path),
+        write_s,
+        read_s: Some(t.elapsed().as_secs_f64()),
+    });
 
     // .rrd
     for batch in [50usize, 1000] {
@@ -134,7 +166,8 @@ fn main() {
         for tm in &telemetry {
             rec.push_sample(ReceivedSample {
                 telemetry: *tm,
-                host_time_ns: host0 + i64::try_from((tm.mcu_time_us - first_us) * 1000).unwrap_or(0),
+                host_time_ns: host0
+                    + i64::try_from((tm.mcu_time_us - first_us) * 1000).unwrap_or(0),
             });
         }
         let summary = rec.finish().expect("finish");
@@ -146,8 +179,13 @@ fn main() {
         });
     }
 
-    println!("records of a {duration_s} s run at 1 kHz ({n} samples), multi-pma-4, sine 20° 1 rad/s");
-    println!("{:<24} {:>12} {:>10} {:>9} {:>9}", "format", "bytes", "B/sample", "write s", "read s");
+    println!(
+        "records of a {duration_s} s run at 1 kHz ({n} samples), multi-pma-4, sine 20° 1 rad/s"
+    );
+    println!(
+        "{:<24} {:>12} {:>10} {:>9} {:>9}",
+        "format", "bytes", "B/sample", "write s", "read s"
+    );
     for f in &figures {
         println!(
             "{:<24} {:>12} {:>10.1} {:>9.2} {:>9}",
@@ -155,7 +193,8 @@ fn main() {
             f.bytes,
             f.bytes as f64 / n as f64,
             f.write_s,
-            f.read_s.map_or_else(|| "-".to_owned(), |r| format!("{r:.2}"))
+            f.read_s
+                .map_or_else(|| "-".to_owned(), |r| format!("{r:.2}"))
         );
     }
 }

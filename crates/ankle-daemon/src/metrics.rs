@@ -101,27 +101,72 @@ pub fn install() -> bool {
 
 fn describe() {
     use metrics::{describe_counter, describe_gauge, describe_histogram};
-    describe_counter!(HTTP_REQUESTS, "HTTP requests by method, matched route and status");
-    describe_histogram!(HTTP_DURATION, "Seconds from the request to its response head");
-    describe_histogram!(HEARTBEAT_GAP, "Seconds between consecutive heartbeats sent to the MCU");
+    describe_counter!(
+        HTTP_REQUESTS,
+        "HTTP requests by method, matched route and status"
+    );
+    describe_histogram!(
+        HTTP_DURATION,
+        "Seconds from the request to its response head"
+    );
+    describe_histogram!(
+        HEARTBEAT_GAP,
+        "Seconds between consecutive heartbeats sent to the MCU"
+    );
     describe_counter!(SAMPLES_INGESTED, "Telemetry samples taken into a run");
-    describe_counter!(RUNS_FINISHED, "Runs this daemon finished, by state and verdict");
-    describe_gauge!("ankle_link_up", "1 when the bench MCU is connected and answering");
-    describe_gauge!("ankle_link_state", "1 for the link's current state (label state)");
+    describe_counter!(
+        RUNS_FINISHED,
+        "Runs this daemon finished, by state and verdict"
+    );
+    describe_gauge!(
+        "ankle_link_up",
+        "1 when the bench MCU is connected and answering"
+    );
+    describe_gauge!(
+        "ankle_link_state",
+        "1 for the link's current state (label state)"
+    );
     describe_counter!("ankle_link_rx_bytes_total", "Bytes received from the MCU");
     describe_counter!("ankle_link_tx_bytes_total", "Bytes sent to the MCU");
-    describe_counter!("ankle_link_rx_frames_total", "Good frames received from the MCU");
+    describe_counter!(
+        "ankle_link_rx_frames_total",
+        "Good frames received from the MCU"
+    );
     describe_counter!("ankle_link_tx_frames_total", "Frames sent to the MCU");
-    describe_counter!("ankle_link_frame_errors_total", "Frames rejected, by kind (crc, cobs, other)");
-    describe_counter!("ankle_link_seq_gaps_total", "Places where the MCU's envelope sequence skipped");
-    describe_counter!("ankle_link_frames_missing_total", "Frames missing by the envelope sequence");
-    describe_counter!("ankle_link_protocol_violations_total", "Messages the MCU should not have sent");
+    describe_counter!(
+        "ankle_link_frame_errors_total",
+        "Frames rejected, by kind (crc, cobs, other)"
+    );
+    describe_counter!(
+        "ankle_link_seq_gaps_total",
+        "Places where the MCU's envelope sequence skipped"
+    );
+    describe_counter!(
+        "ankle_link_frames_missing_total",
+        "Frames missing by the envelope sequence"
+    );
+    describe_counter!(
+        "ankle_link_protocol_violations_total",
+        "Messages the MCU should not have sent"
+    );
     describe_counter!("ankle_link_connects_total", "Sessions established");
-    describe_gauge!("ankle_link_heartbeat_worst_gap_seconds", "Worst heartbeat gap of the session");
-    describe_gauge!("ankle_runs", "Runs in the store, by bench, state and verdict");
+    describe_gauge!(
+        "ankle_link_heartbeat_worst_gap_seconds",
+        "Worst heartbeat gap of the session"
+    );
+    describe_gauge!(
+        "ankle_runs",
+        "Runs in the store, by bench, state and verdict"
+    );
     describe_gauge!("ankle_run_queue_depth", "Queued runs this bench may take");
-    describe_gauge!("ankle_store_pool_connections", "Store pool connections, by state (idle, in_use)");
-    describe_gauge!("ankle_store_pool_max_connections", "Most connections of the store pool");
+    describe_gauge!(
+        "ankle_store_pool_connections",
+        "Store pool connections, by state (idle, in_use)"
+    );
+    describe_gauge!(
+        "ankle_store_pool_max_connections",
+        "Most connections of the store pool"
+    );
 }
 
 /// The link sent a heartbeat `gap` after the previous one.
@@ -173,7 +218,8 @@ fn link_state_name(state: LinkState) -> &'static str {
 async fn read_state(s: &AppState) -> Result<(), ApiError> {
     let bench = s.store.bench_id().to_owned();
     let health = s.link.health();
-    gauge!("ankle_link_up", "bench" => bench.clone()).set(f64::from(u8::from(health.state.is_connected())));
+    gauge!("ankle_link_up", "bench" => bench.clone())
+        .set(f64::from(u8::from(health.state.is_connected())));
     for state in [
         LinkState::Disconnected,
         LinkState::Connecting,
@@ -191,7 +237,10 @@ async fn read_state(s: &AppState) -> Result<(), ApiError> {
         ("ankle_link_tx_frames_total", c.tx_frames),
         ("ankle_link_seq_gaps_total", c.seq_gaps),
         ("ankle_link_frames_missing_total", c.frames_missing),
-        ("ankle_link_protocol_violations_total", c.protocol_violations),
+        (
+            "ankle_link_protocol_violations_total",
+            c.protocol_violations,
+        ),
         ("ankle_link_connects_total", health.connects),
     ];
     for (name, value) in totals {
@@ -225,7 +274,8 @@ async fn read_state(s: &AppState) -> Result<(), ApiError> {
         if state == "queued" && (run_bench.is_empty() || run_bench == bench) {
             queued_here += n;
         }
-        gauge!("ankle_runs", "bench" => run_bench, "state" => state, "verdict" => verdict).set(n as f64);
+        gauge!("ankle_runs", "bench" => run_bench, "state" => state, "verdict" => verdict)
+            .set(n as f64);
     }
     gauge!("ankle_run_queue_depth", "bench" => bench).set(queued_here as f64);
 
@@ -240,11 +290,16 @@ async fn read_state(s: &AppState) -> Result<(), ApiError> {
 /// `GET /metrics`: Prometheus text format 0.0.4.
 pub async fn scrape(State(s): State<AppState>) -> Result<Response, ApiError> {
     let Some(Some(installed)) = INSTALLED.get() else {
-        return Err(ApiError::Internal("the metrics recorder is not installed".into()));
+        return Err(ApiError::Internal(
+            "the metrics recorder is not installed".into(),
+        ));
     };
     read_state(&s).await?;
     Ok((
-        [(header::CONTENT_TYPE, "text/plain; version=0.0.4; charset=utf-8")],
+        [(
+            header::CONTENT_TYPE,
+            "text/plain; version=0.0.4; charset=utf-8",
+        )],
         installed.handle.render(),
     )
         .into_response())

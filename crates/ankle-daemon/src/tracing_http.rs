@@ -19,8 +19,12 @@ type MakeSpanFn = fn(&Request<Body>) -> Span;
 type OnResponseFn = fn(&Response<Body>, Duration, &Span);
 
 /// The request-tracing layer of the router.
-pub type HttpTraceLayer =
-    TraceLayer<SharedClassifier<ServerErrorsAsFailures>, MakeSpanFn, DefaultOnRequest, OnResponseFn>;
+pub type HttpTraceLayer = TraceLayer<
+    SharedClassifier<ServerErrorsAsFailures>,
+    MakeSpanFn,
+    DefaultOnRequest,
+    OnResponseFn,
+>;
 
 fn make_span(request: &Request<Body>) -> Span {
     let route = request
@@ -72,6 +76,10 @@ pub fn init_logging(format: LogFormat) {
         .with_writer(std::io::stderr);
     match format {
         LogFormat::Text => builder.init(),
-        LogFormat::Json => builder.json().with_current_span(true).with_span_list(false).init(),
+        LogFormat::Json => builder
+            .json()
+            .with_current_span(true)
+            .with_span_list(false)
+            .init(),
     }
 }

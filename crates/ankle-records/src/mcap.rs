@@ -50,7 +50,12 @@ pub const TOPIC_FORCE: &str = "/ankle/force";
 /// Topic of the run's events.
 pub const TOPIC_EVENTS: &str = "/ankle/events";
 /// The channels that carry one message per sample.
-pub const SAMPLE_TOPICS: [&str; 4] = [TOPIC_JOINT_STATE, TOPIC_PRESSURES, TOPIC_VALVES, TOPIC_FORCE];
+pub const SAMPLE_TOPICS: [&str; 4] = [
+    TOPIC_JOINT_STATE,
+    TOPIC_PRESSURES,
+    TOPIC_VALVES,
+    TOPIC_FORCE,
+];
 
 /// One event of the run's log, as written on `/ankle/events`.
 #[derive(Debug, Clone, Copy)]
@@ -120,9 +125,7 @@ fn nullable(description: &str) -> serde_json::Value {
 
 /// (schema name, topic, JSON Schema) of each channel, in channel order.
 fn channel_schemas() -> [(&'static str, &'static str, serde_json::Value); 5] {
-    let object = |title: &str, props: serde_json::Value| {
-        json!({ "title": title, "type": "object", "properties": props })
-    };
+    let object = |title: &str, props: serde_json::Value| json!({ "title": title, "type": "object", "properties": props });
     let seq = prop("integer", "telemetry sample sequence number");
     [
         (

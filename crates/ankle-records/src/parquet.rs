@@ -103,7 +103,10 @@ fn properties(with_run: bool) -> WriterProperties {
             SCHEMA_KEY.to_owned(),
             SCHEMA_VALUE.to_owned(),
         )]));
-    for (name, ty, _) in SAMPLE_COLUMNS.iter().chain(RUN_COLUMNS.iter().filter(|_| with_run)) {
+    for (name, ty, _) in SAMPLE_COLUMNS
+        .iter()
+        .chain(RUN_COLUMNS.iter().filter(|_| with_run))
+    {
         let col = ColumnPath::from(*name);
         let encoding = match ty {
             DataType::UInt64 | DataType::UInt32 | DataType::Int64 => Encoding::DELTA_BINARY_PACKED,
@@ -251,7 +254,9 @@ impl<W: Write + Send> ParquetSamples<W> {
     /// Append one row of a run's table.
     pub fn push(&mut self, row: &SampleRow) -> Result<(), RecordError> {
         if self.with_run {
-            return Err(RecordError::Usage("a suite's table needs the run of each row"));
+            return Err(RecordError::Usage(
+                "a suite's table needs the run of each row",
+            ));
         }
         self.columns.push(None, row);
         self.after_push()

@@ -52,7 +52,11 @@ fn parquet_columns_are_the_csv_columns() {
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     let names: Vec<&str> = SAMPLE_COLUMNS.iter().map(|c| c.0).collect();
     assert_eq!(names, header);
-    let names: Vec<String> = schema(false).fields().iter().map(|f| f.name().clone()).collect();
+    let names: Vec<String> = schema(false)
+        .fields()
+        .iter()
+        .map(|f| f.name().clone())
+        .collect();
     assert_eq!(names, header);
 }
 
@@ -67,19 +71,49 @@ fn a_runs_parquet_reads_back_row_for_row_and_typed() {
     let builder = ParquetRecordBatchReaderBuilder::try_new(bytes::Bytes::from(bytes)).unwrap();
     assert_eq!(builder.metadata().num_row_groups(), 2);
     let schema = builder.schema().clone();
-    assert_eq!(schema.field_with_name("sample_seq").unwrap().data_type(), &DataType::UInt32);
-    assert_eq!(schema.field_with_name("valve_mask").unwrap().data_type(), &DataType::UInt8);
-    assert_eq!(schema.field_with_name("pressure_a_kpa").unwrap().data_type(), &DataType::UInt16);
+    assert_eq!(
+        schema.field_with_name("sample_seq").unwrap().data_type(),
+        &DataType::UInt32
+    );
+    assert_eq!(
+        schema.field_with_name("valve_mask").unwrap().data_type(),
+        &DataType::UInt8
+    );
+    assert_eq!(
+        schema
+            .field_with_name("pressure_a_kpa")
+            .unwrap()
+            .data_type(),
+        &DataType::UInt16
+    );
     assert!(schema.field_with_name("host_rx_us").unwrap().is_nullable());
     let mut i = 0u32;
     for batch in builder.build().unwrap() {
         let batch = batch.unwrap();
-        let time = batch.column_by_name("mcu_time_us").unwrap().as_primitive::<UInt64Type>();
-        let host = batch.column_by_name("host_rx_us").unwrap().as_primitive::<UInt64Type>();
-        let angle = batch.column_by_name("angle_deg").unwrap().as_primitive::<Float64Type>();
-        let pa = batch.column_by_name("pressure_a_kpa").unwrap().as_primitive::<UInt16Type>();
-        let mask = batch.column_by_name("valve_mask").unwrap().as_primitive::<UInt8Type>();
-        let tendon = batch.column_by_name("tendon_force_a_n").unwrap().as_primitive::<Float64Type>();
+        let time = batch
+            .column_by_name("mcu_time_us")
+            .unwrap()
+            .as_primitive::<UInt64Type>();
+        let host = batch
+            .column_by_name("host_rx_us")
+            .unwrap()
+            .as_primitive::<UInt64Type>();
+        let angle = batch
+            .column_by_name("angle_deg")
+            .unwrap()
+            .as_primitive::<Float64Type>();
+        let pa = batch
+            .column_by_name("pressure_a_kpa")
+            .unwrap()
+            .as_primitive::<UInt16Type>();
+        let mask = batch
+            .column_by_name("valve_mask")
+            .unwrap()
+            .as_primitive::<UInt8Type>();
+        let tendon = batch
+            .column_by_name("tendon_force_a_n")
+            .unwrap()
+            .as_primitive::<Float64Type>();
         for k in 0..batch.num_rows() {
             let want = row(i);
             assert_eq!(time.value(k), want.mcu_time_us);
@@ -87,7 +121,10 @@ fn a_runs_parquet_reads_back_row_for_row_and_typed() {
             assert_eq!(angle.value(k).to_bits(), want.angle_deg.to_bits());
             assert_eq!(pa.value(k), want.pressure_a_kpa);
             assert_eq!(mask.value(k), want.valve_mask);
-            assert_eq!(tendon.is_valid(k).then(|| tendon.value(k)), want.tendon_force_a_n);
+            assert_eq!(
+                tendon.is_valid(k).then(|| tendon.value(k)),
+                want.tendon_force_a_n
+            );
             i += 1;
         }
     }
@@ -98,8 +135,16 @@ fn a_runs_parquet_reads_back_row_for_row_and_typed() {
 fn a_suites_parquet_says_whose_each_row_is() {
     let mut w = ParquetSamples::with_run_columns(Vec::new()).unwrap();
     let runs = [
-        RunKey { run_id: 4, entry: "case-1".into(), bench_id: Some("rig-1".into()) },
-        RunKey { run_id: 9, entry: "case-2".into(), bench_id: None },
+        RunKey {
+            run_id: 4,
+            entry: "case-1".into(),
+            bench_id: Some("rig-1".into()),
+        },
+        RunKey {
+            run_id: 9,
+            entry: "case-2".into(),
+            bench_id: None,
+        },
     ];
     assert!(w.push(&row(0)).is_err(), "a suite's row needs its run");
     for (n, run) in runs.iter().enumerate() {
@@ -132,8 +177,18 @@ fn a_suites_parquet_says_whose_each_row_is() {
 fn mcap_bytes(streaming: bool, rows: u32) -> Vec<u8> {
     let meta = BTreeMap::from([("run_id".to_owned(), "7".to_owned())]);
     let events = [
-        EventMessage { mcu_time_us: 5_000_000, kind: "state", text: "running", at: None },
-        EventMessage { mcu_time_us: 5_000_000 + 1_000 * u64::from(rows - 1), kind: "run", text: "done", at: Some("2026-01-01T00:00:00Z") },
+        EventMessage {
+            mcu_time_us: 5_000_000,
+            kind: "state",
+            text: "running",
+            at: None,
+        },
+        EventMessage {
+            mcu_time_us: 5_000_000 + 1_000 * u64::from(rows - 1),
+            kind: "run",
+            text: "done",
+            at: Some("2026-01-01T00:00:00Z"),
+        },
     ];
     if streaming {
         let mut w = McapRun::streaming(Vec::new(), &meta).unwrap();
@@ -161,14 +216,18 @@ fn mcap_has_every_sample_on_every_channel_at_mcu_time() {
     let rows = 20_000;
     for streaming in [false, true] {
         let bytes = mcap_bytes(streaming, rows);
-        let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
+        let summary = mcap::Summary::read(&bytes)
+            .unwrap()
+            .expect("a summary section");
         let stats = summary.stats.expect("statistics");
         assert_eq!(stats.message_count, 4 * u64::from(rows) + 2);
         assert_eq!(stats.message_start_time, 5_000_000_000);
         let mut per_topic: BTreeMap<String, (u64, u64, u64)> = BTreeMap::new();
         for m in mcap::MessageStream::new(&bytes).unwrap() {
             let m = m.unwrap();
-            let e = per_topic.entry(m.channel.topic.clone()).or_insert((0, u64::MAX, 0));
+            let e = per_topic
+                .entry(m.channel.topic.clone())
+                .or_insert((0, u64::MAX, 0));
             e.0 += 1;
             e.1 = e.1.min(m.log_time);
             e.2 = e.2.max(m.log_time);

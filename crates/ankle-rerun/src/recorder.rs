@@ -692,7 +692,7 @@ fn file_worker(
 ) -> Result<(), RecorderError> {
     let mut first_error = logging::log_static_setup(&rec, &layout).err();
     let mut gathered = FileBatch::default();
-    let mut log = |gathered: &mut FileBatch, first_error: &mut Option<RecorderError>| {
+    let log = |gathered: &mut FileBatch, first_error: &mut Option<RecorderError>| {
         for e in gathered.log(&rec, &layout) {
             tracing::warn!("rerun recording: {e}");
             first_error.get_or_insert(e);

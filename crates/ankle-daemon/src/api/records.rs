@@ -11,10 +11,10 @@ use super::error::{ApiError, ErrorBody};
 use super::extract::{RunId, canonical_id};
 use super::handlers::load_run;
 use crate::records::parquet::SuiteMember;
-use crate::runs::model::Run;
-use crate::store::pruning::PrunedFile;
 use crate::records::{mcap, parquet, stream_body};
+use crate::runs::model::Run;
 use crate::runs::model::RunState;
+use crate::store::pruning::PrunedFile;
 use ankle_records::parquet::RunKey;
 
 /// 404 naming when and why retention removed the run's `kind` file, if it did.
@@ -165,7 +165,10 @@ pub async fn get_suite_parquet(
         let Some(files) = s.store.run_files(e.run_id).await? else {
             continue;
         };
-        let held_here = files.bench_id.as_deref().is_none_or(|b| b == s.store.bench_id());
+        let held_here = files
+            .bench_id
+            .as_deref()
+            .is_none_or(|b| b == s.store.bench_id());
         if !files.samples.exists() && !held_here && e.state.as_deref() != Some("queued") {
             return Err(ApiError::Conflict(format!(
                 "the samples of run {} (entry {:?}) are held by bench {}'s daemon; \
@@ -203,7 +206,9 @@ pub struct RetentionView {
 /// (their runs' rows stay; each run's view lists its own).
 #[utoipa::path(get, path = "/retention", tag = "runs",
     responses((status = 200, body = RetentionView)))]
-pub async fn get_retention(State(s): State<AppState>) -> Result<axum::Json<RetentionView>, ApiError> {
+pub async fn get_retention(
+    State(s): State<AppState>,
+) -> Result<axum::Json<RetentionView>, ApiError> {
     Ok(axum::Json(RetentionView {
         pruned: s.store.pruned_files(1000).await?,
     }))

@@ -48,7 +48,9 @@ pub fn read_rows(
             .map_err(|e| RecordError::Io(io::Error::other(e)))
         });
     if tolerate_tail {
-        Ok(Box::new(rows.map_while(Result::ok).map(Ok)))
+        Ok(Box::new(
+            rows.map_while(Result::ok).map(Ok::<SampleRow, RecordError>),
+        ))
     } else {
         Ok(Box::new(rows))
     }

@@ -38,7 +38,8 @@ pub async fn run_files(store: Arc<Store>, bounds: FileBounds) {
         match store.prune_files(bounds, crate::store::now_ms()).await {
             Ok(pruned) if !pruned.is_empty() => {
                 let bytes: u64 = pruned.iter().map(|p| p.bytes).sum();
-                let runs: std::collections::BTreeSet<i64> = pruned.iter().map(|p| p.run_id).collect();
+                let runs: std::collections::BTreeSet<i64> =
+                    pruned.iter().map(|p| p.run_id).collect();
                 tracing::info!(?runs, bytes, "retention: removed the files of old runs");
             }
             Ok(_) => {}

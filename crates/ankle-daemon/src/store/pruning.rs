@@ -70,7 +70,8 @@ impl Store {
         for r in rows {
             let id: i64 = r.try_get(0)?;
             if let Some(files) = self.run_files(id).await? {
-                total += size_of(&files.samples).unwrap_or(0) + size_of(&files.recording).unwrap_or(0);
+                total +=
+                    size_of(&files.samples).unwrap_or(0) + size_of(&files.recording).unwrap_or(0);
             }
         }
         Ok(total)
@@ -116,7 +117,11 @@ impl Store {
     /// first every run finished before `now − keep_days`, then the oldest
     /// runs while the files of this bench's runs exceed `keep_bytes`. The
     /// files removed, as recorded.
-    pub async fn prune_files(&self, bounds: FileBounds, now_ms: i64) -> Result<Vec<PrunedFile>, StoreError> {
+    pub async fn prune_files(
+        &self,
+        bounds: FileBounds,
+        now_ms: i64,
+    ) -> Result<Vec<PrunedFile>, StoreError> {
         if !bounds.any() {
             return Ok(Vec::new());
         }

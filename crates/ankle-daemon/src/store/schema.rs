@@ -57,7 +57,11 @@ impl Backend {
 const MIGRATIONS: &[(i64, &str, &str)] = &[
     (1, "runs", include_str!("../../migrations/0001_runs.sql")),
     (2, "lab", include_str!("../../migrations/0002_lab.sql")),
-    (5, "records", include_str!("../../migrations/0005_records.sql")),
+    (
+        5,
+        "records",
+        include_str!("../../migrations/0005_records.sql"),
+    ),
 ];
 
 /// The migrator of `backend`: every migration with its id column spelled.

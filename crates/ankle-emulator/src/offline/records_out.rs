@@ -33,7 +33,11 @@ impl RecordFiles {
     ) -> Result<Self, RecordError> {
         let open = |p: &Path| File::create(p).map(BufWriter::new);
         Ok(Self {
-            parquet: parquet.map(open).transpose()?.map(ParquetSamples::new).transpose()?,
+            parquet: parquet
+                .map(open)
+                .transpose()?
+                .map(ParquetSamples::new)
+                .transpose()?,
             mcap: mcap
                 .map(open)
                 .transpose()?
@@ -83,7 +87,12 @@ impl RecordFiles {
         if let Some(mut m) = self.mcap {
             let at = self.last_time_us.or(self.first_time_us).unwrap_or(0);
             for fault in faults {
-                m.event(&EventMessage { mcu_time_us: at, kind: "fault", text: fault, at: None })?;
+                m.event(&EventMessage {
+                    mcu_time_us: at,
+                    kind: "fault",
+                    text: fault,
+                    at: None,
+                })?;
             }
             m.event(&EventMessage {
                 mcu_time_us: at,
