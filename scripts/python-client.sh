@@ -54,6 +54,7 @@ kill -TERM "$daemon_pid"; wait "$daemon_pid" 2>/dev/null || true; daemon_pid=""
 (cd "$work" && PATH="$venv/bin:$PATH" "$venv/bin/openapi-python-client" generate \
     --path "$work/openapi.sorted.json" --config "$out/config.yaml" --meta none \
     --output-path "$work/ankle_hil_client" --overwrite >/dev/null)
+rm -rf "$work/ankle_hil_client/.ruff_cache"
 
 if [ "${1:-}" = "--check" ]; then
     if ! diff -r -q "$out/ankle_hil_client" "$work/ankle_hil_client" >/dev/null \

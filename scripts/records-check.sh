@@ -108,4 +108,11 @@ if command -v promtool >/dev/null; then
     promtool check metrics <"$work/metrics-after.txt"
     echo "promtool check metrics: ok"
 fi
+echo "-- the Python client's example (clients/python/example.py: a suite, waited for, its Parquet in pandas)"
+if "$venv/bin/python" -c 'import httpx, attrs, dateutil' 2>/dev/null; then
+    PYTHONPATH="$repo_root/clients/python" "$venv/bin/python" "$repo_root/clients/python/example.py" "http://127.0.0.1:$port"
+else
+    echo "the client's dependencies are missing: run scripts/python-client.sh --check first" >&2
+    exit 1
+fi
 echo "records check: ok"

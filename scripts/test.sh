@@ -28,7 +28,8 @@ echo "== building the binaries the end-to-end tests spawn, and the tests"
 # dependency-unified) features as the tests and `cargo test` rebuilds nothing.
 cargo build --workspace --bins --tests
 
-echo "== records in the field's formats: Parquet, MCAP and /metrics read back by pyarrow, mcap, prometheus_client (scripts/records-check.sh)"
+echo "== the Python client is current (scripts/python-client.sh --check), and the records in the field's formats: Parquet, MCAP and /metrics read back by pyarrow, mcap, prometheus_client (scripts/records-check.sh)"
+bash scripts/python-client.sh --check
 bash scripts/records-check.sh
 
 echo "== PostgreSQL for the lab tests (scripts/postgres.sh; a failure to start fails the run)"

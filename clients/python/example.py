@@ -20,8 +20,9 @@ from ankle_hil_client.models import SuiteRequest
 
 
 def main(base_url: str, token: str | None = None) -> int:
-    api = f"{base_url.rstrip('/')}/api/v1"
-    client = AuthenticatedClient(base_url=api, token=token) if token else Client(base_url=api)
+    # The operations' paths start with /api/v1.
+    base_url = base_url.rstrip("/")
+    client = AuthenticatedClient(base_url=base_url, token=token) if token else Client(base_url=base_url)
     request = SuiteRequest.from_dict(
         {
             "name": "python-example",
