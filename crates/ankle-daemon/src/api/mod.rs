@@ -19,6 +19,7 @@ mod sse;
 pub mod suites;
 #[cfg(test)]
 mod tests;
+pub mod twin;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -76,6 +77,8 @@ pub struct AppState {
     pub closing: tokio::sync::watch::Receiver<bool>,
     /// Free space of the data directory.
     pub disk: Arc<DiskGuard>,
+    /// The twin check and calibrations (the emulator binary, profiles).
+    pub twin: Arc<crate::twin::TwinConfig>,
 }
 
 /// How the daemon is exposed: token, read protection, hosts and origins.
@@ -202,7 +205,11 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(lab::list_benches))
         .routes(routes!(lab::take_lease, lab::release_lease))
         .routes(routes!(suites::create_suite))
-        .routes(routes!(suites::get_suite));
+        .routes(routes!(suites::get_suite))
+        .routes(routes!(twin::get_twin_csv))
+        .routes(routes!(twin::get_bench))
+        .routes(routes!(twin::create_calibration))
+        .routes(routes!(twin::get_calibration));
     let (router, mut openapi) = OpenApiRouter::with_openapi(ApiDoc::openapi())
         .nest("/api/v1", v1)
         .split_for_parts();
