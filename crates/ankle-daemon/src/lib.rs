@@ -19,6 +19,8 @@
 //! * [`rerun`]: the rerun recording of every run (`.rrd`, `--rerun` live viewer).
 //! * [`twin`]: every run held against its model (the emulator binary's
 //!   `twin`), and a bench's calibrations (its `calibrate`), as child processes.
+//! * [`console`]: the bench console, one page at `/`; [`viewer`]: rerun's web
+//!   viewer in it and the gRPC proxy it reads the live run from.
 //! * [`client`]: `ankle-daemon run …`, the operator's command-line client.
 //! * [`suite_file`]: suite files (`bench-configs/suites/*.toml`) → the
 //!   `POST /api/v1/suites` body; [`suite_client`]: `ankle-daemon suite FILE`.
@@ -27,6 +29,7 @@ pub mod api;
 pub mod cli;
 pub mod client;
 pub mod clock;
+pub mod console;
 pub mod emulate;
 pub mod events;
 pub mod lab;
@@ -40,3 +43,4 @@ pub mod store;
 pub mod suite_client;
 pub mod suite_file;
 pub mod twin;
+pub mod viewer;
