@@ -123,7 +123,7 @@ impl RunStepCosts {
 pub fn period_kind(running: bool, run_period: u32, pwm_ratio: u32) -> PeriodKind {
     if !running {
         PeriodKind::Idle
-    } else if run_period % pwm_ratio.max(1) == 0 {
+    } else if run_period.is_multiple_of(pwm_ratio.max(1)) {
         PeriodKind::Recruitment
     } else {
         PeriodKind::Control
