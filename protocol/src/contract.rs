@@ -396,10 +396,10 @@ pub const fn admit(view: &McuView, command: CommandKind) -> Result<Option<Change
     };
     // Arm and Start keep the trajectory; leaving the run's states for the
     // safe state, the latch or Disarmed uses it up.
-    let consumes = match to {
-        Some(BenchState::SafeState | BenchState::EStopLatched | BenchState::Disarmed) => true,
-        _ => false,
-    };
+    let consumes = matches!(
+        to,
+        Some(BenchState::SafeState | BenchState::EStopLatched | BenchState::Disarmed)
+    );
     Ok(Some(Change {
         state,
         run_starts: matches!(command, C::Start),
