@@ -7,7 +7,9 @@
 # (Debian's postgresql, installed when missing; stopped at the end, also on
 # failure), then runs every test of the workspace, the daemon-facing
 # end-to-end tests a second time with every daemon on PostgreSQL, and
-# schemathesis (pinned, from PyPI, into .venv/) against the live daemon.
+# schemathesis (pinned, from PyPI, into .venv/) against the live daemon; the
+# bench console's browser tests (Debian's chromium, installed when missing;
+# playwright-core and axe-core from npm, pinned in console/package-lock.json).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -27,6 +29,9 @@ echo "== building the binaries the end-to-end tests spawn, and the tests"
 # One invocation for both, so the binaries are built with the same (dev-
 # dependency-unified) features as the tests and `cargo test` rebuilds nothing.
 cargo build --workspace --bins --tests
+
+echo "== the bench console in a browser (scripts/console-test.sh: chromium + playwright-core + axe-core)"
+bash scripts/console-test.sh
 
 echo "== PostgreSQL for the lab tests (scripts/postgres.sh; a failure to start fails the run)"
 trap 'bash scripts/postgres.sh stop' EXIT

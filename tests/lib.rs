@@ -532,6 +532,24 @@ impl Daemon {
         }
     }
 
+    /// Wait until run `id`'s twin check has ended (`done` or `failed`);
+    /// returns its `twin` object.
+    pub fn wait_twin(&self, id: i64, timeout: Duration) -> Value {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let run = self.run(id);
+            let state = run["twin"]["state"].as_str().unwrap_or_default();
+            if matches!(state, "done" | "failed") {
+                return run["twin"].clone();
+            }
+            assert!(
+                Instant::now() < deadline,
+                "run {id}'s twin still {state:?} after {timeout:?}: {run}"
+            );
+            thread::sleep(Duration::from_millis(50));
+        }
+    }
+
     /// The samples CSV of run `id` (header + rows).
     pub fn samples_csv(&self, id: i64) -> String {
         let a = self.get(&format!("/api/v1/runs/{id}/samples"));

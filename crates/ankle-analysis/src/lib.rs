@@ -26,6 +26,7 @@ mod row;
 pub mod samples_csv;
 mod sequence;
 pub mod stall;
+pub mod twin;
 
 pub use accounting::{AccountingStats, SampleAccounting};
 pub use metrics::{MetricsAccumulator, RunMetrics};
@@ -34,3 +35,4 @@ pub use row::{PlantTruthColumns, SampleRow};
 pub use samples_csv::{RunInputs, SamplesCsvError, SamplesCsvWriter};
 pub use sequence::SequenceStats;
 pub use stall::StallCriteria;
+pub use twin::{SidePressureRmse, TwinComparison, TwinRow};

@@ -78,6 +78,11 @@ pub struct ServeArgs {
     /// Speed of the emulated bench.
     #[arg(long, value_enum, default_value_t = EmulateSpeed::Realtime)]
     pub emulate_speed: EmulateSpeed,
+    /// The emulated bench's true plant (`ankle-emulator serve --plant`): a
+    /// TOML of profile keys over the profile, read by the emulator only; to
+    /// the daemon the bench is a real one with unknown physics.
+    #[arg(long, value_name = "FILE.toml", requires = "emulate")]
+    pub emulate_plant: Option<PathBuf>,
     /// The `ankle-emulator` binary (default: next to this executable, then $PATH).
     #[arg(long, value_name = "PATH")]
     pub emulator_bin: Option<PathBuf>,

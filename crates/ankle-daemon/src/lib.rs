@@ -17,6 +17,10 @@
 //!   generated from the handlers (utoipa), bearer-token guard.
 //! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
 //! * [`rerun`]: the rerun recording of every run (`.rrd`, `--rerun` live viewer).
+//! * [`twin`]: every run held against its model (the emulator binary's
+//!   `twin`), and a bench's calibrations (its `calibrate`), as child processes.
+//! * [`console`]: the bench console, one page at `/`; [`viewer`]: rerun's web
+//!   viewer in it and the gRPC proxy it reads the live run from.
 //! * [`client`]: `ankle-daemon run …`, the operator's command-line client.
 //! * [`suite_file`]: suite files (`bench-configs/suites/*.toml`) → the
 //!   `POST /api/v1/suites` body; [`suite_client`]: `ankle-daemon suite FILE`.
@@ -25,6 +29,7 @@ pub mod api;
 pub mod cli;
 pub mod client;
 pub mod clock;
+pub mod console;
 pub mod emulate;
 pub mod events;
 pub mod lab;
@@ -37,3 +42,5 @@ pub mod server;
 pub mod store;
 pub mod suite_client;
 pub mod suite_file;
+pub mod twin;
+pub mod viewer;

@@ -20,8 +20,19 @@ async fn main() -> anyhow::Result<ExitCode> {
         Some(Command::Run(args)) => ankle_daemon::client::run(args).await,
         Some(Command::Suite(args)) => Ok(ankle_daemon::suite_client::run(args).await),
         None => {
-            let recorder = ankle_daemon::rerun::observer_factory(cli.serve.rerun.as_deref())?;
-            ankle_daemon::server::serve(cli.serve, vec![recorder]).await?;
+            // Without --rerun, runs stream to the daemon's own gRPC proxy,
+            // which the console's web viewer reads.
+            let proxy = match cli.serve.rerun {
+                None => Some(ankle_daemon::viewer::LiveProxy::start()?),
+                Some(_) => None,
+            };
+            let live_url = cli
+                .serve
+                .rerun
+                .clone()
+                .or_else(|| proxy.as_ref().map(|p| p.recorder_url()));
+            let recorder = ankle_daemon::rerun::observer_factory(live_url.as_deref())?;
+            ankle_daemon::server::serve_with_viewer(cli.serve, vec![recorder], proxy).await?;
             Ok(ExitCode::SUCCESS)
         }
     }

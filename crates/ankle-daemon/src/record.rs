@@ -536,6 +536,10 @@ pub struct Run {
     /// A summary of the run's event log (the log itself, paged:
     /// `GET /runs/{id}/events`).
     pub event_summary: RunEventSummary,
+    /// The run held against its model (docs/model.md §5): in `GET
+    /// /runs/{id}` once the run ended with samples.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub twin: Option<crate::twin::model::TwinView>,
 }
 
 /// Most events one run's log keeps ([`MAX_CHATTY_EVENTS`] of them at most

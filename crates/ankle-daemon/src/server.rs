@@ -40,6 +40,16 @@ pub fn profiles_dir(explicit: Option<&Path>) -> PathBuf {
 /// Run the daemon until Ctrl-C / SIGTERM. `observers` build the per-run
 /// observers (e.g. the rerun recorder).
 pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::Result<()> {
+    serve_with_viewer(args, observers, None).await
+}
+
+/// [`serve`] with the console's live viewer reading from `proxy`
+/// (the gRPC proxy the recorders stream to; `None`: no live view).
+pub async fn serve_with_viewer(
+    args: ServeArgs,
+    observers: Vec<ObserverFactory>,
+    proxy: Option<crate::viewer::LiveProxy>,
+) -> anyhow::Result<()> {
     let token = checked_token(args.token.as_deref())?;
     let beyond_loopback = !args.listen.ip().is_loopback();
     if beyond_loopback && token.is_none() {
@@ -106,6 +116,17 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
     let link = spawn_link(target, link_tx);
     let (bus, _) = broadcast::channel(4096);
     let disk = Arc::new(DiskGuard::new(&args.data_dir, args.min_free_mb));
+    // Every run held against its model (crate::twin): the emulator binary
+    // replays it; without one, twin checks fail saying so.
+    let twin = Arc::new(crate::twin::TwinConfig {
+        store: store.clone(),
+        profiles_dir: std::fs::canonicalize(&dir).unwrap_or_else(|_| dir.clone()),
+        emulator_bin: locate_emulator(args.emulator_bin.as_deref())
+            .inspect_err(|e| tracing::warn!("twin checks and calibrations unavailable: {e}"))
+            .ok(),
+    });
+    let mut observers = observers;
+    observers.push(crate::twin::observer_factory(twin.clone()));
     let manager = spawn_manager(
         store.clone(),
         link.clone(),
@@ -154,6 +175,7 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
         bus,
         closing: closing_rx,
         disk,
+        twin,
     };
     let exposure = Exposure {
         access: Access {
@@ -162,11 +184,17 @@ pub async fn serve(args: ServeArgs, observers: Vec<ObserverFactory>) -> anyhow::
         },
         guard: SiteGuard::new(args.listen, &args.allow_hosts, &args.allow_origins),
     };
-    let app = api::router(state, exposure);
+    let app = api::router_with(
+        state,
+        exposure,
+        crate::console::routes(),
+        crate::viewer::proxy_routes(proxy),
+    );
     let listener = tokio::net::TcpListener::bind(args.listen)
         .await
         .with_context(|| format!("cannot listen on {}", args.listen))?;
     tracing::info!("HTTP API on http://{}/api/v1", listener.local_addr()?);
+    tracing::info!("bench console on http://{}/", listener.local_addr()?);
     let shutdown = async move {
         shutdown_signal().await;
         // Queued and running runs end `interrupted` with their records, the
@@ -210,6 +238,18 @@ pub fn checked_token(raw: Option<&str>) -> anyhow::Result<Option<String>> {
     }
 }
 
+/// The extra arguments of the emulator child: `--emulate-plant FILE`
+/// becomes its `--plant FILE` (passed on unread), then `--emulator-arg`s.
+fn emulator_args(args: &ServeArgs) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(plant) = &args.emulate_plant {
+        out.push("--plant".to_owned());
+        out.push(plant.display().to_string());
+    }
+    out.extend(args.emulator_args.iter().cloned());
+    out
+}
+
 async fn bench_target(
     args: &ServeArgs,
     stop: watch::Receiver<bool>,
@@ -220,7 +260,7 @@ async fn bench_target(
             bin: locate_emulator(args.emulator_bin.as_deref())?,
             link_path: args.data_dir.join("emulator.pty"),
             speed: args.emulate_speed,
-            extra_args: args.emulator_args.clone(),
+            extra_args: emulator_args(args),
         };
         tracing::info!(bin = %spec.bin.display(), speed = spec.speed.as_arg(), "starting the emulated bench");
         let (task, link) = supervise_emulator(spec, stop).await?;

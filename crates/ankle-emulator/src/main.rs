@@ -1,7 +1,10 @@
 //! `ankle-emulator`: the virtual MCU's command line.
 //!
-//! Offline commands: `simulate`, `reproduce`, `pma-curve`; on a link: `serve`
+//! Offline commands: `simulate`, `reproduce`, `pma-curve`, `twin`,
+//! `calibrate`; on a link: `serve`
 //! (the virtual bench) and `plant` (the PIL bench); see `--help`.
+
+mod model_commands;
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -44,6 +47,12 @@ enum Command {
     /// The processor-in-the-loop bench: the PIL firmware under QEMU, the plant here
     /// (see `plant --help`).
     Plant(ankle_emulator::plant_link::PlantArgs),
+    /// A recorded run replayed closed loop on the model (its twin) and
+    /// compared sample by sample; JSON on stdout.
+    Twin(model_commands::TwinArgs),
+    /// Fit plant parameters to recorded runs (open-loop replay, Nelder–Mead);
+    /// `--list-params` lists the calibratable ones.
+    Calibrate(model_commands::CalibrateArgs),
 }
 
 /// Plant effects not in the paper's equations, over the profile's values.
@@ -288,5 +297,7 @@ fn main() -> Result<()> {
         Command::PmaCurve(args) => run_pma_curve(args),
         Command::Serve(args) => ankle_emulator::serve::run(args),
         Command::Plant(args) => ankle_emulator::plant_link::run(args),
+        Command::Twin(args) => model_commands::run_twin(args),
+        Command::Calibrate(args) => model_commands::run_calibrate(args),
     }
 }

@@ -11,6 +11,7 @@
 //! | [`pma`] | static force F(ε, p) eq 13 with Table 1; chamber volume and rate eq 21 |
 //! | [`flow`] | valve mass flow eq 22–23 (subsonic / choked); pressure dynamics eq 20 |
 //! | [`ankle`] | contraction eq 17, torque eq 16–18, dynamics eq 9–12, end stops, friction |
+//! | [`calibratable`] | the parameters a calibration may fit: profile key, unit, bounds |
 //! | [`params`] | [`PlantParams`]: every parameter, with units, and its validation |
 //! | [`plant`] | [`Plant`]: state and fixed-step RK4 integrator |
 //! | [`sensors`] | [`Encoder`] (10 000 counts/rev), [`ForceSensor`] (bias, seeded noise) |
@@ -54,7 +55,7 @@
 //!   [`Plant::net_tendon_force_n`], [`Plant::supply_air_used_g`],
 //!   [`Plant::valve_switch_count`], [`Plant::snapshot`].
 //! - Optional effects (profile parameters, default off): valve dead time,
-//!   PMA hysteresis, joint Coulomb friction; faults: a leak orifice per PMA,
+//!   valve opening lag, a scale of eq 13, PMA hysteresis, joint Coulomb friction; faults: a leak orifice per PMA,
 //!   a stuck valve ([`FaultParams`]), a frozen force sensor, an encoder
 //!   glitch offset.
 
@@ -81,6 +82,7 @@
 //!   positive rotation.
 
 pub mod ankle;
+pub mod calibratable;
 pub mod consts;
 pub mod flow;
 pub mod params;
@@ -90,6 +92,7 @@ pub mod sensors;
 mod subsonic;
 
 pub use ankle::Side;
+pub use calibratable::{CALIBRATABLE, CalibratableParam, calibratable};
 pub use flow::Orifice;
 pub use params::{
     AnkleParams, FaultParams, MAX_PMAS_PER_SIDE, ParamsError, PlantParams, SensorParams,

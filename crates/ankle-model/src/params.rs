@@ -19,6 +19,11 @@ pub struct ValveParams {
     pub discharge_coefficient: f64,
     /// Dead time between a command and the valve's switch, ms (0 = ideal).
     pub dead_time_ms: f64,
+    /// Time constant τ_v of the valve's first-order opening lag, ms (0 =
+    /// ideal, the valve switches at once; docs/model.md §2.10): the
+    /// effective opening x follows the switched valve by ẋ = (v − x) / τ_v,
+    /// and the port passes x of the filling flow and 1 − x of the venting one.
+    pub time_constant_ms: f64,
 }
 
 /// The ankle mechanism (eq 9–12, 17–18) and its end stops.
@@ -134,6 +139,9 @@ pub struct PlantParams {
     /// Width of the PMA force hysteresis loop, N (0 = none; not in the
     /// paper): a shortening PMA gives F − h/2, a lengthening one F + h/2.
     pub pma_hysteresis_n: f64,
+    /// Scale s of the static force law, dimensionless (1 = Table 1 as
+    /// published): every PMA gives s · max(0, a(ε) p + b(ε)) (eq 13).
+    pub pma_force_scale: f64,
     /// The valves (eq 22–23).
     pub valve: ValveParams,
     /// Supply pressure behind the valves, MPa gauge.
@@ -201,10 +209,12 @@ impl PlantParams {
             },
             pma_force: PmaForceCoefficients::PAPER_TABLE_1,
             pma_hysteresis_n: 0.0,
+            pma_force_scale: 1.0,
             valve: ValveParams {
                 port_diameter_mm: 1.0,
                 discharge_coefficient: 0.7,
                 dead_time_ms: 0.0,
+                time_constant_ms: 0.0,
             },
             supply_mpa: 0.4,
             ankle: AnkleParams {
@@ -276,7 +286,13 @@ impl PlantParams {
         ] {
             check(name, value, true, "must be finite")?;
         }
-        non_negative("pma_hysteresis_n", self.pma_hysteresis_n)
+        non_negative("pma_hysteresis_n", self.pma_hysteresis_n)?;
+        check(
+            "pma_force_scale",
+            self.pma_force_scale,
+            self.pma_force_scale > 0.0 && self.pma_force_scale <= 10.0,
+            "must lie in (0, 10]",
+        )
     }
 
     fn validate_valve_and_air(&self) -> Result<(), ParamsError> {
@@ -289,6 +305,7 @@ impl PlantParams {
             "must lie in (0, 1]",
         )?;
         non_negative("valve.dead_time_ms", self.valve.dead_time_ms)?;
+        non_negative("valve.time_constant_ms", self.valve.time_constant_ms)?;
         positive("supply_mpa", self.supply_mpa)?;
         let h = self.physics_step_s;
         check(

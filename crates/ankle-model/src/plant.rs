@@ -16,7 +16,14 @@ const ANGLE: usize = 0;
 const VELOCITY: usize = 1;
 const PRESSURE0: usize = 2;
 const SUPPLY_MASS: usize = PRESSURE0 + PMA_SLOTS;
-const STATE_LEN: usize = SUPPLY_MASS + 1;
+/// Effective opening x ∈ [0, 1] of each valve (its first-order lag,
+/// docs/model.md §2.10); constant and unused without a lag.
+const OPENING0: usize = SUPPLY_MASS + 1;
+const STATE_LEN: usize = OPENING0 + PMA_SLOTS;
+
+/// A lagging valve this close to its switched position is there
+/// (dimensionless opening; a numerical tolerance, not a physical parameter).
+const OPENING_SNAP_TOLERANCE: f64 = 1.0e-9;
 
 /// A slack, exhausted PMA this close to the atmosphere has finished venting
 /// and is set to exactly atmospheric pressure, Pa (0.01 kPa, below any
@@ -54,10 +61,11 @@ pub fn mechanical_rate_bound_per_s(params: &PlantParams) -> f64 {
         + pmas * 0.5 * params.pma_hysteresis_n * r / ankle.coulomb_smoothing_rad_s;
     let reach_mm = r * ankle.end_stop_deg.to_radians() * MM_PER_M;
     let f = &params.pma_force;
+    let scale = params.pma_force_scale;
     let slope_n_per_mm = |eps: f64, p_mpa: f64| {
         let da = f.a1 + 2.0 * f.a0 * eps;
         let db = f.b3 + eps * (2.0 * f.b2 + eps * (3.0 * f.b1 + eps * 4.0 * f.b0));
-        (da * p_mpa + db).abs()
+        (scale * (da * p_mpa + db)).abs()
     };
     let pma_slope_n_per_mm = (0..=STIFFNESS_SAMPLES)
         .map(|i| {
@@ -185,6 +193,8 @@ struct Derived {
     hysteresis_half_n: f64,
     hysteresis_inverse_smoothing_s_per_mm: f64,
     dead_time_s: f64,
+    /// 1 / τ_v of the valves' opening lag, 1/s (0: no lag).
+    valve_lag_rate_per_s: f64,
     integration_step_s: f64,
     stuck_open_mask: u8,
     stuck_closed_mask: u8,
@@ -194,6 +204,18 @@ struct Derived {
 impl Derived {
     fn new(params: &PlantParams) -> Self {
         let chamber = ChamberVolume::new(&params.pma_geometry);
+        let valve_lag_rate_per_s = if params.valve.time_constant_ms > 0.0 {
+            1.0e3 / params.valve.time_constant_ms
+        } else {
+            0.0
+        };
+        let mut integration_step_s = params
+            .physics_step_s
+            .min(STABILITY_STEP_RATE / mechanical_rate_bound_per_s(params));
+        if valve_lag_rate_per_s > 0.0 {
+            // The lag is a linear mode of rate 1/τ_v: the same RK4 bound.
+            integration_step_s = integration_step_s.min(STABILITY_STEP_RATE / valve_lag_rate_per_s);
+        }
         let mut leaks = [Orifice::new(0.0, 0.0); PMA_SLOTS];
         let mut stuck_open_mask = 0u8;
         let mut stuck_closed_mask = 0u8;
@@ -234,9 +256,8 @@ impl Derived {
             hysteresis_inverse_smoothing_s_per_mm: 1.0
                 / (params.ankle.coulomb_smoothing_rad_s * params.ankle.pulley_radius_m * 1.0e3),
             dead_time_s: params.valve.dead_time_ms * 1.0e-3,
-            integration_step_s: params
-                .physics_step_s
-                .min(STABILITY_STEP_RATE / mechanical_rate_bound_per_s(params)),
+            valve_lag_rate_per_s,
+            integration_step_s,
             stuck_open_mask: stuck_open_mask & mounted_mask,
             stuck_closed_mask: stuck_closed_mask & mounted_mask,
             mounted_mask,
@@ -258,10 +279,12 @@ struct PmaRate {
     pressure_pa: f64,
     recruited: bool,
     open: bool,
+    /// Effective valve opening (0 or 1 without a lag).
+    opening: f64,
+    /// Filling flow drawn from the supply, kg/s (≥ 0).
+    supply_draw_kg_per_s: f64,
     /// ṗ of eq 20, Pa/s.
     pressure_rate_pa_per_s: f64,
-    /// Net inflow through the valve port, kg/s.
-    valve_inflow_kg_per_s: f64,
     /// Eq 13 force (0 when not recruited), N.
     force_n: f64,
 }
@@ -349,6 +372,9 @@ impl Plant {
         self.recruited_mask = 0;
         self.valve_open_mask = self.physical_valves(0);
         self.valve_switch_count = 0;
+        for s in 0..PMA_SLOTS {
+            self.state[OPENING0 + s] = f64::from((self.valve_open_mask >> s) & 1);
+        }
     }
 
     /// Replaces the parameters (load, disturbance, faults, …) and keeps the
@@ -429,6 +455,9 @@ impl Plant {
         for _ in 0..steps {
             self.rk4_step(step_s);
             self.time_s += step_s;
+            if self.derived.valve_lag_rate_per_s > 0.0 {
+                self.settle_valve_openings();
+            }
             self.settle_vented_slack_pmas();
         }
     }
@@ -468,6 +497,12 @@ impl Plant {
         let physical = self.physical_valves(latched);
         self.valve_switch_count += u64::from((physical ^ self.valve_open_mask).count_ones());
         self.valve_open_mask = physical;
+        if self.derived.valve_lag_rate_per_s == 0.0 {
+            // Without a lag the opening is the valve's position.
+            for slot in 0..PMA_SLOTS {
+                self.state[OPENING0 + slot] = f64::from((physical >> slot) & 1);
+            }
+        }
     }
 
     fn rk4_step(&mut self, h: f64) {
@@ -490,7 +525,11 @@ impl Plant {
     fn active_pma_mask(&self) -> u8 {
         let d = &self.derived;
         let mut resting = 0u8;
-        let idle = d.mounted_mask & !self.recruited_mask & !self.valve_open_mask & d.no_leak_mask;
+        let mut idle =
+            d.mounted_mask & !self.recruited_mask & !self.valve_open_mask & d.no_leak_mask;
+        if d.valve_lag_rate_per_s > 0.0 {
+            idle &= !self.opening_mask();
+        }
         for s in 0..PMA_SLOTS {
             if idle & (1 << s) != 0 && self.state[PRESSURE0 + s] == ATMOSPHERIC_PRESSURE_PA {
                 resting |= 1 << s;
@@ -499,11 +538,35 @@ impl Plant {
         d.mounted_mask & !resting
     }
 
+    /// A lagging valve within [`OPENING_SNAP_TOLERANCE`] of its switched
+    /// position is set there (so a closed valve's PMA can rest exactly).
+    fn settle_valve_openings(&mut self) {
+        for s in 0..PMA_SLOTS {
+            let target = f64::from((self.valve_open_mask >> s) & 1);
+            let x = &mut self.state[OPENING0 + s];
+            if (*x - target).abs() < OPENING_SNAP_TOLERANCE {
+                *x = target;
+            }
+        }
+    }
+
+    /// Valves whose effective opening is not exactly 0 (mask).
+    fn opening_mask(&self) -> u8 {
+        (0..PMA_SLOTS)
+            .filter(|&s| self.state[OPENING0 + s] != 0.0)
+            .fold(0u8, |mask, s| mask | (1 << s))
+    }
+
     /// A slack PMA with its valve closed and no leak vents to exactly the
     /// atmosphere once within [`VENTED_SNAP_TOLERANCE_PA`].
     fn settle_vented_slack_pmas(&mut self) {
-        let d = &self.derived;
-        let idle = d.mounted_mask & !self.recruited_mask & !self.valve_open_mask & d.no_leak_mask;
+        let mut idle = self.derived.mounted_mask
+            & !self.recruited_mask
+            & !self.valve_open_mask
+            & self.derived.no_leak_mask;
+        if self.derived.valve_lag_rate_per_s > 0.0 {
+            idle &= !self.opening_mask();
+        }
         for s in 0..PMA_SLOTS {
             let p = &mut self.state[PRESSURE0 + s];
             if idle & (1 << s) != 0
@@ -562,12 +625,25 @@ impl Plant {
                 let p_pa = x[PRESSURE0 + s];
                 let recruited = side_recruited & (1 << pma) != 0;
                 let open = self.valve_open_mask & bit != 0;
+                let lag = d.valve_lag_rate_per_s > 0.0;
+                let opening = if lag {
+                    x[OPENING0 + s]
+                } else {
+                    f64::from(u8::from(open))
+                };
+                if lag {
+                    dx[OPENING0 + s] =
+                        (f64::from(u8::from(open)) - opening) * d.valve_lag_rate_per_s;
+                }
                 let leak_free = d.no_leak_mask & bit != 0;
                 let twin = if leak_free {
                     evaluated[..n_evaluated]
                         .iter()
                         .find(|e| {
-                            e.pressure_pa == p_pa && e.recruited == recruited && e.open == open
+                            e.pressure_pa == p_pa
+                                && e.recruited == recruited
+                                && e.open == open
+                                && e.opening == opening
                         })
                         .copied()
                 } else {
@@ -581,12 +657,24 @@ impl Plant {
                         } else {
                             (d.rest_inverse_volume_per_m3, 0.0)
                         };
-                        let reservoir_pa = if open {
-                            d.supply_pa
+                        let (valve_inflow, supply_draw) = if lag {
+                            // A valve between its positions: x of the
+                            // filling port, 1 − x of the venting one.
+                            let fill = d.valve.net_inflow_kg_per_s(d.supply_pa, p_pa);
+                            let vent = d.valve.net_inflow_kg_per_s(ATMOSPHERIC_PRESSURE_PA, p_pa);
+                            (
+                                opening * fill + (1.0 - opening) * vent,
+                                opening * fill.max(0.0),
+                            )
                         } else {
-                            ATMOSPHERIC_PRESSURE_PA
+                            let reservoir_pa = if open {
+                                d.supply_pa
+                            } else {
+                                ATMOSPHERIC_PRESSURE_PA
+                            };
+                            let inflow = d.valve.net_inflow_kg_per_s(reservoir_pa, p_pa);
+                            (inflow, if open && inflow > 0.0 { inflow } else { 0.0 })
                         };
-                        let valve_inflow = d.valve.net_inflow_kg_per_s(reservoir_pa, p_pa);
                         let leak_inflow = if leak_free {
                             0.0
                         } else {
@@ -596,13 +684,14 @@ impl Plant {
                             pressure_pa: p_pa,
                             recruited,
                             open,
+                            opening,
+                            supply_draw_kg_per_s: supply_draw,
                             pressure_rate_pa_per_s: pressure_rate_from_inverse_volume(
                                 p_pa,
                                 inverse_volume,
                                 volume_rate,
                                 valve_inflow + leak_inflow,
                             ),
-                            valve_inflow_kg_per_s: valve_inflow,
                             force_n: if recruited { force.force_n(p_pa) } else { 0.0 },
                         };
                         if leak_free {
@@ -613,8 +702,8 @@ impl Plant {
                     }
                 };
                 dx[PRESSURE0 + s] = rate.pressure_rate_pa_per_s;
-                if open && rate.valve_inflow_kg_per_s > 0.0 {
-                    dx[SUPPLY_MASS] += rate.valve_inflow_kg_per_s;
+                if rate.supply_draw_kg_per_s > 0.0 {
+                    dx[SUPPLY_MASS] += rate.supply_draw_kg_per_s;
                 }
                 if recruited {
                     force_n += rate.force_n;
@@ -644,9 +733,11 @@ impl Plant {
             half * (contraction_rate_mm_per_s * self.derived.hysteresis_inverse_smoothing_s_per_mm)
                 .tanh()
         };
+        // s · (a p + b) as (s a) p + s b: with s = 1 bit for bit eq 13.
+        let scale = self.params.pma_force_scale;
         SideForceModel {
-            pressure_gain_n_per_mpa: coefficients.pressure_gain_n_per_mpa(contraction_mm),
-            elastic_force_n: coefficients.elastic_force_n(contraction_mm),
+            pressure_gain_n_per_mpa: scale * coefficients.pressure_gain_n_per_mpa(contraction_mm),
+            elastic_force_n: scale * coefficients.elastic_force_n(contraction_mm),
             hysteresis_offset_n,
         }
     }

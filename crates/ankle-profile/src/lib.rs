@@ -5,7 +5,7 @@
 //! parameter of `docs/model.md` (§2.8, §3) with its unit in its key: `[bench]`,
 //! `[pma]` + `[pma.force]` (eq 13, Table 1), `[valve]`, `[air]`, `[ankle]`,
 //! `[sensors]`, `[control]` + `[control.gains.experiment|simulation]`,
-//! `[limits]`, `[physics]`.
+//! `[limits]`, `[physics]`, and the optional `[twin]`.
 //!
 //! Loading is strict: every key is required (no defaults), unknown keys are
 //! refused, values are range-checked, and each error names the file, the
@@ -43,6 +43,6 @@ pub use names::{
 pub use profile::{
     AirSection, AnkleSection, BenchProfile, BenchSection, ControlSection, ForceCoefficients,
     GAIN_SET_NAMES, GainSet, Gains, GainsSection, LimitsSection, PhysicsSection, PmaSection,
-    SensorsSection, ValveSection,
+    SensorsSection, TwinSection, ValveSection,
 };
 pub use trajectory::{MAX_DURATION_S, TrajectoryError, TrajectorySpec};

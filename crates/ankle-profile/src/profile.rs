@@ -61,6 +61,8 @@ pub struct PmaSection {
     pub min_chamber_volume_cm3: f64,
     /// Width of the force hysteresis loop, N (0 = off).
     pub hysteresis_n: f64,
+    /// Scale of the static force law eq 13, dimensionless (1 = Table 1).
+    pub force_scale: f64,
     /// Static force model (eq 13, Table 1).
     pub force: ForceCoefficients,
 }
@@ -75,6 +77,8 @@ pub struct ValveSection {
     pub discharge_coefficient: f64,
     /// Switching dead time, ms (0 = off).
     pub dead_time_ms: f64,
+    /// Time constant of the valve's first-order opening lag, ms (0 = off).
+    pub time_constant_ms: f64,
 }
 
 /// `[air]`: the supply.
@@ -248,6 +252,17 @@ pub struct LimitsSection {
     pub max_run_duration_s: f64,
 }
 
+/// `[twin]` (optional): how far a run may stray from its model twin
+/// (docs/model.md §5) before the verdict fails.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TwinSection {
+    /// Largest angle RMSE between the bench and its twin, degrees (absent:
+    /// the twin is reported, not judged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_angle_rmse_deg: Option<f64>,
+}
+
 /// `[physics]`: the emulator's integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -281,6 +296,9 @@ pub struct BenchProfile {
     pub limits: LimitsSection,
     /// `[physics]`.
     pub physics: PhysicsSection,
+    /// `[twin]` (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub twin: Option<TwinSection>,
 }
 
 impl BenchProfile {
@@ -331,6 +349,12 @@ impl BenchProfile {
     /// The profile's name: the file stem (e.g. `multi-pma-4`).
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// Renames the profile (a profile derived from another, e.g. with a
+    /// plant file's keys over it, keeps the original's name).
+    pub fn set_name(&mut self, name: &str) {
+        name.clone_into(&mut self.name);
     }
 
     /// One of the two gain sets.
@@ -410,6 +434,9 @@ impl BenchProfile {
         self.validate_sensors(&c)?;
         self.validate_control(&c)?;
         self.validate_limits(&c)?;
+        if let Some(limit) = self.twin.and_then(|t| t.max_angle_rmse_deg) {
+            c.range_open_low("twin.max_angle_rmse_deg", limit, 0.0, 90.0)?;
+        }
         c.range("physics.step_s", self.physics.step_s, 1e-6, 1e-3)
     }
 
@@ -438,6 +465,7 @@ impl BenchProfile {
             100.0,
         )?;
         c.range("pma.hysteresis_n", p.hysteresis_n, 0.0, 100.0)?;
+        c.range_open_low("pma.force_scale", p.force_scale, 0.0, 10.0)?;
         let f = &p.force;
         for (key, value) in [
             ("pma.force.a0", f.a0),
@@ -464,7 +492,8 @@ impl BenchProfile {
             0.0,
             1.0,
         )?;
-        c.range("valve.dead_time_ms", v.dead_time_ms, 0.0, 100.0)
+        c.range("valve.dead_time_ms", v.dead_time_ms, 0.0, 100.0)?;
+        c.range("valve.time_constant_ms", v.time_constant_ms, 0.0, 1000.0)
     }
 
     fn validate_ankle(&self, c: &Checker) -> Result<(), ProfileError> {

@@ -33,10 +33,11 @@ pub async fn require_token(State(access): State<Access>, request: Request, next:
     let Some(expected) = access.token.0.as_deref() else {
         return next.run(request).await;
     };
+    // The console viewer's gRPC-web reads of the live stream are reads.
     let read = matches!(
         *request.method(),
         Method::GET | Method::HEAD | Method::OPTIONS
-    );
+    ) || crate::viewer::is_grpc_read(request.uri().path(), request.headers());
     let safe = (read && !access.protect_reads) || request.uri().path() == UNPROTECTED_PATH;
     if safe || presented(&request).is_some_and(|t| same(t.as_bytes(), expected.as_bytes())) {
         next.run(request).await

@@ -67,7 +67,7 @@ impl SiteGuard {
         origin == own || self.allowed_origins.contains(&origin)
     }
 
-    fn check(&self, method: &Method, headers: &HeaderMap) -> Result<(), ApiError> {
+    fn check(&self, method: &Method, path: &str, headers: &HeaderMap) -> Result<(), ApiError> {
         let host = headers
             .get(header::HOST)
             .and_then(|h| h.to_str().ok())
@@ -86,7 +86,11 @@ impl SiteGuard {
             }
         }
         let mutating = !matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS);
-        if mutating && has_body(headers) && !is_json(headers) {
+        // The console's rerun viewer reads the live stream over gRPC-web
+        // (`application/grpc-web`, not a content type a cross-site form can
+        // send; the Origin check above still applies).
+        let grpc_read = crate::viewer::is_grpc_read(path, headers);
+        if mutating && has_body(headers) && !is_json(headers) && !grpc_read {
             return Err(ApiError::UnsupportedMediaType(
                 "the body must be application/json".into(),
             ));
@@ -119,7 +123,7 @@ pub async fn site_guard(
     request: Request,
     next: Next,
 ) -> Response {
-    match guard.check(request.method(), request.headers()) {
+    match guard.check(request.method(), request.uri().path(), request.headers()) {
         Ok(()) => next.run(request).await,
         Err(e) => e.into_response(),
     }

@@ -11,7 +11,7 @@ use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, ApiQuery, RunId};
 pub use super::model::{BenchStatus, Health};
-use crate::record::{MAX_EVENTS_PER_PAGE, Run, RunEventPage, RunPage, RunRequest};
+use crate::record::{MAX_EVENTS_PER_PAGE, Run, RunEventPage, RunPage, RunRequest, RunState, Verdict};
 use crate::runs::plan::{ProfileSummary, build_plan};
 use crate::store::NewRun;
 
@@ -101,17 +101,23 @@ pub async fn create_run(
         .into_response())
 }
 
-/// Runs, newest first, paged.
+/// Runs, newest first, paged; optionally only those of one bench,
+/// profile, state or verdict (`total` counts the runs selected).
 #[utoipa::path(get, path = "/runs", tag = "runs",
     params(
         ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
         ("per_page" = Option<u64>, Query, minimum = 1, maximum = 200, description = "Runs per page, 1..=200 (default 20)"),
+        ("bench" = Option<String>, Query, min_length = 1, max_length = 128, pattern = "^[^\\x00-\\x1f\\x7f-\\x9f]+$", description = "Only runs of this bench (no control characters)"),
+        ("profile" = Option<String>, Query, min_length = 1, max_length = 128, pattern = "^[^\\x00-\\x1f\\x7f-\\x9f]+$", description = "Only runs of this profile (no control characters)"),
+        ("state" = Option<RunState>, Query, description = "Only runs in this state"),
+        ("verdict" = Option<Verdict>, Query, description = "Only runs with this verdict"),
     ),
     responses((status = 200, body = RunPage), (status = 400, body = ErrorBody)))]
 pub async fn list_runs(State(s): State<AppState>, q: ApiQuery) -> Result<Json<RunPage>, ApiError> {
     let page = q.u64("page", 1, 1..=MAX_PAGE)?;
     let per_page = q.u64("per_page", 20, 1..=200)?;
-    let mut runs = s.store.list_runs(page, per_page).await?;
+    let filter = super::run_query::run_filter(&q)?;
+    let mut runs = s.store.list_runs_filtered(&filter, page, per_page).await?;
     runs.runs = runs
         .runs
         .into_iter()
@@ -144,7 +150,10 @@ pub(super) async fn load_run(s: &AppState, RunId(id): RunId) -> Result<Run, ApiE
     params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses((status = 200, body = Run), (status = 404, body = ErrorBody)))]
 pub async fn get_run(State(s): State<AppState>, id: RunId) -> Result<Json<Run>, ApiError> {
-    load_run(&s, id).await.map(Json)
+    let mut run = load_run(&s, id).await?;
+    run.twin = crate::twin::view_of(&s.store, &s.profiles, &run).await?;
+    crate::twin::judge(&mut run);
+    Ok(Json(run))
 }
 
 /// A page of the run's event log (state changes, faults, logs, operator
@@ -246,7 +255,7 @@ const CSV: &str = "text/csv; charset=utf-8";
 
 /// Stream `path` with tower-http's file service (constant memory, `Range`,
 /// conditional requests), under `content_type`.
-async fn serve_file(
+pub(super) async fn serve_file(
     path: std::path::PathBuf,
     request: Request,
     content_type: &'static str,

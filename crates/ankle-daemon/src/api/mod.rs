@@ -15,10 +15,12 @@ pub mod json;
 pub mod lab;
 pub mod model;
 pub mod normalize;
+mod run_query;
 mod sse;
 pub mod suites;
 #[cfg(test)]
 mod tests;
+pub mod twin;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -76,6 +78,8 @@ pub struct AppState {
     pub closing: tokio::sync::watch::Receiver<bool>,
     /// Free space of the data directory.
     pub disk: Arc<DiskGuard>,
+    /// The twin check and calibrations (the emulator binary, profiles).
+    pub twin: Arc<crate::twin::TwinConfig>,
 }
 
 /// How the daemon is exposed: token, read protection, hosts and origins.
@@ -202,7 +206,11 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(lab::list_benches))
         .routes(routes!(lab::take_lease, lab::release_lease))
         .routes(routes!(suites::create_suite))
-        .routes(routes!(suites::get_suite));
+        .routes(routes!(suites::get_suite))
+        .routes(routes!(twin::get_twin_csv))
+        .routes(routes!(twin::get_bench))
+        .routes(routes!(twin::create_calibration))
+        .routes(routes!(twin::get_calibration));
     let (router, mut openapi) = OpenApiRouter::with_openapi(ApiDoc::openapi())
         .nest("/api/v1", v1)
         .split_for_parts();
@@ -215,6 +223,18 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
 /// first): JSON error bodies, the Host/Origin/content-type guard, CORS (only
 /// with `--allow-origin`), the request timeout, the body limit, the token.
 pub fn router(state: AppState, exposure: Exposure) -> Router {
+    router_with(state, exposure, Router::new(), Router::new())
+}
+
+/// [`router`] with more routes: `public` ones (the console's files: no
+/// token needed) and `protected` ones (the token guard applies, as to the
+/// API), both behind the same Host/Origin guard, limits and timeout.
+pub fn router_with(
+    state: AppState,
+    exposure: Exposure,
+    public: Router<AppState>,
+    protected: Router<AppState>,
+) -> Router {
     let (api, mut openapi) = api_parts();
     profile_enum(&mut openapi, &state.profiles);
     let mut openapi = serde_json::to_value(&openapi).unwrap_or_default();
@@ -228,11 +248,13 @@ pub fn router(state: AppState, exposure: Exposure) -> Router {
     let router = api
         .route("/api/v1/openapi.json", get(doc.clone()))
         .route("/openapi.json", get(doc))
+        .merge(protected)
         .fallback(handlers::not_found)
         .layer(middleware::from_fn_with_state(
             exposure.access,
             auth::require_token,
         ))
+        .merge(public)
         .layer(DefaultBodyLimit::disable())
         .layer(RequestBodyLimitLayer::new(MAX_BODY_BYTES));
     let router = router

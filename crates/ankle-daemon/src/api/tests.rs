@@ -12,7 +12,7 @@ use serde_json::{Value, json};
 use tokio::sync::{broadcast, mpsc, watch};
 use tower::ServiceExt;
 
-use super::{Access, AppState, Exposure, MAX_BODY_BYTES, SiteGuard, Token, router};
+use super::{Access, AppState, Exposure, MAX_BODY_BYTES, SiteGuard, Token};
 use crate::link::{LinkTarget, spawn_link};
 use crate::runs::manager::{Planning, spawn_manager};
 use crate::runs::plan::{PlanOptions, ProfileCatalog};
@@ -79,6 +79,11 @@ async fn fixture_on(
         bus,
         closing,
         disk,
+        twin: Arc::new(crate::twin::TwinConfig {
+            store: store.clone(),
+            profiles_dir: std::path::PathBuf::from("bench-configs"),
+            emulator_bin: None,
+        }),
     };
     let exposure = Exposure {
         access: Access {
@@ -92,7 +97,13 @@ async fn fixture_on(
         ),
     };
     Fixture {
-        app: router(state, exposure),
+        // The daemon's whole service: the API and the console's routes.
+        app: super::router_with(
+            state,
+            exposure,
+            crate::console::routes(),
+            crate::viewer::proxy_routes(None),
+        ),
         store,
         _dir: dir,
         _closing: closing_tx,
@@ -713,4 +724,196 @@ async fn suite_on(f: &Fixture) {
     assert_error(&got, StatusCode::NOT_FOUND, "not_found");
     let got = send(&f.app, get("/api/v1/suites/01")).await;
     assert_error(&got, StatusCode::NOT_FOUND, "not_found");
+}
+
+async fn raw(app: &Router, req: Request<Body>) -> (StatusCode, axum::http::HeaderMap, Vec<u8>) {
+    let response = app.clone().oneshot(req).await.expect("infallible");
+    let status = response.status();
+    let headers = response.headers().clone();
+    let bytes = response
+        .into_body()
+        .collect()
+        .await
+        .expect("body")
+        .to_bytes();
+    (status, headers, bytes.to_vec())
+}
+
+fn grpc_read() -> axum::http::request::Builder {
+    request("POST", crate::viewer::GRPC_READ_PATHS[0])
+        .header(header::CONTENT_TYPE, "application/grpc-web+proto")
+        .header("x-grpc-web", "1")
+}
+
+#[tokio::test]
+async fn the_console_page_is_public_with_a_strict_csp_while_the_api_keeps_its_token() {
+    let f = fixture_with(Some("s3cret"), true, 0).await;
+    let empty = || Body::empty();
+    let (status, headers, body) =
+        raw(&f.app, request("GET", "/").body(empty()).expect("req")).await;
+    assert_eq!(status, StatusCode::OK);
+    assert!(
+        headers[header::CONTENT_TYPE]
+            .to_str()
+            .unwrap_or_default()
+            .starts_with("text/html")
+    );
+    let csp = headers[header::CONTENT_SECURITY_POLICY]
+        .to_str()
+        .unwrap_or_default();
+    assert!(
+        csp.contains("script-src 'self'") && !csp.contains("unsafe"),
+        "{csp}"
+    );
+    assert!(String::from_utf8_lossy(&body).contains("/console/main.js"));
+    let (status, _, _) = raw(
+        &f.app,
+        request("GET", "/console/main.js")
+            .body(empty())
+            .expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    // The data still needs the token.
+    let (status, _, _) = send(
+        &f.app,
+        request("GET", "/api/v1/bench").body(empty()).expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::UNAUTHORIZED);
+    // The viewer: rerun's page without third-party links, its wasm.
+    let (status, headers, body) = raw(
+        &f.app,
+        request("GET", "/viewer/").body(empty()).expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    let csp = headers[header::CONTENT_SECURITY_POLICY]
+        .to_str()
+        .unwrap_or_default();
+    assert!(
+        csp.contains("'wasm-unsafe-eval'") && !csp.contains("unsafe-inline"),
+        "{csp}"
+    );
+    assert!(!String::from_utf8_lossy(&body).contains("fonts.googleapis.com"));
+    let (status, headers, _) = raw(
+        &f.app,
+        request("GET", "/viewer/re_viewer_bg.wasm")
+            .body(empty())
+            .expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(headers[header::CONTENT_TYPE], "application/wasm");
+    // A cross-site page cannot read it either (the guards apply to everything).
+    let (status, _, _) = raw(
+        &f.app,
+        request("GET", "/")
+            .header(header::HOST, "evil.example")
+            .body(empty())
+            .expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::MISDIRECTED_REQUEST);
+}
+
+#[tokio::test]
+async fn the_viewers_grpc_reads_pass_the_guards_as_reads_and_nothing_else_does() {
+    // No token: the read reaches the (absent) proxy: 503, not 415.
+    let f = fixture().await;
+    let (status, _, _) = raw(
+        &f.app,
+        grpc_read().body(Body::from(vec![0u8; 5])).expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
+    // Cross-site: refused like any API request.
+    let (status, _, _) = raw(
+        &f.app,
+        grpc_read()
+            .header(header::ORIGIN, "http://evil.example")
+            .body(Body::from(vec![0u8; 5]))
+            .expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::FORBIDDEN);
+    // The write method is not forwarded, and a grpc-web body elsewhere is still 415.
+    let (status, _, _) = raw(
+        &f.app,
+        request(
+            "POST",
+            "/rerun.sdk_comms.v1alpha1.MessageProxyService/WriteMessages",
+        )
+        .header(header::CONTENT_TYPE, "application/grpc-web+proto")
+        .body(Body::from(vec![0u8; 5]))
+        .expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    let (status, _, _) = raw(
+        &f.app,
+        request("POST", "/api/v1/estop")
+            .header(header::CONTENT_TYPE, "application/grpc-web+proto")
+            .body(Body::from(vec![0u8; 5]))
+            .expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    // --token: a read, open; --protect-reads: needs the token.
+    let f = fixture_with(Some("s3cret"), false, 0).await;
+    let (status, _, _) = raw(
+        &f.app,
+        grpc_read().body(Body::from(vec![0u8; 5])).expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
+    let f = fixture_with(Some("s3cret"), true, 0).await;
+    let (status, _, _) = raw(
+        &f.app,
+        grpc_read().body(Body::from(vec![0u8; 5])).expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::UNAUTHORIZED);
+    let (status, _, _) = raw(
+        &f.app,
+        grpc_read()
+            .header(header::AUTHORIZATION, "Bearer s3cret")
+            .body(Body::from(vec![0u8; 5]))
+            .expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
+}
+
+#[tokio::test]
+async fn runs_filters_are_checked() {
+    let f = fixture().await;
+    let empty = || Body::empty();
+    for (query, ok) in [
+        (
+            "state=completed&verdict=pass&profile=multi-pma-4&bench=rig-1",
+            true,
+        ),
+        ("state=done", false),
+        ("verdict=maybe", false),
+        ("bench=", false),
+        ("profile=a%01b", false),
+    ] {
+        let (status, _, body) = send(
+            &f.app,
+            request("GET", &format!("/api/v1/runs?{query}"))
+                .body(empty())
+                .expect("req"),
+        )
+        .await;
+        if ok {
+            assert_eq!(
+                (status, body["total"].as_u64()),
+                (StatusCode::OK, Some(0)),
+                "{query}"
+            );
+        } else {
+            assert_eq!(status, StatusCode::BAD_REQUEST, "{query}: {body}");
+        }
+    }
 }

@@ -34,6 +34,7 @@ use sqlx::{AnyConnection, AnyPool, Executor, Row};
 
 pub mod disk;
 pub mod lab;
+pub mod run_filter;
 pub mod samples;
 pub mod schema;
 pub mod suites;
@@ -41,6 +42,7 @@ pub mod suites;
 pub(crate) mod testdb;
 #[cfg(test)]
 mod tests;
+pub mod twin;
 
 pub use samples::SampleWriter;
 pub use schema::Backend;
@@ -530,12 +532,13 @@ impl Store {
             let Some(files) = self.run_files(id).await? else {
                 continue;
             };
-            let removed = [&files.samples, &files.recording].iter().try_for_each(|f| {
-                match fs::remove_file(f) {
+            let twin_csv = self.twin_csv_path(id);
+            let removed = [&files.samples, &files.recording, &twin_csv]
+                .iter()
+                .try_for_each(|f| match fs::remove_file(f) {
                     Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
                     _ => Ok(()),
-                }
-            });
+                });
             if let Err(e) = removed {
                 tracing::warn!(run = id, error = %e, "retention: cannot remove the run's files; its record stays");
                 continue;
@@ -545,6 +548,7 @@ impl Store {
                 .bind(id)
                 .execute(&mut *tx)
                 .await?;
+            twin::delete_on(&mut tx, id).await?;
             sqlx::query("DELETE FROM runs WHERE id = $1")
                 .bind(id)
                 .execute(&mut *tx)
@@ -849,6 +853,7 @@ impl StoredRun {
             submitted_by: self.submitted_by,
             suite_id: self.suite_id,
             event_summary,
+            twin: None,
         })
     }
 }

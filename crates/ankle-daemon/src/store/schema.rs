@@ -58,6 +58,7 @@ const MIGRATIONS: &[(i64, &str, &str)] = &[
     (1, "runs", include_str!("../../migrations/0001_runs.sql")),
     (2, "lab", include_str!("../../migrations/0002_lab.sql")),
     (3, "rows", include_str!("../../migrations/0003_rows.sql")),
+    (4, "twin", include_str!("../../migrations/0004_twin.sql")),
 ];
 
 /// The migrator of `backend`: every migration with its id column spelled.

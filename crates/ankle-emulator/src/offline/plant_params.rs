@@ -32,10 +32,12 @@ pub fn plant_params(profile: &BenchProfile) -> PlantParams {
             b4: f.b4,
         },
         pma_hysteresis_n: pma.hysteresis_n,
+        pma_force_scale: pma.force_scale,
         valve: ValveParams {
             port_diameter_mm: profile.valve.port_diameter_mm,
             discharge_coefficient: profile.valve.discharge_coefficient,
             dead_time_ms: profile.valve.dead_time_ms,
+            time_constant_ms: profile.valve.time_constant_ms,
         },
         supply_mpa: profile.air.supply_mpa,
         ankle: AnkleParams {

@@ -81,6 +81,10 @@ pub struct SimulateRequest<'a> {
     pub overrides: PlantOverrides,
     /// Stall thresholds for the metrics.
     pub stall_criteria: StallCriteria,
+    /// The plant to run, when it is not the profile's (a twin on a
+    /// calibrated plant; the controller is still configured from the
+    /// profile): `None` = `plant_params(profile)`.
+    pub plant: Option<PlantParams>,
 }
 
 impl<'a> SimulateRequest<'a> {
@@ -104,6 +108,7 @@ impl<'a> SimulateRequest<'a> {
             seed,
             overrides: PlantOverrides::default(),
             stall_criteria: StallCriteria::default(),
+            plant: None,
         }
     }
 
@@ -267,6 +272,7 @@ impl PlantAtSample {
         let params = plant.params();
         let max = |i: usize| {
             f64::from(recruited[i])
+                * params.pma_force_scale
                 * params
                     .pma_force
                     .force_n(self.contraction_mm[i], params.supply_mpa)
@@ -292,7 +298,7 @@ pub fn simulate_with_truth(
     req: &SimulateRequest<'_>,
     mut on_sample: impl FnMut(&Telemetry, &PlantTruth),
 ) -> Result<SimulationOutcome, SimulateError> {
-    let mut params = plant_params(req.profile);
+    let mut params = req.plant.unwrap_or_else(|| plant_params(req.profile));
     req.overrides.apply(&mut params);
     let load_kg = req.load_kg();
     let trajectory = req.trajectory.to_trajectory(req.duration_s)?;

@@ -86,6 +86,12 @@ pub struct ServeArgs {
     /// Bench profile whose plant is emulated (the plant: PMAs, valves, ankle).
     #[arg(long, value_name = "PATH")]
     pub profile: Option<PathBuf>,
+    /// The bench's true plant: a TOML of profile keys (`[pma]`, `[pma.force]`,
+    /// `[valve]`, `[air]`, `[ankle]`, `[sensors]`, `[physics]`) over the
+    /// profile's, inside the emulator only (the host never sees it). A load
+    /// or disturbance it sets is kept against the host's `SetPlant`.
+    #[arg(long, value_name = "FILE.toml")]
+    pub plant: Option<PathBuf>,
     /// Seed of the plant noise at start and of the link-fault decisions.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -124,7 +130,23 @@ pub fn run(args: &ServeArgs) -> anyhow::Result<()> {
     let profile_path = args.profile.clone().unwrap_or_else(default_profile);
     let profile = BenchProfile::load(&profile_path)
         .with_context(|| format!("loading {}", profile_path.display()))?;
-    let bench = VirtualBench::new(plant_params(&profile), args.seed)?;
+    let mut pinned = crate::PinnedPlant::default();
+    let profile = match &args.plant {
+        Some(path) => {
+            let file = crate::PlantFile::load(path)?;
+            let merged = file.apply(&profile)?;
+            if file.sets("ankle.load_mass_kg") {
+                pinned.load_kg = Some(merged.ankle.load_mass_kg);
+            }
+            if file.sets("ankle.disturbance_nm") {
+                pinned.disturbance_nm = Some(merged.ankle.disturbance_nm);
+            }
+            merged
+        }
+        None => profile,
+    };
+    let mut bench = VirtualBench::new(plant_params(&profile), args.seed)?;
+    bench.pin_plant(pinned);
     let (endpoint, pace_baud) = match (&args.device, &args.tcp) {
         (Some(path), _) => (
             Endpoint::Device {

@@ -112,6 +112,18 @@ pub struct VirtualBench {
     link_faults: LinkFaults,
     run: Option<RunBook>,
     last_sample: Option<ControlSample>,
+    /// Load and disturbance of the true plant that `SetPlant` does not
+    /// change (a plant file that sets them: `serve --plant`).
+    pinned: PinnedPlant,
+}
+
+/// Plant values a plant file fixes against the host's `SetPlant`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PinnedPlant {
+    /// True load mass m2, kg.
+    pub load_kg: Option<f64>,
+    /// True disturbance torque τ_d, N m.
+    pub disturbance_nm: Option<f64>,
 }
 
 impl VirtualBench {
@@ -131,7 +143,14 @@ impl VirtualBench {
             link_faults: LinkFaults::default(),
             run: None,
             last_sample: None,
+            pinned: PinnedPlant::default(),
         })
+    }
+
+    /// Fixes the true plant's load and/or disturbance: a host's `SetPlant`
+    /// no longer changes them (the bench's physics is not the host's to set).
+    pub fn pin_plant(&mut self, pinned: PinnedPlant) {
+        self.pinned = pinned;
     }
 
     // ----------------------------------------------------------------- queries
@@ -311,6 +330,8 @@ impl VirtualBench {
     }
 
     fn set_plant(&mut self, load_kg: f64, disturbance_nm: f64) -> Result<(), ErrorCode> {
+        let load_kg = self.pinned.load_kg.unwrap_or(load_kg);
+        let disturbance_nm = self.pinned.disturbance_nm.unwrap_or(disturbance_nm);
         let mut base = self.base_params;
         base.ankle.load_mass_kg = load_kg;
         base.ankle.disturbance_nm = disturbance_nm;
