@@ -32,6 +32,9 @@ cargo build --workspace --bins --tests
 
 echo "== the bench console in a browser (scripts/console-test.sh: chromium + playwright-core + axe-core)"
 bash scripts/console-test.sh
+echo "== the Python client is current (scripts/python-client.sh --check), and the records in the field's formats: Parquet, MCAP and /metrics read back by pyarrow, mcap, prometheus_client (scripts/records-check.sh)"
+bash scripts/python-client.sh --check
+bash scripts/records-check.sh
 
 echo "== PostgreSQL for the lab tests (scripts/postgres.sh; a failure to start fails the run)"
 trap 'bash scripts/postgres.sh stop' EXIT

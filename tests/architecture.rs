@@ -93,12 +93,15 @@ fn allowed_internal(pkg: &Package) -> Option<BTreeSet<&'static str>> {
         "ankle-profile" => set(&["ankle-protocol"]),
         "ankle-analysis" => set(&["ankle-protocol"]),
         "ankle-rerun" => set(&["ankle-protocol"]),
+        // Record formats: the one row type of the samples, nothing above it.
+        "ankle-records" => set(&["ankle-protocol", "ankle-analysis"]),
         "ankle-emulator" => set(&[
             "ankle-protocol",
             "ankle-firmware",
             "ankle-model",
             "ankle-profile",
             "ankle-analysis",
+            "ankle-records",
         ]),
         // The host knows the bench only through the protocol; it spawns the
         // emulator binary, never links it.
@@ -107,6 +110,7 @@ fn allowed_internal(pkg: &Package) -> Option<BTreeSet<&'static str>> {
             "ankle-profile",
             "ankle-analysis",
             "ankle-rerun",
+            "ankle-records",
         ]),
         // End-to-end tests and their harness may use anything.
         "ankle-e2e" => None,

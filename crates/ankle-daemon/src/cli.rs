@@ -17,6 +17,9 @@ pub struct Cli {
     /// Daemon options.
     #[command(flatten)]
     pub serve: ServeArgs,
+    /// Log format on stderr: text, or json (one object per line, for log shippers).
+    #[arg(long, value_enum, default_value_t = crate::tracing_http::LogFormat::Text, global = true)]
+    pub log_format: crate::tracing_http::LogFormat,
 }
 
 /// Subcommands.
@@ -114,6 +117,15 @@ pub struct ServeArgs {
     /// 0 keeps everything.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub keep_runs: u64,
+    /// Retention: remove the files (samples, `.rrd`) of runs finished more
+    /// than D days ago; their rows stay and say the files are gone. Runs of
+    /// an unfinished suite are kept.
+    #[arg(long, value_name = "D", value_parser = positive_f64)]
+    pub keep_days: Option<f64>,
+    /// Retention: while the runs' files take more than G GB (10^9 bytes),
+    /// remove the oldest finished runs' files (as `--keep-days`).
+    #[arg(long, value_name = "G", value_parser = positive_f64)]
+    pub keep_gb: Option<f64>,
     /// Free space the data directory must have, MB: a run is refused (507)
     /// below it, and a running run fails "disk full".
     #[arg(long, value_name = "MB", default_value_t = 256)]
@@ -222,4 +234,12 @@ pub struct SuiteArgs {
     /// Wait until every run has ended and print the table of results.
     #[arg(long)]
     pub wait: bool,
+}
+
+/// A finite number above zero.
+fn positive_f64(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{s:?} is not a number above 0")),
+    }
 }

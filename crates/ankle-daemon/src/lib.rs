@@ -15,7 +15,11 @@
 //!   stopped answering, the lab queue's wake-ups (PostgreSQL LISTEN/NOTIFY).
 //! * [`api`]: the axum HTTP API under `/api/v1`, SSE `/events`, OpenAPI
 //!   generated from the handlers (utoipa), bearer-token guard.
+//! * [`metrics`]: `GET /metrics` (Prometheus text): link, runs, queue,
+//!   ingest, HTTP requests, store pool.
 //! * [`observer`]: the [`observer::RunObserver`] hook (e.g. the rerun recorder).
+//! * [`records`]: a run's samples as Parquet and MCAP, a suite's as one
+//!   Parquet table, produced on request and streamed.
 //! * [`rerun`]: the rerun recording of every run (`.rrd`, `--rerun` live viewer).
 //! * [`twin`]: every run held against its model (the emulator binary's
 //!   `twin`), and a bench's calibrations (its `calibrate`), as child processes.
@@ -34,8 +38,10 @@ pub mod emulate;
 pub mod events;
 pub mod lab;
 pub mod link;
+pub mod metrics;
 pub mod observer;
 pub mod record;
+pub mod records;
 pub mod rerun;
 pub mod runs;
 pub mod server;
@@ -44,3 +50,4 @@ pub mod suite_client;
 pub mod suite_file;
 pub mod twin;
 pub mod viewer;
+pub mod tracing_http;

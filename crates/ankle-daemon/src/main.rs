@@ -5,17 +5,11 @@ use std::process::ExitCode;
 
 use ankle_daemon::cli::{Cli, Command};
 use clap::Parser;
-use tracing_subscriber::EnvFilter;
 
 #[tokio::main]
 async fn main() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    ankle_daemon::tracing_http::init_logging(cli.log_format);
     match cli.command {
         Some(Command::Run(args)) => ankle_daemon::client::run(args).await,
         Some(Command::Suite(args)) => Ok(ankle_daemon::suite_client::run(args).await),

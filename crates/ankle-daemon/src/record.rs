@@ -540,6 +540,10 @@ pub struct Run {
     /// /runs/{id}` once the run ended with samples.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub twin: Option<crate::twin::model::TwinView>,
+    /// Its files retention removed (`--keep-days`, `--keep-gb`): which,
+    /// when, by which rule. Empty while every file is kept.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pruned: Vec<crate::store::pruning::PrunedFile>,
 }
 
 /// Most events one run's log keeps ([`MAX_CHATTY_EVENTS`] of them at most

@@ -166,6 +166,16 @@ pub async fn serve_with_viewer(
     if args.keep_runs > 0 {
         tokio::spawn(crate::runs::retention::run(store.clone(), args.keep_runs));
     }
+    let bounds = crate::store::pruning::FileBounds {
+        keep_days: args.keep_days,
+        keep_bytes: args.keep_gb.map(|gb| (gb * 1e9) as u64),
+    };
+    if bounds.any() {
+        tokio::spawn(crate::runs::retention::run_files(store.clone(), bounds));
+    }
+    if !crate::metrics::install() {
+        tracing::warn!("another metrics recorder is installed: GET /metrics will answer 500");
+    }
     let state = AppState {
         store,
         manager,

@@ -15,6 +15,7 @@ use clap::{Args, Parser, Subcommand};
 
 use ankle_analysis::{RecruitmentSegment, RunMetrics, summarize_timeline};
 use ankle_emulator::offline::pma_curve::{contractions_mm, write_pma_curve};
+use ankle_emulator::offline::records_out::RecordFiles;
 use ankle_emulator::offline::reproduce::{RECRUITMENT_SUMMARY_MIN_S, render_text};
 use ankle_emulator::offline::{
     PlantOverrides, ReproduceOptions, SampleCsv, SimulateRequest, plant_params, reproduce,
@@ -114,6 +115,12 @@ struct SimulateArgs {
     /// Write one CSV row per telemetry sample of the run here.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Write the samples as Parquet (the CSV's columns, typed) here.
+    #[arg(long)]
+    parquet: Option<PathBuf>,
+    /// Write the run as MCAP (Foxglove, ROS 2 tools) here.
+    #[arg(long)]
+    mcap: Option<PathBuf>,
     #[command(flatten)]
     effects: EffectArgs,
 }
@@ -203,8 +210,17 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         }
         None => None,
     };
+    let inputs = std::collections::BTreeMap::from([
+        ("profile".to_owned(), profile.name().to_owned()),
+        ("trajectory".to_owned(), args.trajectory.clone()),
+        ("duration_s".to_owned(), args.duration.to_string()),
+        ("seed".to_owned(), args.seed.to_string()),
+    ]);
+    let mut records = RecordFiles::create(args.parquet.as_deref(), args.mcap.as_deref(), &inputs)
+        .context("creating the Parquet / MCAP files")?;
     let mut csv_error = None;
     let outcome = simulate_with_truth(&req, |t, truth| {
+        records.push(t, truth);
         if let Some(w) = csv.as_mut()
             && csv_error.is_none()
             && let Err(e) = w.write_with_truth(t, Some(truth))
@@ -218,6 +234,9 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
     if let Some(w) = csv {
         w.finish()?.flush()?;
     }
+    records
+        .finish(&outcome.faults, &outcome.finish_reason)
+        .context("writing the Parquet / MCAP files")?;
     let summary = SimulateSummary {
         profile: profile.name(),
         trajectory: &args.trajectory,

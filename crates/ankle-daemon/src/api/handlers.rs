@@ -208,6 +208,9 @@ pub async fn get_samples(
         {
             return Ok(elsewhere);
         }
+        if let Some(gone) = super::records::pruned_error(&run, "samples") {
+            return Err(gone);
+        }
         return Ok(([(header::CONTENT_TYPE, CSV)], "").into_response());
     }
     serve_file(path, request, CSV).await
@@ -242,6 +245,9 @@ pub async fn get_recording(
         .await?
         {
             return Ok(elsewhere);
+        }
+        if let Some(gone) = super::records::pruned_error(&run, "recording") {
+            return Err(gone);
         }
         return Err(ApiError::NotFound(format!(
             "run {} has no recording",

@@ -16,6 +16,7 @@ pub mod lab;
 pub mod model;
 pub mod normalize;
 mod run_query;
+mod records;
 mod sse;
 pub mod suites;
 #[cfg(test)]
@@ -210,7 +211,11 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(twin::get_twin_csv))
         .routes(routes!(twin::get_bench))
         .routes(routes!(twin::create_calibration))
-        .routes(routes!(twin::get_calibration));
+        .routes(routes!(twin::get_calibration))
+        .routes(routes!(records::get_run_parquet))
+        .routes(routes!(records::get_run_mcap))
+        .routes(routes!(records::get_suite_parquet))
+        .routes(routes!(records::get_retention));
     let (router, mut openapi) = OpenApiRouter::with_openapi(ApiDoc::openapi())
         .nest("/api/v1", v1)
         .split_for_parts();
@@ -249,6 +254,7 @@ pub fn router_with(
         .route("/api/v1/openapi.json", get(doc.clone()))
         .route("/openapi.json", get(doc))
         .merge(protected)
+        .route("/metrics", get(crate::metrics::scrape))
         .fallback(handlers::not_found)
         .layer(middleware::from_fn_with_state(
             exposure.access,
@@ -273,6 +279,8 @@ pub fn router_with(
             guard::site_guard,
         ))
         .layer(middleware::from_fn(normalize::json_errors))
+        .layer(middleware::from_fn(crate::metrics::track_http))
+        .layer(crate::tracing_http::layer())
 }
 
 /// CORS for the `--allow-origin` origins (none: no CORS headers at all).

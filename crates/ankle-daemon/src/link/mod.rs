@@ -710,6 +710,7 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
                 );
             }
             self.heartbeat_worst_gap_us = self.heartbeat_worst_gap_us.max(gap_us);
+            crate::metrics::heartbeat_gap(gap);
         }
         self.last_heartbeat = Some(now);
         let ack = self.newest_mcu_time_us;

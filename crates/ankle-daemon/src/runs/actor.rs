@@ -536,6 +536,7 @@ impl BenchActor {
         // The wire's arrival stamp: a frame taken late is not news of now.
         active.last_telemetry = active.last_telemetry.max(received);
         active.push_frame(t, received, &self.bus);
+        crate::metrics::samples_ingested(1);
         let violations = active.accounting.stats().rate_violations;
         if violations > active.rate_reported && active.rate_reported == 0 {
             active.rate_reported = violations;

@@ -115,6 +115,7 @@ impl BenchActor {
                 .collect();
             (!out.is_empty()).then(|| format!("out of limits: {}", out.join(", ")))
         });
+        crate::metrics::run_finished(state.as_str(), verdict.as_str());
         let outcome = RunOutcome {
             verdict,
             state,

@@ -35,6 +35,7 @@ use sqlx::{AnyConnection, AnyPool, Executor, Row};
 pub mod disk;
 pub mod lab;
 pub mod run_filter;
+pub mod pruning;
 pub mod samples;
 pub mod schema;
 pub mod suites;
@@ -450,7 +451,10 @@ impl Store {
             Some(row) => {
                 let stored = StoredRun::from_row(&row)?;
                 let events = event_summary_on(&mut conn, id, stored.events_folded).await?;
-                Ok(Some(stored.into_run(events)?))
+                drop(conn);
+                let mut run = stored.into_run(events)?;
+                run.pruned = self.pruned_files_of(id).await?;
+                Ok(Some(run))
             }
             None => Ok(None),
         }
@@ -854,6 +858,7 @@ impl StoredRun {
             suite_id: self.suite_id,
             event_summary,
             twin: None,
+            pruned: Vec::new(),
         })
     }
 }

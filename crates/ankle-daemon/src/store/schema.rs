@@ -59,6 +59,11 @@ const MIGRATIONS: &[(i64, &str, &str)] = &[
     (2, "lab", include_str!("../../migrations/0002_lab.sql")),
     (3, "rows", include_str!("../../migrations/0003_rows.sql")),
     (4, "twin", include_str!("../../migrations/0004_twin.sql")),
+    (
+        5,
+        "records",
+        include_str!("../../migrations/0005_records.sql"),
+    ),
 ];
 
 /// The migrator of `backend`: every migration with its id column spelled.

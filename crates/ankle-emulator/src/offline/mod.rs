@@ -7,6 +7,7 @@ pub mod csv_out;
 pub mod plant_params;
 pub mod pma_curve;
 pub mod replay;
+pub mod records_out;
 pub mod reproduce;
 pub mod run_file;
 pub mod simulate;
