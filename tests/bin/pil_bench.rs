@@ -2,20 +2,23 @@
 //!
 //! 1. Speed: multi-pma-4, θd = 20 sin t, 12 s (12 000 samples) — POST over
 //!    HTTP until the daemon reports it completed, the compiled Cortex-M3
-//!    firmware under QEMU with `ankle-emulator plant --speed max` — against
-//!    the offline `simulate` of the same case in-process (the control core on
+//!    firmware under QEMU (`ankle-daemon --emulate-pil --emulate-speed max`,
+//!    which starts `ankle-emulator plant` on loopback TCP) — against the
+//!    offline `simulate` of the same case in-process (the control core on
 //!    x86); medians of several repetitions and their ratio, in one run.
 //! 2. The firmware's cost on the Cortex-M3: instructions per control step
 //!    (median / p99 / max, from SysTick under `-icount shift=0`) for the
 //!    paper law and the model-based law, in the control periods and in the
-//!    recruitment periods, as the plant reports them at the end of each run.
+//!    recruitment periods, from the firmware's end-of-run `Log` filed with
+//!    each run (`step instructions ctl m/p99/max rec m/p99/max`), for every
+//!    profile.
 //!
 //! Run: `bash scripts/cross-build.sh && cargo build --workspace --bins &&
 //! cargo run -p ankle-e2e --bin pil-bench`.
 
 use std::time::{Duration, Instant};
 
-use ankle_e2e::{Daemon, PilBench, profile_path};
+use ankle_e2e::{Daemon, pil_firmware, profile_path};
 use ankle_emulator::offline::{SimulateRequest, simulate};
 use ankle_profile::{BenchProfile, TrajectorySpec};
 use serde_json::{Value, json};
@@ -49,9 +52,11 @@ fn offline_seconds() -> f64 {
     median(times)
 }
 
-fn run(daemon: &Daemon, controller: &str) -> f64 {
+/// One 12 s run of `controller` on `profile`: its wall time and the run as
+/// `GET /runs/{id}` shows it.
+fn run(daemon: &Daemon, profile: &str, controller: &str) -> (f64, Value) {
     let body = json!({
-        "profile": "multi-pma-4",
+        "profile": profile,
         "trajectory": {"kind": "sine", "amplitude_deg": 20.0, "omega_rad_s": 1.0, "duration_s": 12.0},
         "controller": controller,
     });
@@ -60,40 +65,73 @@ fn run(daemon: &Daemon, controller: &str) -> f64 {
     loop {
         let run = daemon.run(id);
         if run["state"] != "queued" && run["state"] != "running" {
+            let elapsed = t0.elapsed().as_secs_f64();
             assert_eq!(run["state"], "completed", "{run}");
             assert_eq!(run["metrics"]["samples"], 12_000, "{run}");
-            break;
+            return (elapsed, run);
         }
-        std::thread::sleep(Duration::from_millis(5));
+        std::thread::sleep(Duration::from_millis(2));
     }
-    t0.elapsed().as_secs_f64()
 }
 
-fn cost_line(label: &str, e: &Value) {
-    let c = &e["instructions_per_step"];
-    let part = |k: &str| {
-        format!(
-            "{:>6} / {:>6} / {:>6} ({} periods)",
-            c[k]["median"], c[k]["p99"], c[k]["max"], c[k]["periods"]
-        )
-    };
-    println!("  {label:<12} control periods     {}", part("control"));
-    println!("  {label:<12} recruitment periods {}", part("recruitment"));
+/// The firmware's end-of-run line, `ctl m/p99/max rec m/p99/max`.
+fn cost_of(run: &Value) -> String {
+    run["events"]
+        .as_array()
+        .and_then(|events| {
+            events.iter().find_map(|e| {
+                e["text"]
+                    .as_str()
+                    .and_then(|t| t.strip_prefix("Info: step instructions "))
+            })
+        })
+        .unwrap_or("(no step instructions logged)")
+        .to_owned()
+}
+
+fn daemon_for(dir: &std::path::Path, profile: &str) -> Daemon {
+    let firmware = pil_firmware().display().to_string();
+    let plant_profile = format!(
+        "--emulator-arg=--profile={}",
+        profile_path(profile).display()
+    );
+    let daemon = Daemon::start(
+        dir,
+        &[
+            "--emulate-pil",
+            "--pil-firmware",
+            &firmware,
+            "--emulate-speed",
+            "max",
+            &plant_profile,
+        ],
+    );
+    daemon.wait_connected(Duration::from_secs(30));
+    daemon
 }
 
 fn main() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let link = dir.path().join("pil.pty");
-    let bench = PilBench::start(&link, &["--speed", "max"]);
-    let daemon = Daemon::start(
-        &dir.path().join("data"),
-        &["--serial", &link.display().to_string()],
-    );
-    daemon.wait_connected(Duration::from_secs(30));
-
+    let daemon = daemon_for(&dir.path().join("multi-pma-4"), "multi-pma-4");
     let offline = offline_seconds();
-    let pil = median((0..REPEATS).map(|_| run(&daemon, "paper")).collect());
-    run(&daemon, "model");
+    let mut costs = Vec::new();
+    let mut times = Vec::new();
+    for _ in 0..REPEATS {
+        let (t, run) = run(&daemon, "multi-pma-4", "paper");
+        times.push(t);
+        costs.push(("multi-pma-4", "paper", cost_of(&run)));
+    }
+    let pil = median(times);
+    let (_, run_model) = run(&daemon, "multi-pma-4", "model");
+    costs.push(("multi-pma-4", "model", cost_of(&run_model)));
+    drop(daemon);
+    for profile in ["s-pma", "d-pma", "multi-pma-2"] {
+        let daemon = daemon_for(&dir.path().join(profile), profile);
+        for controller in ["paper", "model"] {
+            let (_, r) = run(&daemon, profile, controller);
+            costs.push((profile, controller, cost_of(&r)));
+        }
+    }
     println!("PIL benchmark (multi-pma-4, 20 sin t, 12 s = 12 000 samples, medians of {REPEATS})");
     println!("  simulate (x86, in-process)        {offline:.3} s");
     println!("  PIL (daemon + QEMU Cortex-M3)     {pil:.3} s");
@@ -102,13 +140,12 @@ fn main() {
         "  PIL speed                         {:.2} × real time",
         12.0 / pil
     );
-    let finished = bench.events("run_finished");
-    println!("Instructions per control step on the Cortex-M3 (median / p99 / max):");
-    if let Some(paper) = finished.iter().rev().nth(1) {
-        cost_line("paper law", paper);
+    println!(
+        "Instructions per control step on the Cortex-M3, 20 sin t, 12 s (median / p99 / max):"
+    );
+    costs.dedup();
+    for (profile, controller, cost) in &costs {
+        println!("  {profile:<12} {controller:<6} {cost}");
     }
-    if let Some(model) = finished.last() {
-        cost_line("model law", model);
-    }
-    println!("  budget: STM32F103 at 72 MHz, 1 ms period = 72 000 cycles");
+    println!("  target: ≤ 18 000 (p99 and max); STM32F103 at 72 MHz, 1 ms period = 72 000 cycles");
 }

@@ -24,9 +24,13 @@
 //!   directly), so the PTY was the emulation's artefact, not the bench's.
 //!
 //! At `--speed max` (host-paced: a late byte only pauses it; it runs flat
-//! out, so it keeps the normal policy) and for the PIL bench (QEMU) the
-//! child stays on the PTY, which also keeps the daemon's serial path under
-//! test end to end.
+//! out, so it keeps the normal policy) the `serve` child stays on the PTY,
+//! which also keeps the daemon's serial path under test end to end. The PIL
+//! bench (`plant`, QEMU) is reached over loopback TCP too, at any speed
+//! (normal policy): its MCU runs in virtual time, as fast as QEMU is
+//! scheduled, and a PTY between it and the daemon only adds the tty
+//! receive work's delays to every exchange (on a loaded machine: the
+//! daemon's link went stale waiting for them).
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -179,6 +183,12 @@ impl EmulatorSpec {
     fn is_realtime_serve(&self) -> bool {
         self.mode == EmulatorMode::Serve && self.speed == EmulateSpeed::Realtime
     }
+
+    /// Whether the child serves its link on loopback TCP (a realtime
+    /// `serve`, the PIL bench) rather than on a PTY.
+    fn uses_tcp(&self) -> bool {
+        self.is_realtime_serve() || matches!(self.mode, EmulatorMode::Pil { .. })
+    }
 }
 
 /// Start the emulator and keep it running until `stop` turns true. Returns
@@ -226,7 +236,8 @@ async fn start(
     let mut cmd = Command::new(&spec.bin);
     cmd.args(spec.mode.args());
     let realtime = spec.is_realtime_serve();
-    if realtime {
+    let tcp = spec.uses_tcp();
+    if tcp {
         let addr = match previous {
             Some(EmulatorLink::Tcp(addr)) => addr.to_string(),
             _ => "127.0.0.1:0".to_owned(),
@@ -252,7 +263,7 @@ async fn start(
     }
     .with_context(|| format!("cannot start {}", spec.bin.display()))?;
     forward_lines(child.stderr.take().map(BufReader::new), "stderr");
-    if realtime {
+    if tcp {
         let addr = listening_on(child.stdout.take()).await?;
         tracing::info!(link = %addr, "emulated bench started (TCP)");
         return Ok((child, EmulatorLink::Tcp(addr)));

@@ -2,13 +2,18 @@
 //! firmware (`firmware/pil`, compiled for the Cortex-M3) under QEMU's
 //! `lm3s6965evb`, and the `ankle-model` plant here, in lockstep.
 //!
-//! This process creates a pseudo-terminal for the plant link and starts
-//! `qemu-system-arm` with UART0 on a pseudo-terminal of QEMU's (the bench
-//! link: the host protocol, to the daemon) and UART1 on ours (the plant
-//! link, `ankle_protocol::plant_link`). `--link PATH` symlinks UART0's
-//! terminal, so `ankle-daemon --serial PATH` (or `--emulate-pil`, which
-//! starts this command) talks to the compiled firmware as it would to the
-//! STM32F103 board. The plant answers the firmware's requests
+//! This process starts `qemu-system-arm` with both UARTs on Unix sockets
+//! of its own (QEMU's `socket` character device): UART1 is the plant link
+//! (`ankle_protocol::plant_link`), answered here; UART0 is the bench link
+//! (the host protocol), bridged to a pseudo-terminal (`--link PATH`
+//! symlinks it, so `ankle-daemon --serial PATH` talks to the compiled
+//! firmware as it would to the STM32F103 board) or, with `--tcp ADDR`, to
+//! a loopback TCP listener (`ankle-daemon --tcp ADDR`; `--emulate-pil`
+//! starts this command that way). Sockets, not pseudo-terminals, between
+//! QEMU and this process: a terminal's bytes reach their reader only after
+//! the kernel's tty receive work (a kworker at the normal priority) has run,
+//! once per direction and hop — the plant link's two exchanges per control
+//! period paid that four times, and on a loaded machine each time late. The plant answers the firmware's requests
 //! ([`Station`]) and paces bench time like `serve --speed max` (during a run
 //! within 80 ms of the host's acknowledgement, otherwise the wall clock).
 //!
@@ -22,6 +27,8 @@ pub mod cost;
 pub mod station;
 
 use std::io::{BufRead, BufReader, ErrorKind, Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::os::unix::net::{UnixListener, UnixStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -49,8 +56,12 @@ pub const MAX_HOLD: Duration = Duration::from_millis(1);
 #[derive(Debug, Clone, Args)]
 pub struct PlantArgs {
     /// Symlink to create to the bench link (the firmware's UART0 terminal).
-    #[arg(long, value_name = "PATH")]
+    #[arg(long, value_name = "PATH", conflicts_with = "tcp")]
     pub link: Option<PathBuf>,
+    /// Serve the bench link on this TCP address instead of a pseudo-terminal
+    /// (`127.0.0.1:0`: any free port); the address is the first line on stdout.
+    #[arg(long, value_name = "ADDR")]
+    pub tcp: Option<String>,
     /// The PIL firmware ELF (default: firmware/target/thumbv7m-none-eabi/release/ankle-pil
     /// of this checkout, built by scripts/cross-build.sh).
     #[arg(long, value_name = "ELF")]
@@ -121,40 +132,54 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     }
     let station = Station::new(plant_params(&profile), args.seed)?;
 
-    let (master, slave) = TTYPort::pair().context("creating the plant link's pseudo-terminal")?;
-    let plant_tty = slave
-        .name()
-        .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
-    // UART0: QEMU opens the slave of one pseudo-terminal, the host the
-    // slave of another; this process copies bytes between their masters
-    // (both slaves stay open here, so the host may close and reopen its side
-    // as it would a serial device, which QEMU's own `pty` backend does not take).
-    let (uart0_master, uart0_slave) =
-        TTYPort::pair().context("creating UART0's pseudo-terminal")?;
-    let uart0_tty = uart0_slave
-        .name()
-        .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
-    let (host_master, host_slave) = TTYPort::pair().context("creating the bench link")?;
-    let bench_tty = host_slave
-        .name()
-        .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
+    let sockets = SocketDir::new()?;
+    let uart0_listener = sockets.listen("uart0")?;
+    let plant_listener = sockets.listen("plant")?;
+    let qemu = Arc::new(Mutex::new(None));
+    start_qemu(
+        args,
+        &firmware,
+        &sockets.path("uart0"),
+        &sockets.path("plant"),
+        &qemu,
+    )?;
+    let uart0 = accept_from_qemu(&uart0_listener, &qemu, "UART0")?;
+    let plant = accept_from_qemu(&plant_listener, &qemu, "UART1 (the plant link)")?;
+    drop((uart0_listener, plant_listener, sockets));
     let to_host = Arc::new(BridgeCounters::default());
     let to_mcu = Arc::new(BridgeCounters::default());
-    bridge(
-        uart0_master.try_clone_native()?,
-        host_master.try_clone_native()?,
-        to_host.clone(),
-    )?;
-    bridge(host_master, uart0_master, to_mcu.clone())?;
-    let qemu = Arc::new(Mutex::new(None));
-    start_qemu(args, &firmware, &uart0_tty, &plant_tty, &qemu)?;
-    if let Some(link) = &args.link {
-        make_symlink(Path::new(&bench_tty), link)?;
-    }
-    println!("{bench_tty}");
+    // Kept open for the run (a PTY's slave, so the host may close and reopen it).
+    let mut _host_slave = None;
+    let link = match &args.tcp {
+        Some(addr) => {
+            let listener =
+                TcpListener::bind(addr).with_context(|| format!("listening on {addr}"))?;
+            let local = listener.local_addr()?.to_string();
+            serve_tcp(listener, uart0, to_host.clone(), to_mcu.clone())?;
+            local
+        }
+        None => {
+            let (host_master, host_slave) = TTYPort::pair().context("creating the bench link")?;
+            let bench_tty = host_slave
+                .name()
+                .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
+            bridge(
+                uart0.try_clone()?,
+                host_master.try_clone_native()?,
+                to_host.clone(),
+            )?;
+            bridge(host_master, uart0, to_mcu.clone())?;
+            if let Some(link) = &args.link {
+                make_symlink(Path::new(&bench_tty), link)?;
+            }
+            _host_slave = Some(host_slave);
+            bench_tty
+        }
+    };
+    println!("{link}");
     std::io::stdout().flush()?;
     event(json!({
-        "event": "serving", "link": bench_tty, "plant_link": plant_tty,
+        "event": "serving", "link": link, "plant_link": "socket",
         "firmware": firmware.display().to_string(), "profile": profile.name(),
     }));
     if args.exit_with_parent {
@@ -175,10 +200,137 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
         SpeedArg::Max => Speed::Max,
     };
     let bridges = [to_host, to_mcu];
-    let result = serve_plant(master, station, speed, &qemu, &bridges);
+    let result = serve_plant(plant, station, speed, &qemu, &bridges);
     kill_qemu(&qemu);
-    drop((slave, uart0_slave, host_slave));
     result
+}
+
+/// A private directory for the two sockets QEMU connects to (removed when
+/// dropped: the connected sockets need no file).
+struct SocketDir(PathBuf);
+
+impl SocketDir {
+    fn new() -> anyhow::Result<Self> {
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "ankle-plant-{}-{}",
+            std::process::id(),
+            NEXT.fetch_add(1, Ordering::Relaxed)
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        Ok(Self(dir))
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(format!("{name}.sock"))
+    }
+
+    fn listen(&self, name: &str) -> anyhow::Result<UnixListener> {
+        let path = self.path(name);
+        UnixListener::bind(&path).with_context(|| format!("listening on {}", path.display()))
+    }
+}
+
+impl Drop for SocketDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// QEMU's connection to `listener` (it connects at start-up), within 10 s.
+fn accept_from_qemu(
+    listener: &UnixListener,
+    qemu: &QemuSlot,
+    what: &str,
+) -> anyhow::Result<UnixStream> {
+    listener.set_nonblocking(true)?;
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        match listener.accept() {
+            Ok((stream, _)) => {
+                stream.set_nonblocking(false)?;
+                return Ok(stream);
+            }
+            Err(e) if e.kind() == ErrorKind::WouldBlock => {}
+            Err(e) => return Err(e).with_context(|| format!("accepting QEMU's {what}")),
+        }
+        if qemu_exited(qemu) {
+            bail!("QEMU exited before connecting its {what}");
+        }
+        if Instant::now() > deadline {
+            bail!("QEMU did not connect its {what} within 10 s");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// The bench link on TCP: one host at a time (a new connection replaces the
+/// old one, as a re-plugged serial cable). UART0's bytes go to the host
+/// connected (none connected: they are lost, as on an unplugged line).
+fn serve_tcp(
+    listener: TcpListener,
+    uart0: UnixStream,
+    to_host: Arc<BridgeCounters>,
+    to_mcu: Arc<BridgeCounters>,
+) -> anyhow::Result<()> {
+    let current: Arc<Mutex<Option<TcpStream>>> = Arc::new(Mutex::new(None));
+    let mut from_mcu = uart0.try_clone()?;
+    let host = current.clone();
+    std::thread::spawn(move || {
+        let mut buf = [0u8; 512];
+        loop {
+            let n = match from_mcu.read(&mut buf) {
+                Ok(0) | Err(_) => return,
+                Ok(n) => n,
+            };
+            let started = Instant::now();
+            let mut guard = host.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(stream) = guard.as_mut() {
+                if stream.write_all(&buf[..n]).is_ok() {
+                    to_host.bytes.fetch_add(n as u64, Ordering::Relaxed);
+                } else {
+                    *guard = None;
+                }
+            }
+            drop(guard);
+            let waited = started.elapsed().as_micros() as u64;
+            if waited > 1_000 {
+                to_host.blocked_us.fetch_add(waited, Ordering::Relaxed);
+            }
+        }
+    });
+    std::thread::spawn(move || {
+        for stream in listener.incoming() {
+            let Ok(stream) = stream else { continue };
+            let _ = stream.set_nodelay(true);
+            let (Ok(mut reader), Ok(mut to_uart0)) = (stream.try_clone(), uart0.try_clone()) else {
+                continue;
+            };
+            *current.lock().unwrap_or_else(|e| e.into_inner()) = Some(stream);
+            let counters = to_mcu.clone();
+            std::thread::spawn(move || {
+                let mut buf = [0u8; 512];
+                loop {
+                    match reader.read(&mut buf) {
+                        Ok(0) | Err(_) => return,
+                        Ok(n) => {
+                            let started = Instant::now();
+                            if to_uart0.write_all(&buf[..n]).is_err() {
+                                return;
+                            }
+                            counters.bytes.fetch_add(n as u64, Ordering::Relaxed);
+                            let waited = started.elapsed().as_micros() as u64;
+                            if waited > 1_000 {
+                                counters.blocked_us.fetch_add(waited, Ordering::Relaxed);
+                            }
+                        }
+                    }
+                }
+            });
+        }
+    });
+    Ok(())
 }
 
 /// What one direction of the UART0 bridge did (for the `link_stats` event).
@@ -190,15 +342,39 @@ struct BridgeCounters {
     blocked_us: AtomicU64,
 }
 
+/// A byte stream the UART0 bridge copies between (QEMU's socket, the host's
+/// pseudo-terminal).
+trait BridgeEnd: Read + Write + Send + 'static {
+    /// Reads and writes give up after `timeout` (and are retried).
+    fn set_io_timeout(&mut self, timeout: Duration) -> std::io::Result<()>;
+}
+
+impl BridgeEnd for TTYPort {
+    fn set_io_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
+        self.set_timeout(timeout).map_err(std::io::Error::other)
+    }
+}
+
+impl BridgeEnd for UnixStream {
+    fn set_io_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
+        self.set_read_timeout(Some(timeout))?;
+        self.set_write_timeout(Some(timeout))
+    }
+}
+
 /// Copy every byte from `from` to `to` on a thread of its own.
-fn bridge(mut from: TTYPort, mut to: TTYPort, counters: Arc<BridgeCounters>) -> anyhow::Result<()> {
-    from.set_timeout(Duration::from_millis(100))?;
-    to.set_timeout(Duration::from_millis(100))?;
+fn bridge(
+    mut from: impl BridgeEnd,
+    mut to: impl BridgeEnd,
+    counters: Arc<BridgeCounters>,
+) -> anyhow::Result<()> {
+    from.set_io_timeout(Duration::from_millis(100))?;
+    to.set_io_timeout(Duration::from_millis(100))?;
     std::thread::spawn(move || {
         let mut buf = [0u8; 512];
         loop {
             match from.read(&mut buf) {
-                Ok(0) => {}
+                Ok(0) => std::thread::sleep(Duration::from_millis(10)),
                 Ok(n) => {
                     // A full terminal buffer (a slow reader) times the write
                     // out: wait and go on, never drop or give up.
@@ -237,15 +413,16 @@ fn bridge(mut from: TTYPort, mut to: TTYPort, counters: Arc<BridgeCounters>) -> 
     Ok(())
 }
 
-/// Start QEMU with UART0 on `uart0_tty` and UART1 on `plant_tty`; QEMU's
-/// output becomes `firmware` events.
+/// Start QEMU with UART0 and UART1 connecting to the Unix sockets
+/// `uart0_socket` and `plant_socket`; QEMU's output becomes `firmware` events.
 fn start_qemu(
     args: &PlantArgs,
     firmware: &Path,
-    uart0_tty: &str,
-    plant_tty: &str,
+    uart0_socket: &Path,
+    plant_socket: &Path,
     slot: &QemuSlot,
 ) -> anyhow::Result<()> {
+    let chardev = |id: &str, path: &Path| format!("socket,id={id},path={}", path.display());
     let mut child = Command::new(&args.qemu)
         .args(["-machine", "lm3s6965evb", "-cpu", "cortex-m3"])
         .args(["-nodefaults", "-display", "none", "-monitor", "none"])
@@ -253,7 +430,11 @@ fn start_qemu(
         // One instruction per nanosecond of virtual time: SysTick counts
         // instructions (the on-target cost figures).
         .args(["-icount", "shift=0"])
-        .args(["-serial", uart0_tty, "-serial", plant_tty])
+        .arg("-chardev")
+        .arg(chardev("uart0", uart0_socket))
+        .arg("-chardev")
+        .arg(chardev("plant", plant_socket))
+        .args(["-serial", "chardev:uart0", "-serial", "chardev:plant"])
         .arg("-kernel")
         .arg(firmware)
         .stdin(Stdio::null())
@@ -333,15 +514,15 @@ struct LoopStats {
 
 /// Answer the firmware's requests until QEMU exits.
 fn serve_plant(
-    master: TTYPort,
+    link: UnixStream,
     mut station: Station,
     speed: Speed,
     qemu: &QemuSlot,
     bridges: &[Arc<BridgeCounters>; 2],
 ) -> anyhow::Result<()> {
-    let mut reader = master.try_clone_native()?;
-    reader.set_timeout(Duration::from_millis(100))?;
-    let mut writer = master;
+    let mut reader = link.try_clone()?;
+    reader.set_read_timeout(Some(Duration::from_millis(100)))?;
+    let mut writer = link;
     let mut decoder = FrameDecoder::<McuToPlant>::new();
     let mut seq = SeqCounter::new();
     let mut pacer = Pacer::new(speed, 0, Instant::now());
@@ -356,6 +537,12 @@ fn serve_plant(
             stats_at = Instant::now();
         }
         let n = match reader.read(&mut buf) {
+            Ok(0) => {
+                if qemu_exited(qemu) {
+                    return Ok(());
+                }
+                bail!("QEMU closed the plant link");
+            }
             Ok(n) => n,
             Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => 0,
             Err(e) if e.kind() == ErrorKind::Interrupted => 0,
