@@ -11,9 +11,7 @@
 
 pub mod mcap;
 pub mod parquet;
-mod row;
-
-pub use row::SampleRow;
+pub use ankle_analysis::SampleRow;
 
 /// What can go wrong writing a record.
 #[derive(Debug, thiserror::Error)]

@@ -34,19 +34,9 @@ pub fn read_rows(
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Box::new(std::iter::empty())),
         Err(e) => return Err(e.into()),
     };
-    let reader = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .from_reader(BufReader::new(file));
-    let rows = reader
-        .into_deserialize::<crate::store::samples::SampleRow>()
-        .map(|r| {
-            r.map(|old| {
-                let mut row = SampleRow::from_telemetry(&old.telemetry());
-                row.host_rx_us = Some(old.host_rx_us);
-                row
-            })
-            .map_err(|e| RecordError::Io(io::Error::other(e)))
-        });
+    let rows = ankle_analysis::samples_csv::reader(BufReader::new(file))
+        .into_deserialize::<SampleRow>()
+        .map(|r| r.map_err(|e| RecordError::Io(io::Error::other(e))));
     if tolerate_tail {
         Ok(Box::new(
             rows.map_while(Result::ok).map(Ok::<SampleRow, RecordError>),

@@ -53,11 +53,7 @@ impl RecordFiles {
         if self.error.is_some() || (self.parquet.is_none() && self.mcap.is_none()) {
             return;
         }
-        let mut row = SampleRow::from_telemetry(t);
-        row.tendon_force_a_n = Some(truth.tendon_force_n[0]);
-        row.tendon_force_b_n = Some(truth.tendon_force_n[1]);
-        row.max_force_a_n = Some(truth.max_force_n[0]);
-        row.max_force_b_n = Some(truth.max_force_n[1]);
+        let row = SampleRow::from_telemetry(t).with_plant_truth(truth);
         self.first_time_us.get_or_insert(t.mcu_time_us);
         self.last_time_us = Some(t.mcu_time_us);
         if let Err(e) = self.write(&row) {
