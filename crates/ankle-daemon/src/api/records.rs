@@ -130,9 +130,15 @@ pub async fn get_run_mcap(State(s): State<AppState>, id: RunId) -> Result<Respon
     {
         return Err(gone);
     }
+    let events = s
+        .store
+        .list_events(run.id, 1, crate::record::MAX_RUN_EVENTS)
+        .await?
+        .map(|p| p.events)
+        .unwrap_or_default();
     let name = format!("run-{}.mcap", run.id);
     let body = stream_body(format!("run {} recording.mcap", run.id), move |out| {
-        mcap::write_run(out, run, path)
+        mcap::write_run(out, run, events, path)
     });
     Ok(attachment(MCAP, name, body))
 }
@@ -169,7 +175,7 @@ pub async fn get_suite_parquet(
             .bench_id
             .as_deref()
             .is_none_or(|b| b == s.store.bench_id());
-        if !files.samples.exists() && !held_here && e.state.as_deref() != Some("queued") {
+        if !files.samples.exists() && !held_here && e.state != Some(crate::record::RunState::Queued) {
             return Err(ApiError::Conflict(format!(
                 "the samples of run {} (entry {:?}) are held by bench {}'s daemon; \
                  fetch its /runs/{}/samples.parquet there",
@@ -186,7 +192,7 @@ pub async fn get_suite_parquet(
                 bench_id: e.bench_id,
             },
             samples: files.samples,
-            running: e.state.as_deref() == Some("running"),
+            running: e.state == Some(crate::record::RunState::Running),
         });
     }
     let body = stream_body(format!("suite {id} samples.parquet"), move |out| {

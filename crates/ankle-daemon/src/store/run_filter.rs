@@ -3,7 +3,7 @@
 
 use sqlx::Row;
 
-use super::{RUN_COLUMNS, Store, StoreError, StoredRun, clamp_i64, events_on};
+use super::{RUN_COLUMNS, Store, StoreError, StoredRun, clamp_i64, event_summary_on};
 use crate::runs::model::{RunPage, RunState, Verdict};
 
 /// Which runs a page lists (`None`: any).
@@ -67,7 +67,7 @@ impl Store {
         let mut runs = Vec::with_capacity(rows.len());
         for row in rows {
             let stored = StoredRun::from_row(&row)?;
-            let events = events_on(&mut conn, stored.id).await?;
+            let events = event_summary_on(&mut conn, stored.id, stored.events_folded).await?;
             runs.push(stored.into_run(events)?);
         }
         Ok(RunPage {

@@ -57,7 +57,13 @@ struct TwinObserver {
 impl RunObserver for TwinObserver {
     fn on_run_start(&mut self, _run: &RunStart) {}
     fn on_samples(&mut self, _samples: &[ObservedSample]) {}
-    fn on_event(&mut self, _bench_time_us: Option<u64>, _text: &str) {}
+    fn on_event(
+        &mut self,
+        _bench_time_us: Option<u64>,
+        _kind: crate::record::RunEventKind,
+        _text: &str,
+    ) {
+    }
     fn on_link(&mut self, _bench_time_us: Option<u64>, _health: &crate::link::LinkHealth) {}
 
     fn on_run_end(&mut self, end: &RunEnd) {
@@ -200,10 +206,10 @@ async fn replay(
         cmd.arg("--load-kg").arg(load.to_string());
     }
     if let Some(gains) = &request.gains {
-        cmd.arg("--gains").arg(gains);
+        cmd.arg("--gains").arg(gains.as_str());
     }
     if let Some(controller) = &request.controller {
-        cmd.arg("--controller").arg(controller);
+        cmd.arg("--controller").arg(controller.as_str());
     }
     let plant_path = store
         .data_dir()
