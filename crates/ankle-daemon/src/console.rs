@@ -120,7 +120,8 @@ mod tests {
     #[test]
     fn the_scripts_load_nothing_from_another_origin() {
         for (path, _, bytes) in ASSETS.iter().filter(|(p, _, _)| !p.ends_with(".svg")) {
-            let text = String::from_utf8_lossy(bytes);
+            // A URL is allowed only on the page's own host.
+            let text = String::from_utf8_lossy(bytes).replace("http://${location.host}", "");
             assert!(!text.contains("https://"), "{path} names another origin");
             assert!(!text.contains("http://"), "{path} names another origin");
         }

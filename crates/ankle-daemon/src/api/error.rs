@@ -66,6 +66,10 @@ pub enum ApiError {
     /// 421: the `Host` header does not name this daemon (DNS rebinding).
     #[error("{0}")]
     MisdirectedHost(String),
+    /// 400: more than one `Host` header (RFC 9112 §3.2: which one names
+    /// the daemon is ambiguous).
+    #[error("{0}")]
+    AmbiguousHost(String),
     /// 503: the bench is not connected, or the daemon is out of disk.
     #[error("{0}")]
     Unavailable(String),
@@ -104,6 +108,7 @@ impl ApiError {
                 (StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type")
             }
             Self::MisdirectedHost(_) => (StatusCode::MISDIRECTED_REQUEST, "misdirected_host"),
+            Self::AmbiguousHost(_) => (StatusCode::BAD_REQUEST, "ambiguous_host"),
             Self::Unavailable(_) => (StatusCode::SERVICE_UNAVAILABLE, "unavailable"),
             Self::InsufficientStorage(_) => (StatusCode::INSUFFICIENT_STORAGE, "disk_full"),
             Self::Internal(_) => (StatusCode::INTERNAL_SERVER_ERROR, "internal"),

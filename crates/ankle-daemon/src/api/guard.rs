@@ -68,6 +68,11 @@ impl SiteGuard {
     }
 
     fn check(&self, method: &Method, path: &str, headers: &HeaderMap) -> Result<(), ApiError> {
+        if headers.get_all(header::HOST).iter().nth(1).is_some() {
+            return Err(ApiError::AmbiguousHost(
+                "more than one Host header: which names this daemon is ambiguous".into(),
+            ));
+        }
         let host = headers
             .get(header::HOST)
             .and_then(|h| h.to_str().ok())

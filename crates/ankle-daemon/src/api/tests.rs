@@ -808,13 +808,25 @@ async fn the_console_page_is_public_with_a_strict_csp_while_the_api_keeps_its_to
     // A cross-site page cannot read it either (the guards apply to everything).
     let (status, _, _) = raw(
         &f.app,
-        request("GET", "/")
+        Request::builder()
+            .method("GET")
+            .uri("/")
             .header(header::HOST, "evil.example")
             .body(empty())
             .expect("req"),
     )
     .await;
     assert_eq!(status, StatusCode::MISDIRECTED_REQUEST);
+    // Two Host headers: ambiguous, refused whichever comes first.
+    let (status, _, _) = raw(
+        &f.app,
+        request("GET", "/")
+            .header(header::HOST, "evil.example")
+            .body(empty())
+            .expect("req"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
 }
 
 #[tokio::test]
