@@ -8,7 +8,7 @@ use ankle_profile::TrajectorySpec;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::api::error::ErrorBody;
+use crate::api_client::{ApiClient, ClientError};
 use crate::cli::RunArgs;
 use crate::record::{Controller, Run, RunRequest, TrajectoryRequest, Verdict};
 
@@ -80,45 +80,26 @@ pub fn request_of(args: &RunArgs) -> anyhow::Result<RunRequest> {
     })
 }
 
-/// The words of a refusal's body: `field: message` of the daemon's JSON
-/// error, or the body as it came when it is not one.
-pub(crate) fn refusal(body: &str) -> String {
-    match serde_json::from_str::<ErrorBody>(body) {
-        Ok(e) => format!(
-            "{}{}",
-            e.field.map(|f| format!("{f}: ")).unwrap_or_default(),
-            e.message
-        ),
-        Err(_) => body.to_owned(),
-    }
-}
-
 /// Run the client; exit code 0 = submitted (or passed with `--wait`),
 /// 1 = the run did not pass, 2 = the daemon refused the request.
 pub async fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     let request = request_of(&args)?;
-    let http = reqwest::Client::new();
-    let base = args.url.trim_end_matches('/').to_owned();
-    let mut post = http.post(format!("{base}/api/v1/runs")).json(&request);
-    if let Some(t) = &args.token {
-        post = post.bearer_auth(t);
-    }
-    let response = post
-        .send()
-        .await
-        .with_context(|| format!("cannot reach the daemon at {base}"))?;
-    if !response.status().is_success() {
-        let status = response.status();
-        let text = response.text().await.unwrap_or_default();
-        eprintln!("refused ({status}): {}", refusal(&text));
-        return Ok(ExitCode::from(2));
-    }
-    let run: Run = response.json().await.context("unexpected answer")?;
-    println!("run {} queued: {base}/api/v1/runs/{}", run.id, run.id);
+    let api = ApiClient::new(&args.url, args.token.as_deref())?;
+    let run: Run = match api.post("/runs", &request).await {
+        Ok(run) => run,
+        Err(ClientError::Refused {
+            status, message, ..
+        }) => {
+            eprintln!("refused ({status}): {message}");
+            return Ok(ExitCode::from(2));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    println!("run {} queued: {}", run.id, api.url(&format!("/runs/{}", run.id)));
     if !args.wait {
         return Ok(ExitCode::SUCCESS);
     }
-    let run = follow(&http, &base, run.id, request.trajectory.duration_s()).await?;
+    let run = follow(&api, run.id, request.trajectory.duration_s()).await?;
     print_summary(&run);
     Ok(if run.verdict == Some(Verdict::Pass) {
         ExitCode::SUCCESS
@@ -127,45 +108,30 @@ pub async fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
-async fn follow(
-    http: &reqwest::Client,
-    base: &str,
-    id: i64,
-    duration_s: f64,
-) -> anyhow::Result<Run> {
+async fn follow(api: &ApiClient, id: i64, duration_s: f64) -> anyhow::Result<Run> {
     let bar = ProgressBar::new((duration_s * 1000.0).round().max(1.0) as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{bar:40}] {pos}/{len} ms bench time  {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    let url = format!("{base}/api/v1/runs/{id}");
-    let mut failures = 0;
-    loop {
-        let run: Run = match http.get(&url).send().await {
-            Ok(r) if r.status().is_success() => r.json().await?,
-            Ok(r) => bail!("GET {url}: {}", r.status()),
-            Err(e) => {
-                failures += 1;
-                if failures > 20 {
-                    bail!("lost the daemon: {e}");
+    let run = api
+        .follow(
+            &format!("/runs/{id}"),
+            Duration::from_millis(200),
+            |run: &Run| {
+                if let Some(p) = run.progress {
+                    bar.set_position((p.elapsed_s * 1000.0) as u64);
+                    bar.set_message(format!("{} samples", p.samples));
+                } else {
+                    bar.set_message(run.state.as_str());
                 }
-                tokio::time::sleep(Duration::from_millis(250)).await;
-                continue;
-            }
-        };
-        if let Some(p) = run.progress {
-            bar.set_position((p.elapsed_s * 1000.0) as u64);
-            bar.set_message(format!("{} samples", p.samples));
-        } else {
-            bar.set_message(run.state.as_str());
-        }
-        if run.state.is_finished() {
-            bar.finish_and_clear();
-            return Ok(run);
-        }
-        tokio::time::sleep(Duration::from_millis(200)).await;
-    }
+            },
+            |run| run.state.is_finished(),
+        )
+        .await?;
+    bar.finish_and_clear();
+    Ok(run)
 }
 
 fn fmt_opt(v: Option<f64>, digits: usize) -> String {

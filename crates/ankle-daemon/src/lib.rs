@@ -31,6 +31,7 @@
 
 pub mod api;
 pub mod cli;
+pub mod api_client;
 pub mod client;
 pub mod clock;
 pub mod console;

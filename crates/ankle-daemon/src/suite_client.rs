@@ -8,11 +8,11 @@
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 
 use crate::api::suites::{SuiteCreated, SuiteVerdict, SuiteView};
 use crate::cli::SuiteArgs;
-use crate::client::refusal;
+use crate::api_client::ApiClient;
 use crate::record::{RunState, Verdict};
 use crate::suite_file;
 
@@ -29,43 +29,23 @@ pub async fn run(args: SuiteArgs) -> ExitCode {
 
 async fn submit_and_follow(args: &SuiteArgs) -> anyhow::Result<ExitCode> {
     let suite = suite_file::load(&args.file)?;
-    let http = reqwest::Client::builder()
-        .timeout(Duration::from_secs(30))
-        .build()
-        .context("HTTP client")?;
-    let base = args.url.trim_end_matches('/').to_owned();
+    let api = ApiClient::new(&args.url, args.token.as_deref())?;
     let started = Instant::now();
-    let mut post = http.post(format!("{base}/api/v1/suites")).json(&suite);
-    if let Some(t) = &args.token {
-        post = post.bearer_auth(t);
-    }
-    let response = post
-        .send()
+    let created: SuiteCreated = api
+        .post("/suites", &suite)
         .await
-        .with_context(|| format!("cannot reach the daemon at {base}"))?;
-    if !response.status().is_success() {
-        let status = response.status();
-        let text = response.text().await.unwrap_or_default();
-        bail!(
-            "the daemon refused the suite ({status}): {}",
-            refusal(&text)
-        );
-    }
-    let created: SuiteCreated = response
-        .json()
-        .await
-        .context("unexpected answer to POST /suites")?;
+        .context("the daemon did not take the suite")?;
     println!(
-        "suite {} {:?} submitted: {} runs ({base}/api/v1/suites/{})",
+        "suite {} {:?} submitted: {} runs ({})",
         created.id,
         created.name,
         created.runs.len(),
-        created.id
+        api.url(&format!("/suites/{}", created.id))
     );
     if !args.wait {
         return Ok(ExitCode::SUCCESS);
     }
-    let status = follow(&http, &base, args.token.as_deref(), created.id).await?;
+    let status = follow(&api, created.id).await?;
     print!("{}", render_table(&status, started.elapsed()));
     Ok(if status.verdict == SuiteVerdict::Passed {
         ExitCode::SUCCESS
@@ -74,55 +54,31 @@ async fn submit_and_follow(args: &SuiteArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
-async fn follow(
-    http: &reqwest::Client,
-    base: &str,
-    token: Option<&str>,
-    id: i64,
-) -> anyhow::Result<SuiteView> {
-    let url = format!("{base}/api/v1/suites/{id}");
+async fn follow(api: &ApiClient, id: i64) -> anyhow::Result<SuiteView> {
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{spinner} [{bar:40}] {pos}/{len} runs  {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    let mut failures = 0;
-    loop {
-        let mut get = http.get(&url);
-        if let Some(t) = token {
-            get = get.bearer_auth(t);
-        }
-        let status: SuiteView = match get.send().await {
-            Ok(r) if r.status().is_success() => {
-                failures = 0;
-                r.json()
-                    .await
-                    .with_context(|| format!("unexpected answer to GET {url}"))?
-            }
-            Ok(r) => bail!("GET {url}: {}", r.status()),
-            Err(e) => {
-                failures += 1;
-                if failures > 20 {
-                    bail!("lost the daemon at {base}: {e}");
-                }
-                tokio::time::sleep(Duration::from_millis(250)).await;
-                continue;
-            }
-        };
-        let c = &status.counts;
-        bar.set_length(c.total);
-        bar.set_position(c.passed + c.failed + c.aborted);
-        bar.set_message(format!(
-            "{} running, {} queued, {} failed, {} requeued",
-            c.running, c.queued, c.failed, c.requeued
-        ));
-        if status.is_finished() {
-            bar.finish_and_clear();
-            return Ok(status);
-        }
-        tokio::time::sleep(Duration::from_millis(300)).await;
-    }
+    let status = api
+        .follow(
+            &format!("/suites/{id}"),
+            Duration::from_millis(300),
+            |status: &SuiteView| {
+                let c = &status.counts;
+                bar.set_length(c.total);
+                bar.set_position(c.passed + c.failed + c.aborted);
+                bar.set_message(format!(
+                    "{} running, {} queued, {} failed, {} requeued",
+                    c.running, c.queued, c.failed, c.requeued
+                ));
+            },
+            SuiteView::is_finished,
+        )
+        .await?;
+    bar.finish_and_clear();
+    Ok(status)
 }
 
 /// The results table of a finished (or running) suite.

@@ -15,6 +15,7 @@
 //!   plant here (`ankle-emulator plant`).
 
 pub mod offline;
+pub mod physical;
 pub mod plant_file;
 pub mod plant_link;
 pub mod serve;

@@ -212,6 +212,137 @@ pub fn document(doc: &mut Value) -> Vec<usize> {
         .collect()
 }
 
+/// One bounded query parameter of a `GET` operation: its bound (an
+/// [`Bound::Integer`] or a [`Bound::Text`]) and its default.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QueryParam {
+    /// The operation's path, as in its `#[utoipa::path]` (`/runs`).
+    pub path: &'static str,
+    /// The parameter.
+    pub name: &'static str,
+    /// What it may be.
+    pub bound: Bound,
+    /// Its value when absent (integers).
+    pub default: Option<u64>,
+}
+
+/// Highest page number a paged list accepts (beyond any store's size).
+pub const MAX_PAGE: u64 = 1_000_000_000;
+
+const fn page(path: &'static str) -> QueryParam {
+    QueryParam {
+        path,
+        name: "page",
+        bound: Bound::Integer {
+            min: 1,
+            max: MAX_PAGE,
+        },
+        default: Some(1),
+    }
+}
+
+const fn per_page(path: &'static str, default: u64, max: u64) -> QueryParam {
+    QueryParam {
+        path,
+        name: "per_page",
+        bound: Bound::Integer { min: 1, max },
+        default: Some(default),
+    }
+}
+
+/// `GET /runs?page`.
+pub const RUNS_PAGE: QueryParam = page("/runs");
+/// `GET /runs?per_page`.
+pub const RUNS_PER_PAGE: QueryParam = per_page("/runs", 20, 200);
+/// `GET /runs?bench`.
+pub const RUNS_BENCH: QueryParam = QueryParam {
+    path: "/runs",
+    name: "bench",
+    bound: NAME,
+    default: None,
+};
+/// `GET /runs?profile`.
+pub const RUNS_PROFILE: QueryParam = QueryParam {
+    path: "/runs",
+    name: "profile",
+    bound: NAME,
+    default: None,
+};
+/// `GET /runs/{id}/events?page`.
+pub const EVENTS_PAGE: QueryParam = page("/runs/{id}/events");
+/// `GET /runs/{id}/events?per_page`.
+pub const EVENTS_PER_PAGE: QueryParam =
+    per_page("/runs/{id}/events", 100, crate::record::MAX_EVENTS_PER_PAGE);
+/// `GET /events?decimate`: every N-th sample.
+pub const SSE_DECIMATE: QueryParam = QueryParam {
+    path: "/events",
+    name: "decimate",
+    bound: Bound::Integer {
+        min: 1,
+        max: 1_000_000,
+    },
+    default: Some(10),
+};
+/// `GET /events?max_events` (absent: the stream never ends by count).
+pub const SSE_MAX_EVENTS: QueryParam = QueryParam {
+    path: "/events",
+    name: "max_events",
+    bound: Bound::Integer {
+        min: 1,
+        max: 1_000_000,
+    },
+    default: Some(u64::MAX),
+};
+
+/// Every bounded query parameter.
+pub const QUERY_PARAMS: &[QueryParam] = &[
+    RUNS_PAGE,
+    RUNS_PER_PAGE,
+    RUNS_BENCH,
+    RUNS_PROFILE,
+    EVENTS_PAGE,
+    EVENTS_PER_PAGE,
+    SSE_DECIMATE,
+    SSE_MAX_EVENTS,
+];
+
+/// Write [`QUERY_PARAMS`] into the `GET` operations of `doc`; returns how
+/// many parameters each entry reached, in [`QUERY_PARAMS`] order.
+pub fn document_query(doc: &mut Value) -> Vec<usize> {
+    QUERY_PARAMS
+        .iter()
+        .map(|q| {
+            let Some(Value::Object(paths)) = doc.get_mut("paths") else {
+                return 0;
+            };
+            let mut reached = 0;
+            for (path, item) in paths.iter_mut() {
+                if !matches!(path.strip_suffix(q.path), Some("" | "/api/v1")) {
+                    continue;
+                }
+                let Some(Value::Array(params)) = item.pointer_mut("/get/parameters") else {
+                    continue;
+                };
+                for p in params.iter_mut().filter(|p| p["name"] == q.name && p["in"] == "query") {
+                    let mut keywords = q.bound.keywords();
+                    if let (Some(d), Some(k)) = (q.default, keywords.as_object_mut())
+                        && d != u64::MAX
+                    {
+                        k.insert("default".into(), json!(d));
+                    }
+                    if let (Some(schema), Some(k)) =
+                        (p.get_mut("schema").and_then(Value::as_object_mut), keywords.as_object())
+                    {
+                        schema.extend(k.iter().map(|(k, v)| (k.clone(), v.clone())));
+                        reached += 1;
+                    }
+                }
+            }
+            reached
+        })
+        .collect()
+}
+
 /// Put `keywords` on every `property` of `schema` and of its `oneOf` /
 /// `allOf` / `anyOf` members; how many it reached.
 fn apply(schema: &mut Value, property: &str, keywords: &Value) -> usize {
@@ -275,6 +406,27 @@ mod tests {
         let holder = &doc["components"]["schemas"]["LeaseRequest"]["properties"]["holder"];
         assert_eq!(holder["pattern"], NO_CONTROL_PATTERN, "{holder}");
         assert_eq!(holder["maxLength"], MAX_NAME_CHARS);
+    }
+
+    /// Every query bound reaches its parameter in the document.
+    #[test]
+    fn every_query_bound_reaches_the_document() {
+        let (_, openapi) = super::super::api_parts();
+        let mut doc = serde_json::to_value(&openapi).expect("document");
+        for (q, reached) in QUERY_PARAMS.iter().zip(document_query(&mut doc)) {
+            assert!(reached > 0, "GET {}?{} is not in the document", q.path, q.name);
+        }
+        let per_page = doc["paths"]
+            .as_object()
+            .and_then(|p| p.iter().find(|(k, _)| k.ends_with("/runs")))
+            .map(|(_, v)| v["get"]["parameters"].clone())
+            .expect("GET /runs");
+        let per_page = per_page
+            .as_array()
+            .and_then(|ps| ps.iter().find(|p| p["name"] == "per_page"))
+            .expect("per_page");
+        assert_eq!(per_page["schema"]["maximum"], 200, "{per_page}");
+        assert_eq!(per_page["schema"]["default"], 20, "{per_page}");
     }
 
     #[test]

@@ -116,6 +116,28 @@ impl ApiQuery {
         }
     }
 
+    /// Integer parameter `p` within its stated bound, its default when
+    /// absent (the bound and default are [`super::bounds::QueryParam`]'s,
+    /// the same the OpenAPI document states).
+    pub fn bounded(&self, p: &super::bounds::QueryParam) -> Result<u64, ApiError> {
+        let super::bounds::Bound::Integer { min, max } = p.bound else {
+            return Err(ApiError::Internal(format!("{} is not an integer parameter", p.name)));
+        };
+        self.u64(p.name, p.default.unwrap_or(min), min..=max)
+    }
+
+    /// Text parameter `p` within its stated bound (`None` when absent).
+    pub fn bounded_text(&self, p: &super::bounds::QueryParam) -> Result<Option<String>, ApiError> {
+        let Some(v) = self.0.get(p.name) else {
+            return Ok(None);
+        };
+        super::bounds::check_text(p.name, v, p.bound).map_err(|e| match e {
+            ApiError::Validation { field, message } => ApiError::BadQuery { field, message },
+            other => other,
+        })?;
+        Ok(Some(v.clone()))
+    }
+
     /// Boolean parameter `name` (`true`/`false`/`1`/`0`), `default` when absent.
     pub fn bool(&self, name: &str, default: bool) -> Result<bool, ApiError> {
         match self.0.get(name).map(String::as_str) {

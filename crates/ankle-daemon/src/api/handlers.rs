@@ -8,11 +8,12 @@ use tower::ServiceExt;
 use tower_http::services::ServeFile;
 
 use super::AppState;
+use super::bounds;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, ApiQuery, RunId};
 pub use super::model::{BenchStatus, Health};
 use crate::record::{
-    MAX_EVENTS_PER_PAGE, Run, RunEventPage, RunPage, RunRequest, RunState, Verdict,
+    Run, RunEventPage, RunPage, RunRequest, RunState, Verdict,
 };
 use crate::runs::plan::{ProfileSummary, build_plan};
 use crate::store::NewRun;
@@ -107,17 +108,17 @@ pub async fn create_run(
 /// profile, state or verdict (`total` counts the runs selected).
 #[utoipa::path(get, path = "/runs", tag = "runs",
     params(
-        ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
-        ("per_page" = Option<u64>, Query, minimum = 1, maximum = 200, description = "Runs per page, 1..=200 (default 20)"),
-        ("bench" = Option<String>, Query, min_length = 1, max_length = 128, pattern = "^[^\\x00-\\x1f\\x7f-\\x9f]+$", description = "Only runs of this bench (no control characters)"),
-        ("profile" = Option<String>, Query, min_length = 1, max_length = 128, pattern = "^[^\\x00-\\x1f\\x7f-\\x9f]+$", description = "Only runs of this profile (no control characters)"),
+        ("page" = Option<u64>, Query, description = "Page number from 1"),
+        ("per_page" = Option<u64>, Query, description = "Runs per page"),
+        ("bench" = Option<String>, Query, description = "Only runs of this bench (no control characters)"),
+        ("profile" = Option<String>, Query, description = "Only runs of this profile (no control characters)"),
         ("state" = Option<RunState>, Query, description = "Only runs in this state"),
         ("verdict" = Option<Verdict>, Query, description = "Only runs with this verdict"),
     ),
     responses((status = 200, body = RunPage), (status = 400, body = ErrorBody)))]
 pub async fn list_runs(State(s): State<AppState>, q: ApiQuery) -> Result<Json<RunPage>, ApiError> {
-    let page = q.u64("page", 1, 1..=MAX_PAGE)?;
-    let per_page = q.u64("per_page", 20, 1..=200)?;
+    let page = q.bounded(&bounds::RUNS_PAGE)?;
+    let per_page = q.bounded(&bounds::RUNS_PER_PAGE)?;
     let filter = super::run_query::run_filter(&q)?;
     let mut runs = s.store.list_runs_filtered(&filter, page, per_page).await?;
     runs.runs = runs
@@ -127,9 +128,6 @@ pub async fn list_runs(State(s): State<AppState>, q: ApiQuery) -> Result<Json<Ru
         .collect();
     Ok(Json(runs))
 }
-
-/// Highest page number `GET /runs` accepts (beyond any store's size).
-pub const MAX_PAGE: u64 = 1_000_000_000;
 
 fn with_progress(s: &AppState, mut run: Run) -> Run {
     let view = s.manager.view();
@@ -164,8 +162,8 @@ pub async fn get_run(State(s): State<AppState>, id: RunId) -> Result<Json<Run>, 
 #[utoipa::path(get, path = "/runs/{id}/events", tag = "runs",
     params(
         ("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)"),
-        ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
-        ("per_page" = Option<u64>, Query, minimum = 1, maximum = 500, description = "Events per page, 1..=500 (default 100)"),
+        ("page" = Option<u64>, Query, description = "Page number from 1"),
+        ("per_page" = Option<u64>, Query, description = "Events per page"),
     ),
     responses((status = 200, body = RunEventPage), (status = 400, body = ErrorBody), (status = 404, body = ErrorBody)))]
 pub async fn get_run_events(
@@ -173,8 +171,8 @@ pub async fn get_run_events(
     RunId(id): RunId,
     q: ApiQuery,
 ) -> Result<Json<RunEventPage>, ApiError> {
-    let page = q.u64("page", 1, 1..=MAX_PAGE)?;
-    let per_page = q.u64("per_page", 100, 1..=MAX_EVENTS_PER_PAGE)?;
+    let page = q.bounded(&bounds::EVENTS_PAGE)?;
+    let per_page = q.bounded(&bounds::EVENTS_PER_PAGE)?;
     s.store
         .list_events(id, page, per_page)
         .await?

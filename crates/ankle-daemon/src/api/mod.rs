@@ -245,6 +245,7 @@ pub fn router_with(
     let mut openapi = serde_json::to_value(&openapi).unwrap_or_default();
     sse::document_event_schema(&mut openapi);
     bounds::document(&mut openapi);
+    bounds::document_query(&mut openapi);
     let openapi = Arc::new(openapi);
     let doc = move || {
         let openapi = openapi.clone();

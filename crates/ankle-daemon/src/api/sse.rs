@@ -23,9 +23,9 @@ use crate::events::DaemonEvent;
 /// With `max_events` the stream ends after that many events.
 #[utoipa::path(get, path = "/events", tag = "events",
     params(
-        ("decimate" = Option<u64>, Query, minimum = 1, maximum = 1000000, description = "Send every N-th sample (default 10; 1 = all)"),
+        ("decimate" = Option<u64>, Query, description = "Send every N-th sample (1 = all)"),
         ("samples" = Option<bool>, Query, description = "Include samples (default true)"),
-        ("max_events" = Option<u64>, Query, minimum = 1, maximum = 1000000, description = "End the stream after this many events (default: never)"),
+        ("max_events" = Option<u64>, Query, description = "End the stream after this many events (absent: never)"),
     ),
     responses(
         (status = 200, content_type = "text/event-stream", body = String,
@@ -35,9 +35,9 @@ pub async fn events(
     State(s): State<AppState>,
     q: ApiQuery,
 ) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
-    let decimate = q.u64("decimate", 10, 1..=1_000_000)?;
+    let decimate = q.bounded(&super::bounds::SSE_DECIMATE)?;
     let samples = q.bool("samples", true)?;
-    let max_events = q.u64("max_events", u64::MAX, 1..=1_000_000)?;
+    let max_events = q.bounded(&super::bounds::SSE_MAX_EVENTS)?;
     for name in q.0.keys() {
         if !["decimate", "samples", "max_events"].contains(&name.as_str()) {
             return Err(ApiError::BadQuery {

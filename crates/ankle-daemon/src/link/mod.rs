@@ -41,6 +41,7 @@
 
 mod client;
 mod health;
+mod session_error;
 pub mod priority;
 #[cfg(test)]
 mod tests;
@@ -61,6 +62,7 @@ pub use client::{BenchClient, BenchError, ChunkWindow};
 pub use health::{FirmwareInfo, LinkHealth, LinkState, LinkTotals};
 use health::{HealthReader, HealthWriter};
 pub use priority::Scheduling;
+pub use session_error::{ClosedAt, SessionError};
 use tracked::TrackedState;
 pub use transport::{LinkTarget, open_transport};
 
@@ -122,7 +124,7 @@ pub enum LinkEvent {
     },
     /// The session ended (port error, EOF, MCU reset, no answer for
     /// [`LOST_AFTER`]); a new handshake follows.
-    Disconnected(String),
+    Disconnected(SessionError),
 }
 
 /// The counters of one session, for [`LinkHealth`].
@@ -346,7 +348,7 @@ struct LinkTask {
 
 enum SessionEnd {
     /// The peer is gone or failed; reconnect after a backoff.
-    Lost(String),
+    Lost(SessionError),
     /// The event consumer is gone: the daemon is stopping.
     Shutdown,
 }
@@ -373,10 +375,13 @@ impl LinkTask {
                         }
                     }
                 }
-                Err(e) => format!("cannot open {}: {e}", self.target),
+                Err(e) => SessionError::Open {
+                    target: self.target.to_string(),
+                    message: e.to_string(),
+                },
             };
             tracing::warn!(target = %self.target, %reason, "link down; retrying in {backoff:?}");
-            self.update(|h| h.disconnected(&reason));
+            self.update(|h| h.disconnected(&reason.to_string()));
             self.fail_pending_commands();
             tokio::time::sleep(backoff).await;
             backoff = (backoff * 2).min(BACKOFF_MAX);
@@ -462,10 +467,9 @@ impl LinkTask {
                     }
                     let silent = s.last_answer.elapsed();
                     if silent >= LOST_AFTER {
-                        break SessionEnd::Lost(format!(
-                            "link lost (no answer for {} ms)",
-                            silent.as_millis()
-                        ));
+                        break SessionEnd::Lost(SessionError::Silent {
+                            silent_ms: silent.as_millis() as u64,
+                        });
                     }
                     let now = if silent >= STALE_AFTER { LinkState::Stale } else { LinkState::Connected };
                     if now != liveness {
@@ -488,11 +492,11 @@ impl LinkTask {
                 // the bench, the bench's (QEMU's UART) to us — was a deadlock.
                 written = s.writer.write(s.unsent.as_slices().0), if !s.unsent.is_empty() => {
                     match written {
-                        Ok(0) => break SessionEnd::Lost("link closed by the MCU side (write)".into()),
+                        Ok(0) => break SessionEnd::Lost(SessionError::Closed(ClosedAt::Write)),
                         Ok(n) => {
                             s.unsent.drain(..n);
                         }
-                        Err(e) => break SessionEnd::Lost(format!("link write failed: {e}")),
+                        Err(e) => break SessionEnd::Lost(SessionError::Write(e.to_string())),
                     }
                 }
                 permit = self.events.reserve(), if !backlog.is_empty() => {
@@ -521,9 +525,9 @@ impl LinkTask {
                 }
                 read = s.reader.read(&mut buf), if room => {
                     let n = match read {
-                        Ok(0) => break SessionEnd::Lost("link closed by the MCU side (EOF)".into()),
+                        Ok(0) => break SessionEnd::Lost(SessionError::Closed(ClosedAt::Eof)),
                         Ok(n) => n,
-                        Err(e) => break SessionEnd::Lost(format!("link read failed: {e}")),
+                        Err(e) => break SessionEnd::Lost(SessionError::Read(e.to_string())),
                     };
                     let received = Instant::now();
                     let mut frames = Vec::new();
@@ -639,13 +643,13 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
     /// Look at a frame received in session: settle the command it answers,
     /// follow the MCU's clock and sample sequence. Returns why the session
     /// ends with it (the MCU reset, announced or not).
-    fn on_frame(&mut self, msg: &McuToHost) -> Option<String> {
+    fn on_frame(&mut self, msg: &McuToHost) -> Option<SessionError> {
         self.tracked.follow(msg);
         match msg {
             McuToHost::State(ankle_protocol::StateChange {
                 reason: Reason::McuReset,
                 ..
-            }) => Some("MCU reset".into()),
+            }) => Some(SessionError::McuReset),
             McuToHost::Telemetry(t) => {
                 let time_back = self.newest_mcu_time_us.saturating_sub(t.mcu_time_us);
                 let seq_back = self
@@ -661,13 +665,12 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
                     )
                 });
                 if time_back > RESET_TIME_BACK_US || reset {
-                    return Some(format!(
-                        "MCU reset (unannounced: MCU time {} µs → {} µs, sample {} → {})",
-                        self.newest_mcu_time_us,
-                        t.mcu_time_us,
-                        self.newest_sample_seq.unwrap_or(0),
-                        t.sample_seq
-                    ));
+                    return Some(SessionError::UnannouncedReset {
+                        from_us: self.newest_mcu_time_us,
+                        to_us: t.mcu_time_us,
+                        from_seq: self.newest_sample_seq.unwrap_or(0),
+                        to_seq: t.sample_seq,
+                    });
                 }
                 self.newest_mcu_time_us = self.newest_mcu_time_us.max(t.mcu_time_us);
                 if seq_back == 0 {
@@ -681,23 +684,22 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
 
     /// Encode one message and queue it for the port (the session's write
     /// arm sends it); returns its sequence number.
-    fn write(&mut self, msg: HostToMcu) -> Result<u32, String> {
+    fn write(&mut self, msg: HostToMcu) -> Result<u32, SessionError> {
         if self.unsent.len() > UNSENT_MAX {
-            return Err(format!(
-                "link write stalled ({} bytes the MCU side does not take)",
-                self.unsent.len()
-            ));
+            return Err(SessionError::WriteStalled {
+                bytes: self.unsent.len(),
+            });
         }
         let env = self.seq.envelope(msg);
         let mut buf = [0u8; ankle_protocol::MAX_FRAME_LEN];
-        let frame = encode_frame(&env, &mut buf).map_err(|e| format!("encode: {e}"))?;
+        let frame = encode_frame(&env, &mut buf).map_err(SessionError::Encode)?;
         self.unsent.extend(frame.iter().copied());
         self.tx_frames += 1;
         self.tx_bytes += frame.len() as u64;
         Ok(env.seq)
     }
 
-    fn heartbeat(&mut self) -> Result<(), String> {
+    fn heartbeat(&mut self) -> Result<(), SessionError> {
         let now = Instant::now();
         if let Some(last) = self.last_heartbeat {
             let gap = now.duration_since(last);
@@ -733,7 +735,7 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
         }
     }
 
-    fn command(&mut self, cmd: Command) -> Result<(), String> {
+    fn command(&mut self, cmd: Command) -> Result<(), SessionError> {
         let kind = cmd.msg.kind();
         let seq = self.write(cmd.msg)?;
         self.expect_answer(seq, kind, cmd.waiter);
@@ -799,17 +801,17 @@ impl<R, W: AsyncWrite + Unpin> Session<R, W> {
 impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
     /// Write the queued bytes (the handshake's `Hello`) by `until`; what
     /// the port did not take by then stays queued.
-    async fn send_unsent(&mut self, until: Instant) -> Result<(), String> {
+    async fn send_unsent(&mut self, until: Instant) -> Result<(), SessionError> {
         while !self.unsent.is_empty() {
             let left = until.saturating_duration_since(Instant::now());
             let chunk = self.unsent.as_slices().0;
             match tokio::time::timeout(left, self.writer.write(chunk)).await {
                 Err(_) => return Ok(()),
-                Ok(Ok(0)) => return Err("link closed during the handshake".into()),
+                Ok(Ok(0)) => return Err(SessionError::Closed(ClosedAt::Handshake)),
                 Ok(Ok(n)) => {
                     self.unsent.drain(..n);
                 }
-                Ok(Err(e)) => return Err(format!("link write failed: {e}")),
+                Ok(Err(e)) => return Err(SessionError::Write(e.to_string())),
             }
         }
         Ok(())
@@ -821,7 +823,7 @@ impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
     async fn handshake(
         &mut self,
         mut progress: impl FnMut(&SessionCounters),
-    ) -> Result<HelloReply, String> {
+    ) -> Result<HelloReply, SessionError> {
         let deadline = Instant::now() + HANDSHAKE_TIMEOUT;
         let mut buf = vec![0u8; 1024];
         while Instant::now() < deadline {
@@ -836,9 +838,9 @@ impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
                     .saturating_duration_since(Instant::now());
                 let n = match tokio::time::timeout(wait, self.reader.read(&mut buf)).await {
                     Err(_) => break,
-                    Ok(Ok(0)) => return Err("link closed during the handshake".into()),
+                    Ok(Ok(0)) => return Err(SessionError::Closed(ClosedAt::Handshake)),
                     Ok(Ok(n)) => n,
-                    Ok(Err(e)) => return Err(format!("link read failed: {e}")),
+                    Ok(Err(e)) => return Err(SessionError::Read(e.to_string())),
                 };
                 let mut frames = Vec::new();
                 self.decoder.push(&buf[..n], |env| frames.push(env));
@@ -846,13 +848,13 @@ impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
                 for env in frames {
                     match env.msg {
                         McuToHost::HelloReply(reply) => {
-                            check_hello_reply(&reply).map_err(|e| format!("handshake: {e}"))?;
+                            check_hello_reply(&reply).map_err(SessionError::Handshake)?;
                             self.rtt_us = Some(sent.elapsed().as_micros() as u64);
                             self.last_answer = Instant::now();
                             return Ok(reply);
                         }
                         McuToHost::Nack { seq, code } if seq == hello_seq => {
-                            return Err(format!("the MCU refused our Hello: {code:?}"));
+                            return Err(SessionError::HelloRefused(code));
                         }
                         // Anything else (telemetry of a previous session) is stale.
                         _ => {}
@@ -860,6 +862,6 @@ impl<R: AsyncRead + Unpin, W: AsyncWrite + Unpin> Session<R, W> {
                 }
             }
         }
-        Err(format!("no HelloReply within {HANDSHAKE_TIMEOUT:?}"))
+        Err(SessionError::NoHelloReply(HANDSHAKE_TIMEOUT))
     }
 }

@@ -356,12 +356,11 @@ impl BenchActor {
                 let _ = self.bus.send(DaemonEvent::Link {
                     connected: false,
                     state: LinkState::Disconnected,
-                    text: reason.clone(),
+                    text: reason.to_string(),
                 });
                 if self.active.is_some() {
-                    let why = if reason.starts_with("link lost") || reason.starts_with("MCU reset")
-                    {
-                        reason
+                    let why = if reason.is_mcu_gone() {
+                        reason.to_string()
                     } else {
                         format!("link lost: {reason}")
                     };

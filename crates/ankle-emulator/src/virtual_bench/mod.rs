@@ -30,6 +30,8 @@ use ankle_protocol::{
 
 use board::PlantBoard;
 
+use crate::physical::PhysicalBench;
+
 /// Firmware name reported in `HelloReply`.
 pub const FIRMWARE_NAME: &str = "ankle-emulator";
 
@@ -79,8 +81,8 @@ impl Outbox for BenchOutbox<'_> {
 
     fn plant_report(&mut self) -> Option<PlantReport> {
         let run = self.run.take()?;
-        let air_mg = (self.plant.supply_air_used_g() - run.air_at_start_g) * 1e3;
-        let switchings = self.plant.valve_switch_count() - run.switches_at_start;
+        let air_mg = (self.phys.plant.supply_air_used_g() - run.air_at_start_g) * 1e3;
+        let switchings = self.phys.plant.valve_switch_count() - run.switches_at_start;
         Some(PlantReport {
             air_used_mg: saturating_u32(air_mg.round()),
             valve_switchings: u32::try_from(switchings).unwrap_or(u32::MAX),
@@ -100,12 +102,8 @@ pub enum BenchError {
 #[derive(Debug, Clone)]
 pub struct VirtualBench {
     mcu: Mcu,
-    plant: Plant,
-    /// The plant parameters without injected faults (load and disturbance
-    /// as last set by `SetPlant`).
-    base_params: PlantParams,
-    sensors: Sensors,
-    seed: u64,
+    /// The plant and its sensors (shared with the PIL plant station).
+    phys: PhysicalBench,
     bench_time_us: u64,
     /// Bench time of the last MCU (re)start: MCU clock = bench time − this.
     mcu_epoch_us: u64,
@@ -130,14 +128,9 @@ impl VirtualBench {
     /// A virtual MCU just out of reset (Disarmed, not configured) on a plant
     /// at rest with `params`, force noise seeded with `seed`.
     pub fn new(params: PlantParams, seed: u64) -> Result<Self, BenchError> {
-        let plant = Plant::new(params)?;
-        let sensors = Sensors::new(&params.sensors, seed)?;
         Ok(Self {
             mcu: Mcu::new(IDENTITY),
-            plant,
-            base_params: params,
-            sensors,
-            seed,
+            phys: PhysicalBench::new(params, seed)?,
             bench_time_us: 0,
             mcu_epoch_us: 0,
             link_faults: LinkFaults::default(),
@@ -204,7 +197,7 @@ impl VirtualBench {
 
     /// The plant.
     pub fn plant(&self) -> &Plant {
-        &self.plant
+        &self.phys.plant
     }
 
     /// How much bench time a point table still being streamed covers beyond
@@ -242,15 +235,15 @@ impl VirtualBench {
     pub fn step(&mut self, out: &mut Outgoing) -> ControlSample {
         let period_us = self.control_period_us();
         let mut board = PlantBoard {
-            plant: &self.plant,
-            sensors: &mut self.sensors,
+            plant: &self.phys.plant,
+            sensors: &mut self.phys.sensors,
             now_us: self.bench_time_us - self.mcu_epoch_us,
             valves: (0, 0),
             recruited: (0, 0),
         };
         let mut outbox = BenchOutbox {
             out,
-            plant: &self.plant,
+            plant: &self.phys.plant,
             run: &mut self.run,
         };
         let output = self.mcu.step(&mut board, &mut outbox);
@@ -258,7 +251,7 @@ impl VirtualBench {
         let (n_a, n_b) = board.recruited;
         let sample = output.sample;
         let inputs = ValveInputs::new(mask_a | (mask_b << 4), first_n(n_a) | (first_n(n_b) << 4));
-        self.plant.advance(f64::from(period_us) * 1e-6, &inputs);
+        self.phys.plant.advance(f64::from(period_us) * 1e-6, &inputs);
         self.bench_time_us += u64::from(period_us);
         self.last_sample = Some(sample);
         sample
@@ -275,17 +268,17 @@ impl VirtualBench {
         let now_us = self.mcu_time_us();
         let mut outbox = BenchOutbox {
             out: &mut *out,
-            plant: &self.plant,
+            plant: &self.phys.plant,
             run: &mut self.run,
         };
         let dispatch = self.mcu.handle(seq, msg, now_us, &mut outbox);
         if !was_running && self.mcu.run_in_progress() {
             // `Start`: the force noise restarts from the seed so the run does
             // not depend on the idle time before it.
-            self.sensors.force.reseed(self.seed);
+            self.phys.sensors.force.reseed(self.phys.seed);
             self.run = Some(RunBook {
-                air_at_start_g: self.plant.supply_air_used_g(),
-                switches_at_start: self.plant.valve_switch_count(),
+                air_at_start_g: self.phys.plant.supply_air_used_g(),
+                switches_at_start: self.phys.plant.valve_switch_count(),
             });
         }
         if let Dispatch::Emulator { seq, command } = dispatch {
@@ -294,7 +287,7 @@ impl VirtualBench {
                 // one announces itself with envelope seq 0.
                 let mut outbox = BenchOutbox {
                     out: &mut *out,
-                    plant: &self.plant,
+                    plant: &self.phys.plant,
                     run: &mut self.run,
                 };
                 self.mcu.answer(seq, Ok(()), &mut outbox);
@@ -308,7 +301,7 @@ impl VirtualBench {
             let result = self.emulator(&command, out);
             let mut outbox = BenchOutbox {
                 out,
-                plant: &self.plant,
+                plant: &self.phys.plant,
                 run: &mut self.run,
             };
             self.mcu.answer(seq, result, &mut outbox);
@@ -319,31 +312,18 @@ impl VirtualBench {
 
     fn emulator(&mut self, cmd: &EmulatorCommand, out: &mut Outgoing) -> Result<(), ErrorCode> {
         match *cmd {
+            // A plant file's load and disturbance hold against the host's.
             EmulatorCommand::SetPlant {
                 load_kg,
                 disturbance_nm,
-            } => self.set_plant(f64::from(load_kg), f64::from(disturbance_nm)),
+            } => self.phys.set_plant(
+                self.pinned.load_kg.unwrap_or(f64::from(load_kg)),
+                self.pinned.disturbance_nm.unwrap_or(f64::from(disturbance_nm)),
+            ),
             // Answered by `handle` through `reset_plant`.
             EmulatorCommand::ResetPlant { .. } => Ok(()),
             EmulatorCommand::InjectFault(fault) => self.inject(fault, out),
         }
-    }
-
-    fn set_plant(&mut self, load_kg: f64, disturbance_nm: f64) -> Result<(), ErrorCode> {
-        let load_kg = self.pinned.load_kg.unwrap_or(load_kg);
-        let disturbance_nm = self.pinned.disturbance_nm.unwrap_or(disturbance_nm);
-        let mut base = self.base_params;
-        base.ankle.load_mass_kg = load_kg;
-        base.ankle.disturbance_nm = disturbance_nm;
-        base.validate().map_err(|_| ErrorCode::BadConfig)?;
-        let mut params = *self.plant.params();
-        params.ankle.load_mass_kg = load_kg;
-        params.ankle.disturbance_nm = disturbance_nm;
-        self.plant
-            .set_params(params)
-            .map_err(|_| ErrorCode::BadConfig)?;
-        self.base_params = base;
-        Ok(())
     }
 
     /// Plant back to rest at θ = 0 with the base parameters (injected plant
@@ -356,25 +336,23 @@ impl VirtualBench {
     fn reset_plant(&mut self, seq: u32, seed: u64, out: &mut Outgoing) {
         // (Refused while armed or running by the protocol's state function,
         // in `Mcu::handle`, before it reaches here.)
-        let fresh = Plant::new(self.base_params)
-            .and_then(|plant| Ok((plant, Sensors::new(&self.base_params.sensors, seed)?)))
-            .map_err(|_| ErrorCode::BadConfig);
+        let result = self.phys.reset(seed);
         let mut outbox = BenchOutbox {
             out: &mut *out,
-            plant: &self.plant,
+            plant: &self.phys.plant,
             run: &mut self.run,
         };
-        self.mcu
-            .answer(seq, fresh.as_ref().map(|_| ()).map_err(|e| *e), &mut outbox);
-        let Ok((plant, sensors)) = fresh else { return };
-        self.plant = plant;
-        self.sensors = sensors;
-        self.seed = seed;
+        self.mcu.answer(seq, result, &mut outbox);
+        if result.is_err() {
+            return;
+        }
         for _ in 0..SETTLE_PERIODS {
             self.step(out);
         }
     }
 
+    /// A fault: the MCU's own (its reset, its UART) here, the physical
+    /// ones on the plant and sensors.
     fn inject(&mut self, fault: FaultInjection, out: &mut Outgoing) -> Result<(), ErrorCode> {
         match fault {
             FaultInjection::CorruptFrames { per_million } => {
@@ -384,66 +362,12 @@ impl VirtualBench {
                 self.link_faults.drop_per_million = per_million.min(1_000_000);
             }
             FaultInjection::McuReset => self.mcu_reset(out), // (handled in `handle`)
-            FaultInjection::StuckValve { side, index, open } => {
-                let slot = self.pma_slot(side, index)?;
-                let mut params = *self.plant.params();
-                params.faults.valve_faults[slot.0][slot.1] = if open {
-                    ValveFault::StuckOpen
-                } else {
-                    ValveFault::StuckClosed
-                };
-                self.plant
-                    .set_params(params)
-                    .map_err(|_| ErrorCode::BadConfig)?;
+            FaultInjection::ClearFaults => {
+                self.phys.clear_faults()?;
+                self.link_faults = LinkFaults::default();
             }
-            FaultInjection::LeakingPma {
-                side,
-                index,
-                leak_orifice_mm,
-            } => {
-                let slot = self.pma_slot(side, index)?;
-                let mut params = *self.plant.params();
-                params.faults.leak_diameter_mm[slot.0][slot.1] = f64::from(leak_orifice_mm);
-                self.plant
-                    .set_params(params)
-                    .map_err(|_| ErrorCode::BadConfig)?;
-            }
-            FaultInjection::EncoderGlitch { counts } => {
-                let offset = self
-                    .sensors
-                    .encoder
-                    .glitch_offset_counts()
-                    .saturating_add(counts);
-                self.sensors.encoder.set_glitch_offset_counts(offset);
-            }
-            FaultInjection::FrozenForceSensor => self.sensors.force.set_frozen(true),
-            FaultInjection::ClearFaults => self.clear_faults()?,
+            physical => self.phys.inject(physical)?,
         }
-        Ok(())
-    }
-
-    /// `[side][pma]` indices of a mounted PMA, or `BadConfig`.
-    fn pma_slot(&self, side: proto::Side, index: u8) -> Result<(usize, usize), ErrorCode> {
-        let pma = usize::from(index);
-        if pma >= self.plant.params().pmas_per_side {
-            return Err(ErrorCode::BadConfig);
-        }
-        let side = match side {
-            proto::Side::A => 0,
-            proto::Side::B => 1,
-        };
-        Ok((side, pma))
-    }
-
-    fn clear_faults(&mut self) -> Result<(), ErrorCode> {
-        let mut params = *self.plant.params();
-        params.faults = self.base_params.faults;
-        self.plant
-            .set_params(params)
-            .map_err(|_| ErrorCode::BadConfig)?;
-        self.sensors.encoder.set_glitch_offset_counts(0);
-        self.sensors.force.set_frozen(false);
-        self.link_faults = LinkFaults::default();
         Ok(())
     }
 
