@@ -22,10 +22,7 @@ fn suite(name: &str) -> (SuiteRequest, Vec<RunRequest>) {
     let requests = suite
         .runs
         .iter()
-        .map(|r| {
-            suite_file::run_request(&r.request)
-                .unwrap_or_else(|(k, m)| panic!("{}: {k}: {m}", r.name))
-        })
+        .map(|r| r.request.clone())
         .collect();
     (suite, requests)
 }

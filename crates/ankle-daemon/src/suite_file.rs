@@ -25,36 +25,15 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
 use serde_json::{Map, Value};
 
 use crate::api::json::parse_json;
-pub use crate::api::suites::MAX_SUITE_RUNS;
+pub use crate::api::suites::{MAX_SUITE_RUNS, SuiteEntryRequest, SuiteRequest};
 use crate::record::RunRequest;
 pub use crate::store::suites::OnInterrupt;
 
 /// Keys of a `[[run]]` that are not request keys.
 const RUN_KEYS: [&str; 2] = ["name", "repeat"];
-
-/// One run of a suite: its name and its request (JSON, as `POST /runs` takes it).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SuiteRun {
-    /// Unique name within the suite (`case-1#2` for a repeat).
-    pub name: String,
-    /// The run request.
-    pub request: Value,
-}
-
-/// The `POST /api/v1/suites` body.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SuiteRequest {
-    /// Suite name.
-    pub name: String,
-    /// What an interrupted run becomes.
-    pub on_interrupt: OnInterrupt,
-    /// The runs, in file order (repeats expanded in place).
-    pub runs: Vec<SuiteRun>,
-}
 
 /// A suite file that cannot be used: which file, which key, what is wrong.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -184,7 +163,7 @@ pub fn parse(path: &Path, text: &str) -> Result<SuiteRequest, SuiteFileError> {
         };
         let mut request = Value::Object(defaults.clone());
         merge(&mut request, Value::Object(entry));
-        run_request(&request).map_err(|(key, message)| {
+        let parsed = run_request(&request).map_err(|(key, message)| {
             err(&at_named(&key), format!("{message} (run {run_name:?})"))
         })?;
         let expanded: Vec<String> = match repeat {
@@ -204,9 +183,9 @@ pub fn parse(path: &Path, text: &str) -> Result<SuiteRequest, SuiteFileError> {
                     format!("more than {MAX_SUITE_RUNS} runs (after `repeat`)"),
                 ));
             }
-            runs.push(SuiteRun {
+            runs.push(SuiteEntryRequest {
                 name,
-                request: request.clone(),
+                request: parsed.clone(),
             });
         }
     }
@@ -319,22 +298,23 @@ mod tests {
         assert_eq!(s.on_interrupt, OnInterrupt::Requeue);
         let names: Vec<&str> = s.runs.iter().map(|r| r.name.as_str()).collect();
         assert_eq!(names, ["a#1", "a#2", "a#3", "b", "c"]);
-        assert_eq!(s.runs[0].request["seed"], 4);
-        assert_eq!(s.runs[0].request["profile"], "multi-pma-4");
-        let b = &s.runs[3].request;
+        let request = |i: usize| serde_json::to_value(&s.runs[i].request).expect("request");
+        assert_eq!(request(0)["seed"], 4);
+        assert_eq!(request(0)["profile"], "multi-pma-4");
+        let b = &request(3);
         assert_eq!(b["seed"], 3);
         assert_eq!(b["bench"], "rig-2");
         assert_eq!(
             b["trajectory"],
-            json!({"kind": "sine", "amplitude_deg": 20, "omega_rad_s": 2, "duration_s": 2})
+            json!({"kind": "sine", "amplitude_deg": 20.0, "omega_rad_s": 2.0, "offset_deg": 0.0, "duration_s": 2.0})
         );
         assert_eq!(
             b["limits"],
-            json!({"rmse_deg": {"min": 0.1, "max": 2.5}, "samples": {"min": 1999}})
+            json!({"rmse_deg": {"min": 0.1, "max": 2.5}, "samples": {"min": 1999.0}})
         );
         assert_eq!(
-            s.runs[4].request["trajectory"],
-            json!({"kind": "step", "from_deg": 0, "to_deg": 10, "at_s": 0.5, "duration_s": 1})
+            request(4)["trajectory"],
+            json!({"kind": "step", "from_deg": 0.0, "to_deg": 10.0, "at_s": 0.5, "duration_s": 1.0})
         );
         // The body the server takes.
         let body = serde_json::to_value(&s).expect("serialise");
@@ -467,9 +447,7 @@ mod tests {
             let suite = load(file).unwrap_or_else(|e| panic!("{e}"));
             assert!(!suite.runs.is_empty(), "{}", file.display());
             for run in &suite.runs {
-                let request = run_request(&run.request)
-                    .unwrap_or_else(|(k, m)| panic!("{}: {}: {k}: {m}", file.display(), run.name));
-                if let Err(e) = build_plan(&catalog, &PlanOptions::default(), request) {
+                if let Err(e) = build_plan(&catalog, &PlanOptions::default(), run.request.clone()) {
                     panic!(
                         "{}: run {:?}: the daemon refuses it: {e}",
                         file.display(),

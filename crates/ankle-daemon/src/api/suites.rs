@@ -19,8 +19,9 @@ use crate::store::suites::{NewEntry, OnInterrupt, StoredSuite};
 
 pub use super::bounds::MAX_SUITE_RUNS;
 
-/// `POST /suites` body.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
+/// `POST /suites` body (what `ankle-daemon suite FILE` sends, from
+/// `suite_file`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SuiteRequest {
     /// Suite name.
@@ -39,7 +40,7 @@ fn default_on_interrupt() -> OnInterrupt {
 }
 
 /// One run of a suite.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SuiteEntryRequest {
     /// Entry name, unique in the suite.
