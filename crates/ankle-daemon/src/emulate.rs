@@ -105,7 +105,7 @@ pub struct EmulatorSpec {
 ///
 /// Under `cargo run` (which sets `CARGO` and `CARGO_MANIFEST_DIR`), the
 /// emulator is built first with the same cargo and profile, so
-/// `cargo run -p ankle-daemon -- --emulate` works on a clean clone and never
+/// `cargo run --bin ankle-daemon -- --emulate` works on a clean clone and never
 /// starts a stale emulator.
 pub fn locate_emulator(explicit: Option<&Path>) -> anyhow::Result<PathBuf> {
     if let Some(p) = explicit {
@@ -134,14 +134,19 @@ pub fn locate_emulator(explicit: Option<&Path>) -> anyhow::Result<PathBuf> {
     on_path.ok_or_else(|| {
         anyhow::anyhow!(
             "cannot find {name} next to {} or on $PATH; build it with \
-             `cargo build -p ankle-emulator` or pass --emulator-bin",
+             `cargo build --bin ankle-emulator` or pass --emulator-bin",
             exe.display()
         )
     })
 }
 
-/// When started by `cargo run`, `cargo build -p ankle-emulator` in the same
-/// profile (the daemon does not depend on the emulator, so cargo did not).
+/// When started by `cargo run`, `cargo build --bin ankle-emulator` in the
+/// same profile (the daemon does not depend on the emulator, so cargo did
+/// not), from the workspace root: like the README's `cargo run --bin
+/// ankle-daemon`, it selects the workspace's default members, so cargo
+/// resolves the same features for both and the emulator's build reuses every
+/// dependency the daemon's built (`-p ankle-emulator` would resolve them for
+/// the emulator alone and rebuild part of the graph).
 fn build_under_cargo(exe: &Path) -> anyhow::Result<()> {
     let (Some(cargo), Some(manifest_dir)) = (
         std::env::var_os("CARGO"),
@@ -154,17 +159,18 @@ fn build_under_cargo(exe: &Path) -> anyhow::Result<()> {
         .and_then(Path::file_name)
         .is_some_and(|d| d == "release");
     let mut cmd = std::process::Command::new(cargo);
-    cmd.args(["build", "-p", "ankle-emulator"])
-        .current_dir(manifest_dir);
+    let root = Path::new(&manifest_dir).join("../..");
+    cmd.args(["build", "--bin", "ankle-emulator"])
+        .current_dir(root);
     if release {
         cmd.arg("--release");
     }
     tracing::info!("building ankle-emulator (started by cargo)");
     let status = cmd
         .status()
-        .context("cannot run cargo build -p ankle-emulator")?;
+        .context("cannot run cargo build --bin ankle-emulator")?;
     if !status.success() {
-        bail!("cargo build -p ankle-emulator failed ({status})");
+        bail!("cargo build --bin ankle-emulator failed ({status})");
     }
     Ok(())
 }
