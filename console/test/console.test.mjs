@@ -152,7 +152,7 @@ async function mainTests(browser) {
     await page.waitForSelector('table.benches tbody tr td[data-link="connected"]', { timeout: 15000 });
     const csp = (await page.request.get(`${d.url}/`)).headers()['content-security-policy'];
     assert(csp && !csp.includes('unsafe-inline'), `CSP: ${csp}`);
-    await page.screenshot({ path: join(ROOT, 'docs', 'console-lab.png') });
+    await page.screenshot({ path: join(ROOT, 'docs', 'console-lab.png'), timeout: 180000 });
     assert(!page.problems.length, page.problems.join('\n'));
   });
 
@@ -216,7 +216,9 @@ async function mainTests(browser) {
     const answer = await rrd;
     assert(answer.status() === 200 && answer.frame() === frame, `the viewer fetched the .rrd: ${answer.status()}`);
     await sleep(4000);
-    await page.screenshot({ path: join(ROOT, 'docs', 'console-run.png'), fullPage: false });
+    // A frame of the wasm viewer under a software renderer on a busy host
+    // can take long: the screenshot waits for it, generously.
+    await page.screenshot({ path: join(ROOT, 'docs', 'console-run.png'), fullPage: false, timeout: 180000 });
     const wasm = page.problems.filter((p) => /wasm|webassembly|panick|crash/i.test(p));
     assert(!wasm.length, wasm.join('\n'));
     assert(!page.foreign.length, `answers from other origins: ${page.foreign}`);
