@@ -10,12 +10,11 @@
 //! Cortex-M3 sees, period for period, the inputs the control core sees in
 //! `simulate`.
 
-use ankle_model::{Plant, PlantParams, Sensors, Side, ValveFault, ValveInputs};
-use ankle_protocol as proto;
+use ankle_model::{Plant, PlantParams, Side, ValveInputs};
 use ankle_protocol::plant_link::{
     Actuation, PLANT_LINK_FINGERPRINT, PeriodKind, RunReport, SensorReadings,
 };
-use ankle_protocol::{EmulatorCommand, ErrorCode, FaultInjection, PlantReport};
+use ankle_protocol::{EmulatorCommand, ErrorCode, PlantReport};
 
 use super::cost::CostRecorder;
 use crate::physical::PhysicalBench;

@@ -22,8 +22,7 @@ mod board;
 
 use ankle_firmware::wire::{Dispatch, Identity, Mcu, Outbox};
 use ankle_firmware::{BenchState, ControlSample, Controller};
-use ankle_model::{Plant, PlantParams, Sensors, ValveFault, ValveInputs};
-use ankle_protocol as proto;
+use ankle_model::{Plant, PlantParams, ValveInputs};
 use ankle_protocol::{
     EmulatorCommand, Envelope, ErrorCode, FaultInjection, HostToMcu, McuToHost, PlantReport,
 };
@@ -81,8 +80,8 @@ impl Outbox for BenchOutbox<'_> {
 
     fn plant_report(&mut self) -> Option<PlantReport> {
         let run = self.run.take()?;
-        let air_mg = (self.phys.plant.supply_air_used_g() - run.air_at_start_g) * 1e3;
-        let switchings = self.phys.plant.valve_switch_count() - run.switches_at_start;
+        let air_mg = (self.plant.supply_air_used_g() - run.air_at_start_g) * 1e3;
+        let switchings = self.plant.valve_switch_count() - run.switches_at_start;
         Some(PlantReport {
             air_used_mg: saturating_u32(air_mg.round()),
             valve_switchings: u32::try_from(switchings).unwrap_or(u32::MAX),
