@@ -5,7 +5,10 @@
 //! sample lost or reordered on the way — and the same samples: the bench
 //! run's CSV (`GET /runs/{id}/samples`) and `simulate --csv` of the case have
 //! one shape (`ankle_analysis::SampleRow`), the same `# run:` inputs, and
-//! differ only in the columns [`MUST_DIFFER`] names.
+//! differ only in the columns [`MUST_DIFFER`] names. Each run's twin
+//! (docs/model.md §5: the run replayed on the model by the daemon) agrees
+//! exactly on this plain virtual bench: angle RMSE 0, same valve mask and
+//! recruitment on every sample.
 
 use std::collections::BTreeSet;
 use std::time::Duration;
@@ -81,6 +84,39 @@ fn column(csv: &str, name: &str) -> Vec<u64> {
         .collect()
 }
 
+/// Run `id`'s twin, once the daemon has replayed it: exactly the bench's
+/// samples (the plain virtual bench is the model), compared on every one.
+fn check_twin(daemon: &Daemon, id: i64, run: &serde_json::Value, label: String) {
+    let twin = daemon.wait_twin(id, Duration::from_secs(120));
+    assert_eq!(twin["state"], "done", "{label}: twin {twin}");
+    assert_eq!(twin["params_version"], 0, "{label}: twin {twin}");
+    let samples = run["metrics"]["samples"].as_u64().expect("samples");
+    assert_eq!(
+        twin["samples_compared"].as_u64(),
+        Some(samples),
+        "{label}: every sample compared: {twin}"
+    );
+    for (field, exact) in [
+        ("angle_rmse_deg", 0.0),
+        ("angle_max_abs_deg", 0.0),
+        ("valve_agreement", 1.0),
+        ("recruitment_agreement", 1.0),
+    ] {
+        assert_eq!(
+            twin[field].as_f64(),
+            Some(exact),
+            "{label}: twin {field}: {twin}"
+        );
+    }
+    for side in ["a", "b"] {
+        assert_eq!(
+            twin["pressure_rmse_kpa"][side].as_f64(),
+            Some(0.0),
+            "{label}: twin pressure {side}: {twin}"
+        );
+    }
+}
+
 fn check_profile(profile: &'static str, seed: u64) {
     let dir = tempfile::tempdir().expect("temp dir");
     let emulator_profile = format!(
@@ -95,6 +131,7 @@ fn check_profile(profile: &'static str, seed: u64) {
     for case in cases_of(profile) {
         let id = daemon.submit(&case.request(seed));
         let run = daemon.wait_finished(id, Duration::from_secs(120));
+        check_twin(&daemon, id, &run, case.label());
         let offline_csv = dir.path().join(format!("simulate-{id}.csv"));
         let offline = case.simulate_to(seed, Some(&offline_csv));
         case.assert_matches("virtual bench", &run, &offline, 1e-9);

@@ -2,8 +2,10 @@
 //! `ankle-emulator serve`): a run at `--emulate-speed max` and one at
 //! `realtime` each leave a `.rrd`, served at
 //! `GET /api/v1/runs/{id}/recording.rrd`, that `rerun rrd verify` accepts and
-//! whose rows match the run's sample count entity by entity; with `--rerun`
-//! a headless receiving viewer gets the same data.
+//! whose rows match the run's sample count entity by entity, the run's twin
+//! included (written into the file after the run, `ankle_rerun::twin`); with
+//! `--rerun` a headless receiving viewer gets the same data (the twin
+//! aside: it is made after the live stream has ended).
 
 mod rerun_support;
 
@@ -15,6 +17,7 @@ use ankle_rerun::entities as ent;
 use ankle_rerun::schematic::FrameDecimator;
 use rerun_support::{
     LiveReceiver, Rows, assert_same_data, rows, timelines, verify, verify_without_footer,
+    without_entities,
 };
 
 /// Schematic rate of the daemon's recorder (`RecorderConfig` default).
@@ -40,6 +43,10 @@ fn completed_run(daemon: &Daemon, duration_s: f64) -> (i64, u64, Vec<u64>) {
     let samples = run["metrics"]["samples"].as_u64().expect("metrics.samples");
     let csv = daemon.samples_csv(id);
     assert_eq!(csv_rows(&csv) as u64, samples);
+    // The twin rewrites the recording before it is `done`: from then on the
+    // file is final.
+    let twin = daemon.wait_twin(id, Duration::from_secs(120));
+    assert_eq!(twin["state"], "done", "{twin}");
     (id, samples, mcu_times(&csv))
 }
 
@@ -141,7 +148,17 @@ fn check_recorded_run(speed: &str, duration_s: f64) {
         t.contains(ent::BENCH_TIME) && t.contains(ent::HOST_TIME),
         "{t:?}"
     );
-    assert_rows_match_run(&rows(&path), samples, &times, speed == "realtime");
+    let rows = rows(&path);
+    assert_rows_match_run(&rows, samples, &times, speed == "realtime");
+    // The twin beside the bench: on the plain virtual bench it compares
+    // every sample, one row each.
+    for entity in ankle_rerun::twin::twin_entities() {
+        assert_eq!(
+            rows.get(&entity, "Scalars:scalars"),
+            samples,
+            "rows of {entity}"
+        );
+    }
 }
 
 #[test]
@@ -170,7 +187,9 @@ fn daemon_with_rerun_flag_streams_the_same_data_to_a_live_viewer() {
     verify_without_footer(&live);
     verify(&file);
     assert_rows_match_run(&rows(&live), samples, &times, false);
-    assert_same_data(&file, &live);
+    let bench_only = dir.path().join("bench-only.rrd");
+    without_entities(&file, &ankle_rerun::twin::twin_entities(), &bench_only);
+    assert_same_data(&bench_only, &live);
 }
 
 fn threads_of(daemon: &Daemon) -> usize {

@@ -83,6 +83,25 @@ pub fn assert_same_data(a: &Path, b: &Path) {
     );
 }
 
+/// `rerun rrd filter --drop-entity E… A -o B`: `a` without the entities
+/// `drop` (exact paths), written to `b`.
+pub fn without_entities(a: &Path, drop: &[String], b: &Path) {
+    let mut args: Vec<&std::ffi::OsStr> = vec!["rrd".as_ref(), "filter".as_ref()];
+    for e in drop {
+        args.push("--drop-entity".as_ref());
+        args.push(e.as_ref());
+    }
+    args.extend(["-o".as_ref(), b.as_os_str(), a.as_os_str()]);
+    let out = run(&args);
+    assert!(
+        out.status.success(),
+        "rerun rrd filter {} failed:\n{}{}",
+        a.display(),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// Rows per (entity path, component), summed over chunks, as `rerun rrd
 /// print` lists them.
 #[derive(Debug, Default)]

@@ -71,6 +71,8 @@ pub struct TwinRow {
     pub bench_recruited_b: u8,
     /// Twin's recruited PMAs, side B.
     pub twin_recruited_b: u8,
+    /// The bench sample's MCU time, µs (the recording's `bench_time`).
+    pub bench_mcu_time_us: u64,
 }
 
 /// Matches `bench` and `twin` (each in time order) by MCU time since each
@@ -135,6 +137,7 @@ pub fn compare(
             twin_recruited_a: t.recruited_a,
             bench_recruited_b: b.recruited_b,
             twin_recruited_b: t.recruited_b,
+            bench_mcu_time_us: b.mcu_time_us,
         });
         i += 1;
         j += 1;

@@ -7,6 +7,9 @@
 //! ├── pressure (MPa) ─┬─ duty (%) ─────┼─ events / valves  │
 //! └────────────────── link health (tab) ───────────────────┘
 //! ```
+//!
+//! The angle and pressure plots also show the run's twin (`twin/…`,
+//! [`crate::twin`]) once it has been written into the recording.
 
 use std::collections::HashMap;
 use std::sync::{Mutex, OnceLock};
@@ -41,10 +44,12 @@ fn per_pma(pmas_per_side: u8, path: fn(Side, u8) -> String) -> Vec<String> {
 /// `pmas_per_side` selects the per-PMA series (1..=4).
 pub fn default_blueprint(pmas_per_side: u8) -> Blueprint {
     let n = pmas_per_side.clamp(1, MAX_PMAS_PER_SIDE);
-    let pressures = per_pma(n, ent::pma_pressure);
+    let mut pressures = per_pma(n, ent::pma_pressure);
+    // The twin's (docs/model.md §5.1), written after the run: beside the bench's.
+    pressures.extend(SIDES.into_iter().map(crate::twin::twin_pressure));
     let valves = per_pma(n, ent::pma_valve);
     let plots = Vertical::new([
-        series("Angle (deg)", &["ankle/angle/**"]),
+        series("Angle (deg)", &["ankle/angle/**", "twin/angle/**"]),
         Horizontal::new([
             series(
                 "Force (N)",

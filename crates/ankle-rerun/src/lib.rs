@@ -15,7 +15,9 @@
 //! force and each side's force estimated with eq 13; recruitment, duty,
 //! per-PMA pressure and valve state; `link/*` counters; `events` as text log;
 //! an animated schematic (see [`schematic`]); and a default layout
-//! ([`blueprint::default_blueprint`]).
+//! ([`blueprint::default_blueprint`]). After the run, the daemon writes the
+//! run's twin (the model's angle and pressures) into the same recording
+//! ([`twin::add_twin`]).
 
 pub mod blueprint;
 pub mod entities;
@@ -23,6 +25,7 @@ pub mod force;
 mod log;
 pub mod recorder;
 pub mod schematic;
+pub mod twin;
 
 pub use log::{EventLevel, LinkSample, ReceivedSample, RecordedEvent, SampleBatch};
 pub use recorder::{

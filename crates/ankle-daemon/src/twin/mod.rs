@@ -4,7 +4,8 @@
 //! process: the daemon never links the model or the firmware core), with
 //! the run's inputs and the bench's current calibration, and the
 //! comparison is stored with the run (`GET /runs/{id}` → `twin`,
-//! `GET /runs/{id}/twin.csv`). A bench's calibrations are jobs of the same
+//! `GET /runs/{id}/twin.csv`, and the twin's signals in the run's `.rrd`).
+//! A bench's calibrations are jobs of the same
 //! binary (`ankle-emulator calibrate`, [`calibration`]).
 
 pub mod calibration;
@@ -142,6 +143,11 @@ async fn check(config: &TwinConfig, id: i64, request: &RunRequest) {
         calibration.as_ref().map(|c| c.plant_toml.as_str()),
     )
     .await;
+    if result.is_ok() {
+        // Before `done`: a client that sees the twin done finds it in the
+        // recording too.
+        record_twin(store, id).await;
+    }
     let stored = match &result {
         Ok(c) => {
             tracing::info!(
@@ -160,6 +166,41 @@ async fn check(config: &TwinConfig, id: i64, request: &RunRequest) {
     };
     if let Err(e) = stored {
         tracing::error!(run = id, "twin: cannot record: {e}");
+    }
+}
+
+/// Writes run `id`'s twin (its twin CSV, just made) into the run's `.rrd`
+/// beside the bench's signals (`ankle_rerun::twin`), if the run has a
+/// recording. A failure is logged: the comparison stands without it.
+async fn record_twin(store: &Store, id: i64) {
+    let rrd = store.recording_path(id);
+    if !rrd.exists() {
+        return;
+    }
+    let csv = store.twin_csv_path(id);
+    let written = tokio::task::spawn_blocking(move || -> Result<u64, String> {
+        let mut reader =
+            csv::Reader::from_path(&csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+        let mut samples = Vec::new();
+        for row in reader.deserialize::<ankle_analysis::TwinRow>() {
+            let row = row.map_err(|e| format!("{}: {e}", csv.display()))?;
+            samples.push(ankle_rerun::twin::TwinSample {
+                bench_time_us: row.bench_mcu_time_us,
+                bench_angle_deg: row.bench_angle_deg,
+                twin_angle_deg: row.twin_angle_deg,
+                twin_pressure_a_kpa: f64::from(row.twin_pressure_a_kpa),
+                twin_pressure_b_kpa: f64::from(row.twin_pressure_b_kpa),
+            });
+        }
+        ankle_rerun::twin::add_twin(&rrd, &samples)
+            .map(|s| s.rows)
+            .map_err(|e| e.to_string())
+    })
+    .await;
+    match written {
+        Ok(Ok(rows)) => tracing::debug!(run = id, rows, "twin written into the recording"),
+        Ok(Err(e)) => tracing::warn!(run = id, "twin: cannot write it into the recording: {e}"),
+        Err(e) => tracing::warn!(run = id, "twin: recording task: {e}"),
     }
 }
 
