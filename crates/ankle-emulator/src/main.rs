@@ -1,7 +1,7 @@
 //! `ankle-emulator`: the virtual MCU's command line.
 //!
 //! Offline commands: `simulate`, `reproduce`, `pma-curve`, `twin`,
-//! `calibrate`; on a link: `serve`
+//! `calibrate`, `paper-fit`; on a link: `serve`
 //! (the virtual bench) and `plant` (the PIL bench); see `--help`.
 
 mod model_commands;
@@ -16,6 +16,7 @@ use clap::{Args, Parser, Subcommand};
 use ankle_analysis::{RecruitmentSegment, RunMetrics, summarize_timeline};
 use ankle_emulator::offline::pma_curve::{contractions_mm, write_pma_curve};
 use ankle_emulator::offline::records_out::RecordFiles;
+use ankle_emulator::offline::paper_fit;
 use ankle_emulator::offline::reproduce::{RECRUITMENT_SUMMARY_MIN_S, render_text};
 use ankle_emulator::offline::{
     PlantOverrides, ReproduceOptions, SampleCsv, SimulateRequest, plant_params, reproduce,
@@ -54,6 +55,9 @@ enum Command {
     /// Fit plant parameters to recorded runs (open-loop replay, Nelder–Mead);
     /// `--list-params` lists the calibratable ones.
     Calibrate(model_commands::CalibrateArgs),
+    /// Fit plant parameters the paper does not give to the paper's own
+    /// figures (Table 3, Fig. 15, the simulation stalls); docs/model.md §4.5.
+    PaperFit(model_commands::PaperFitArgs),
 }
 
 /// Plant effects not in the paper's equations, over the profile's values.
@@ -142,6 +146,11 @@ struct ReproduceArgs {
     /// Bench effects of the experiment-section cases (over the calibrated ones).
     #[command(flatten)]
     effects: EffectArgs,
+    /// A calibrated plant (`paper-fit --out`, e.g.
+    /// bench-configs/calibrated/paper.plant.toml): the paper's seven cases
+    /// are also run on it and shown beside the uncalibrated ones.
+    #[arg(long, value_name = "FILE.toml")]
+    calibrated: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -274,13 +283,54 @@ fn run_reproduce(args: &ReproduceArgs) -> Result<()> {
     e.friction_nm = o.friction_nm.or(e.friction_nm);
     e.force_noise_std_n = o.force_noise_std_n.or(e.force_noise_std_n);
     let report = reproduce(&options)?;
+    let calibrated = match &args.calibrated {
+        None => None,
+        Some(path) => {
+            let values = paper_fit::load_plant_values(path).map_err(anyhow::Error::msg)?;
+            let mut cal = options.clone();
+            cal.plant_values = values.clone();
+            let uncal = paper_fit::run_paper_cases(&options)?;
+            let cases = paper_fit::run_paper_cases(&cal)?;
+            Some((path, values, uncal, cases))
+        }
+    };
     let stdout = std::io::stdout();
     let mut lock = stdout.lock();
     if args.json {
-        serde_json::to_writer_pretty(&mut lock, &report)?;
+        match &calibrated {
+            None => serde_json::to_writer_pretty(&mut lock, &report)?,
+            Some((path, values, uncal, cases)) => serde_json::to_writer_pretty(
+                &mut lock,
+                &serde_json::json!({
+                    "uncalibrated": report,
+                    "calibrated": {
+                        "file": path,
+                        "values": values,
+                        "cases": cases.iter().map(paper_fit::FitCase::from).collect::<Vec<_>>(),
+                        "goal": paper_fit::goal_of(cases),
+                        "goal_uncalibrated": paper_fit::goal_of(uncal),
+                    },
+                }),
+            )?,
+        }
         writeln!(lock)?;
     } else {
         write!(lock, "{}", render_text(&report))?;
+        if let Some((path, values, uncal, cases)) = &calibrated {
+            writeln!(lock, "\nuncalibrated beside calibrated ({}):", path.display())?;
+            for (k, v) in values {
+                writeln!(lock, "  {k} = {v}")?;
+            }
+            let before: Vec<_> = uncal.iter().map(paper_fit::FitCase::from).collect();
+            let after: Vec<_> = cases.iter().map(paper_fit::FitCase::from).collect();
+            write!(lock, "{}", paper_fit::render_side_by_side(&before, &after))?;
+            writeln!(
+                lock,
+                "goal (Table 3 ±15 %, N = 4 < N = 2 at 20 sin t, stalls ±0.3 s): uncalibrated {:?}, calibrated {:?}",
+                paper_fit::goal_of(uncal),
+                paper_fit::goal_of(cases)
+            )?;
+        }
     }
     Ok(())
 }
@@ -318,5 +368,6 @@ fn main() -> Result<()> {
         Command::Plant(args) => ankle_emulator::plant_link::run(args),
         Command::Twin(args) => model_commands::run_twin(args),
         Command::Calibrate(args) => model_commands::run_calibrate(args),
+        Command::PaperFit(args) => model_commands::run_paper_fit(args),
     }
 }

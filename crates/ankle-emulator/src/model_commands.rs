@@ -424,3 +424,82 @@ pub fn run_calibrate(args: &CalibrateArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// Options of `paper-fit`.
+#[derive(Debug, Args)]
+pub struct PaperFitArgs {
+    /// Directory of the bench profiles.
+    #[arg(long, default_value = "bench-configs")]
+    profiles_dir: PathBuf,
+    /// Parameters to fit, comma separated: KEY or KEY=MIN:MAX.
+    #[arg(long, value_delimiter = ',', required = true)]
+    params: Vec<String>,
+    /// Most Nelder–Mead iterations of the first search.
+    #[arg(long, default_value_t = 60)]
+    max_iters: u64,
+    /// Write the fitted values here as a plant file (`--emulate-plant` format).
+    #[arg(long, value_name = "FILE.toml")]
+    out: Option<PathBuf>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `paper-fit`: docs/model.md §4.5.
+pub fn run_paper_fit(args: &PaperFitArgs) -> Result<()> {
+    use ankle_emulator::offline::paper_fit::{PaperFitRequest, fit_to_paper, render_side_by_side};
+    let params = args
+        .params
+        .iter()
+        .map(|p| parse_fit_param(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let req = PaperFitRequest {
+        options: ankle_emulator::offline::ReproduceOptions::new(&args.profiles_dir),
+        params,
+        max_iters: args.max_iters,
+    };
+    let t0 = std::time::Instant::now();
+    let report = fit_to_paper(&req)?;
+    let wall_s = t0.elapsed().as_secs_f64();
+    if let Some(path) = &args.out {
+        let file = PlantFile::from_values(
+            &path.display().to_string(),
+            report.values.iter().map(|v| (v.key, v.value)),
+        )?;
+        let mut text = format!(
+            "# The paper as a data set (docs/model.md §4.5): `ankle-emulator paper-fit --params {}`\n\
+             # fitted these plant parameters to Table 3, Fig. 15 and the simulation stalls\n\
+             # (cost {:.4} → {:.4}, {} evaluations of the seven cases). Goal met: {}.\n\
+             # Use: `ankle-emulator reproduce --calibrated {}`.\n",
+            args.params.join(","),
+            report.cost_before,
+            report.cost_after,
+            report.evaluations,
+            report.goal_after.met(),
+            path.display()
+        );
+        text.push_str(&file.to_toml_string());
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    }
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut lock, &report)?;
+        writeln!(lock)?;
+    } else {
+        for v in &report.values {
+            writeln!(lock, "{:<30} {:>10.4} {} (from {})", v.key, v.value, v.unit, v.initial)?;
+        }
+        write!(lock, "{}", render_side_by_side(&report.before, &report.after))?;
+        writeln!(
+            lock,
+            "cost {:.4} → {:.4}; {} evaluations in {wall_s:.1} s; goal before {:?}, after {:?}",
+            report.cost_before,
+            report.cost_after,
+            report.evaluations,
+            report.goal_before,
+            report.goal_after
+        )?;
+    }
+    Ok(())
+}

@@ -3,6 +3,7 @@
 //! `calibrate` (plant parameters fitted to recorded runs).
 
 pub mod calibrate;
+pub mod paper_fit;
 pub mod csv_out;
 pub mod plant_params;
 pub mod pma_curve;

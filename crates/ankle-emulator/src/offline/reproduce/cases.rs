@@ -144,6 +144,13 @@ pub struct ReproduceOptions {
     pub experiment_effects: PlantOverrides,
     /// Stall thresholds.
     pub stall_criteria: StallCriteria,
+    /// A calibrated plant (docs/model.md §4.5): calibratable keys and values
+    /// (`ankle_model::calibratable`) set over every case's profile plant,
+    /// both sections (except `ankle.load_mass_kg`: the load of the
+    /// experiment section's plant only, the paper states 3 kg for its
+    /// simulation); the controllers are still configured from the
+    /// profiles. Empty: the profiles as they are.
+    pub plant_values: Vec<(&'static str, f64)>,
 }
 
 impl ReproduceOptions {
@@ -156,6 +163,7 @@ impl ReproduceOptions {
             seed: 1,
             experiment_effects: calibrated_experiment_effects(),
             stall_criteria: StallCriteria::default(),
+            plant_values: Vec::new(),
         }
     }
 }

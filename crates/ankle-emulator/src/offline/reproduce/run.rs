@@ -7,7 +7,9 @@ use ankle_protocol::ControllerKind;
 use serde::Serialize;
 
 use super::cases::{AMPLITUDE_DEG, PaperCase, ReproduceOptions, Section, Variant};
+use crate::offline::plant_params;
 use crate::offline::simulate::{PlantOverrides, SimulateError, SimulateRequest, simulate};
+use ankle_model::calibratable;
 
 /// Recruitment segments shorter than this are read as chatter, s.
 pub const RECRUITMENT_SUMMARY_MIN_S: f64 = 0.15;
@@ -100,6 +102,9 @@ pub enum ReproduceError {
         /// Why.
         source: SimulateError,
     },
+    /// A calibrated plant names a key that is not calibratable.
+    #[error("calibrated plant: `{0}` is not a calibratable key (see `calibrate --list-params`)")]
+    UnknownPlantKey(String),
 }
 
 /// Run one case as the paper did: its controller, the nominal setting.
@@ -134,6 +139,27 @@ pub fn run_case_with(
     req.controller = Some(controller);
     req.overrides = effects;
     req.stall_criteria = options.stall_criteria;
+    if !options.plant_values.is_empty() {
+        let mut plant = plant_params(&profile);
+        for (key, value) in &options.plant_values {
+            let param =
+                calibratable(key).ok_or_else(|| ReproduceError::UnknownPlantKey((*key).to_owned()))?;
+            param.set(&mut plant, *value);
+        }
+        req.plant = Some(plant);
+        // The prototype's load (the paper does not state it): the
+        // experiment section's plant carries it; the simulation section
+        // keeps the load its text states.
+        if case.section == Section::Experiment && variant.name == "nominal" {
+            if let Some((_, kg)) = options
+                .plant_values
+                .iter()
+                .find(|(k, _)| *k == "ankle.load_mass_kg")
+            {
+                req.load_kg = Some(*kg);
+            }
+        }
+    }
     let (mut angle_min_deg, mut angle_max_deg) = (f64::INFINITY, f64::NEG_INFINITY);
     let outcome = simulate(&req, |t| {
         angle_min_deg = angle_min_deg.min(t.angle_deg());
