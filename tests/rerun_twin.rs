@@ -10,15 +10,13 @@ use ankle_emulator::offline::{SimulateRequest, simulate};
 use ankle_profile::{BenchProfile, TrajectorySpec};
 use ankle_rerun::RecorderConfig;
 use ankle_rerun::twin::{TwinSample, add_twin, twin_entities};
-use rerun_support::{
-    assert_same_data, record_emulated_run, rows, verify, without_entities,
-};
+use rerun_support::{assert_same_data, record_emulated_run, rows, verify, without_entities};
 
 /// The run `record_emulated_run` recorded (same profile, trajectory, seed:
 /// the same samples), as a twin whose angle is off by `offset_deg`.
 fn twin_of_the_run(duration_s: f64, offset_deg: f64) -> Vec<TwinSample> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../bench-configs/multi-pma-4.toml");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../bench-configs/multi-pma-4.toml");
     let profile = BenchProfile::load(&path).expect("profile");
     let spec = TrajectorySpec::parse("sine:20:1").expect("spec");
     let req = SimulateRequest::new(&profile, spec, duration_s, profile.default_gain_set(), 1);
@@ -45,9 +43,16 @@ fn the_twin_is_written_beside_the_bench_and_nothing_else_changes() {
     std::fs::copy(&summary.path, &original).expect("copy");
 
     let twin = twin_of_the_run(2.0, 0.5);
-    assert_eq!(twin.len() as u64, summary.samples, "one twin sample per sample");
+    assert_eq!(
+        twin.len() as u64,
+        summary.samples,
+        "one twin sample per sample"
+    );
     let written = add_twin(&summary.path, &twin).expect("add the twin");
-    assert_eq!((written.rows, written.twin_chunks_replaced), (summary.samples, 0));
+    assert_eq!(
+        (written.rows, written.twin_chunks_replaced),
+        (summary.samples, 0)
+    );
     verify(&summary.path);
     let rows_after = rows(&summary.path);
     for entity in twin_entities() {

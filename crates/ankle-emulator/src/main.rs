@@ -14,9 +14,9 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 
 use ankle_analysis::{RecruitmentSegment, RunMetrics, summarize_timeline};
+use ankle_emulator::offline::paper_fit;
 use ankle_emulator::offline::pma_curve::{contractions_mm, write_pma_curve};
 use ankle_emulator::offline::records_out::RecordFiles;
-use ankle_emulator::offline::paper_fit;
 use ankle_emulator::offline::reproduce::{RECRUITMENT_SUMMARY_MIN_S, render_text};
 use ankle_emulator::offline::{
     PlantOverrides, ReproduceOptions, SampleCsv, SimulateRequest, plant_params, reproduce,
@@ -317,7 +317,11 @@ fn run_reproduce(args: &ReproduceArgs) -> Result<()> {
     } else {
         write!(lock, "{}", render_text(&report))?;
         if let Some((path, values, uncal, cases)) = &calibrated {
-            writeln!(lock, "\nuncalibrated beside calibrated ({}):", path.display())?;
+            writeln!(
+                lock,
+                "\nuncalibrated beside calibrated ({}):",
+                path.display()
+            )?;
             for (k, v) in values {
                 writeln!(lock, "  {k} = {v}")?;
             }

@@ -488,9 +488,17 @@ pub fn run_paper_fit(args: &PaperFitArgs) -> Result<()> {
         writeln!(lock)?;
     } else {
         for v in &report.values {
-            writeln!(lock, "{:<30} {:>10.4} {} (from {})", v.key, v.value, v.unit, v.initial)?;
+            writeln!(
+                lock,
+                "{:<30} {:>10.4} {} (from {})",
+                v.key, v.value, v.unit, v.initial
+            )?;
         }
-        write!(lock, "{}", render_side_by_side(&report.before, &report.after))?;
+        write!(
+            lock,
+            "{}",
+            render_side_by_side(&report.before, &report.after)
+        )?;
         writeln!(
             lock,
             "cost {:.4} → {:.4}; {} evaluations in {wall_s:.1} s; goal before {:?}, after {:?}",

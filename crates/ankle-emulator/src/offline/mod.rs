@@ -3,12 +3,12 @@
 //! `calibrate` (plant parameters fitted to recorded runs).
 
 pub mod calibrate;
-pub mod paper_fit;
 pub mod csv_out;
+pub mod paper_fit;
 pub mod plant_params;
 pub mod pma_curve;
-pub mod replay;
 pub mod records_out;
+pub mod replay;
 pub mod reproduce;
 pub mod run_file;
 pub mod simulate;

@@ -23,9 +23,9 @@
 
 use std::cell::Cell;
 
+use ankle_protocol::ControllerKind;
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
-use ankle_protocol::ControllerKind;
 use serde::Serialize;
 
 use crate::offline::calibrate::FitParam;
@@ -83,7 +83,10 @@ impl From<&CaseResult> for FitCase {
             rmse_deg: c.rmse_deg,
             paper_rmse_deg: c.paper_rmse_deg,
             err_range_deg: [c.err_min_deg, c.err_max_deg],
-            paper_err_range_deg: c.paper_err_min_deg.zip(c.paper_err_max_deg).map(<[f64; 2]>::from),
+            paper_err_range_deg: c
+                .paper_err_min_deg
+                .zip(c.paper_err_max_deg)
+                .map(<[f64; 2]>::from),
             stall_intervals_s: c.stall_intervals_s.clone(),
             paper_stall_intervals_s: c.paper_stall_intervals_s.clone(),
         }
@@ -301,7 +304,10 @@ fn search<'a>(
         .get_best_param()
         .cloned()
         .ok_or("no best point")?;
-    let problem = result.problem.problem.ok_or("the problem was not returned")?;
+    let problem = result
+        .problem
+        .problem
+        .ok_or("the problem was not returned")?;
     Ok((best, problem))
 }
 
@@ -341,8 +347,8 @@ pub fn fit_to_paper(req: &PaperFitRequest) -> Result<PaperFitReport, PaperFitErr
         req,
         evaluations: Cell::new(0),
     };
-    let (best, problem) = search(problem, simplex(&start, 0.2), req.max_iters)
-        .map_err(PaperFitError::Optimiser)?;
+    let (best, problem) =
+        search(problem, simplex(&start, 0.2), req.max_iters).map_err(PaperFitError::Optimiser)?;
     let (best, problem) = search(problem, simplex(&best, 0.05), req.max_iters / 2 + 1)
         .map_err(PaperFitError::Optimiser)?;
     let options = problem.options_at(&best);
@@ -373,9 +379,7 @@ pub fn fit_to_paper(req: &PaperFitRequest) -> Result<PaperFitReport, PaperFitErr
 /// The calibratable values of a plant file (`paper-fit --out`, the
 /// `--emulate-plant` format), for `reproduce --calibrated`: every key must
 /// be calibratable (`calibrate --list-params`).
-pub fn load_plant_values(
-    path: &std::path::Path,
-) -> Result<Vec<(&'static str, f64)>, String> {
+pub fn load_plant_values(path: &std::path::Path) -> Result<Vec<(&'static str, f64)>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let table: toml::Table = text
         .parse()
@@ -422,7 +426,15 @@ pub fn render_side_by_side(before: &[FitCase], after: &[FitCase]) -> String {
     let _ = writeln!(
         s,
         "{:<11} {:<12} {:>3}  {:>8} {:>8} {:>8}  {:>14} {:>14} {:>14}  stalls paper | uncal. | cal.",
-        "section", "profile", "ω", "paper°", "uncal.°", "cal.°", "paper range°", "uncal. range°", "cal. range°"
+        "section",
+        "profile",
+        "ω",
+        "paper°",
+        "uncal.°",
+        "cal.°",
+        "paper range°",
+        "uncal. range°",
+        "cal. range°"
     );
     let iv = |v: &[[f64; 2]]| {
         if v.is_empty() {
@@ -446,13 +458,16 @@ pub fn render_side_by_side(before: &[FitCase], after: &[FitCase]) -> String {
             },
             b.profile,
             b.omega_rad_s,
-            b.paper_rmse_deg.map_or("–".to_owned(), |v| format!("{v:.4}")),
+            b.paper_rmse_deg
+                .map_or("–".to_owned(), |v| format!("{v:.4}")),
             b.rmse_deg,
             a.rmse_deg,
             b.paper_err_range_deg.map_or("–".to_owned(), range),
             range(b.err_range_deg),
             range(a.err_range_deg),
-            b.paper_stall_intervals_s.as_deref().map_or("–".to_owned(), iv),
+            b.paper_stall_intervals_s
+                .as_deref()
+                .map_or("–".to_owned(), iv),
             iv(&b.stall_intervals_s),
             iv(&a.stall_intervals_s),
         );

@@ -142,8 +142,8 @@ pub fn run_case_with(
     if !options.plant_values.is_empty() {
         let mut plant = plant_params(&profile);
         for (key, value) in &options.plant_values {
-            let param =
-                calibratable(key).ok_or_else(|| ReproduceError::UnknownPlantKey((*key).to_owned()))?;
+            let param = calibratable(key)
+                .ok_or_else(|| ReproduceError::UnknownPlantKey((*key).to_owned()))?;
             param.set(&mut plant, *value);
         }
         req.plant = Some(plant);
