@@ -48,6 +48,6 @@ pub mod server;
 pub mod store;
 pub mod suite_client;
 pub mod suite_file;
-pub mod tracing_http;
 pub mod twin;
 pub mod viewer;
+pub mod tracing_http;

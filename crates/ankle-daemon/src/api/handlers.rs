@@ -11,9 +11,7 @@ use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, ApiQuery, RunId};
 pub use super::model::{BenchStatus, Health};
-use crate::record::{
-    MAX_EVENTS_PER_PAGE, Run, RunEventPage, RunPage, RunRequest, RunState, Verdict,
-};
+use crate::record::{MAX_EVENTS_PER_PAGE, Run, RunEventPage, RunPage, RunRequest, RunState, Verdict};
 use crate::runs::plan::{ProfileSummary, build_plan};
 use crate::store::NewRun;
 

@@ -15,8 +15,8 @@ pub mod json;
 pub mod lab;
 pub mod model;
 pub mod normalize;
-mod records;
 mod run_query;
+mod records;
 mod sse;
 pub mod suites;
 #[cfg(test)]

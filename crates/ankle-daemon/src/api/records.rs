@@ -175,8 +175,7 @@ pub async fn get_suite_parquet(
             .bench_id
             .as_deref()
             .is_none_or(|b| b == s.store.bench_id());
-        if !files.samples.exists() && !held_here && e.state != Some(crate::record::RunState::Queued)
-        {
+        if !files.samples.exists() && !held_here && e.state != Some(crate::record::RunState::Queued) {
             return Err(ApiError::Conflict(format!(
                 "the samples of run {} (entry {:?}) are held by bench {}'s daemon; \
                  fetch its /runs/{}/samples.parquet there",

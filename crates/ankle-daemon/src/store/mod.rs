@@ -34,8 +34,8 @@ use sqlx::{AnyConnection, AnyPool, Executor, Row};
 
 pub mod disk;
 pub mod lab;
-pub mod pruning;
 pub mod run_filter;
+pub mod pruning;
 pub mod samples;
 pub mod schema;
 pub mod suites;
