@@ -26,13 +26,47 @@ use ankle_protocol::ControllerKind;
 #[serde(default)]
 struct RunInputs {
     profile: Option<String>,
-    trajectory: Option<String>,
+    /// A spec string, or the run request's object (`{"kind": "sine", …}`).
+    trajectory: Option<serde_json::Value>,
     duration_s: Option<f64>,
     seed: Option<u64>,
     controller: Option<String>,
     gains: Option<String>,
     load_kg: Option<f64>,
     told_load_kg: Option<f64>,
+}
+
+/// The spec string of a `# run:` line's trajectory: a spec string as it is,
+/// or the run request's object (`{"kind": "sine", "amplitude_deg": …}`).
+fn trajectory_of(v: &serde_json::Value) -> Option<String> {
+    if let Some(s) = v.as_str() {
+        return Some(s.to_owned());
+    }
+    let f = |k: &str| v.get(k).and_then(serde_json::Value::as_f64);
+    let spec = match v.get("kind")?.as_str()? {
+        "sine" => TrajectorySpec::Sine {
+            amplitude_deg: f("amplitude_deg")?,
+            omega_rad_s: f("omega_rad_s")?,
+            offset_deg: f("offset_deg").unwrap_or(0.0),
+        },
+        "step" => TrajectorySpec::Step {
+            from_deg: f("from_deg")?,
+            to_deg: f("to_deg")?,
+            at_s: f("at_s")?,
+        },
+        "ramp" => TrajectorySpec::Ramp {
+            from_deg: f("from_deg")?,
+            to_deg: f("to_deg")?,
+            rate_deg_s: f("rate_deg_s")?,
+        },
+        "chirp" => TrajectorySpec::Chirp {
+            amplitude_deg: f("amplitude_deg")?,
+            f0_hz: f("f0_hz")?,
+            f1_hz: f("f1_hz")?,
+        },
+        _ => return None,
+    };
+    Some(spec.to_string())
 }
 
 /// Options of `twin`.
@@ -124,7 +158,7 @@ pub fn run_twin(args: &TwinArgs) -> Result<()> {
     let trajectory = args
         .trajectory
         .clone()
-        .or(inputs.trajectory)
+        .or(inputs.trajectory.as_ref().and_then(trajectory_of))
         .context("no trajectory: the samples file has none, give --trajectory")?;
     let duration_s = args
         .duration

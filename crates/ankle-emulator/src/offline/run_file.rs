@@ -1,13 +1,14 @@
 //! A run's samples CSV as the daemon writes it (`GET /runs/{id}/samples`):
 //! optional `# key: value` comment lines first (a `# run: {json}` line
 //! carries the run's replay inputs), then one row per telemetry sample with
-//! the raw telemetry fields by name (other columns are ignored).
+//! the columns of `ankle_analysis::SampleRow` (the schema every samples CSV
+//! shares), each turned back into its telemetry sample exactly.
 
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
+use ankle_analysis::SampleRow;
 use ankle_protocol::Telemetry;
-use serde::Deserialize;
 
 /// Why a run file could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -39,42 +40,6 @@ pub enum RunFileError {
 }
 
 /// The raw telemetry columns of a samples row.
-#[derive(Debug, Deserialize)]
-struct RawRow {
-    mcu_time_us: u64,
-    sample_seq: u32,
-    encoder_counts: i32,
-    desired_angle_mdeg: i32,
-    force_cn: i32,
-    pressure_a_kpa: u16,
-    pressure_b_kpa: u16,
-    valve_mask: u8,
-    recruited_a: u8,
-    recruited_b: u8,
-    duty_a_permille: u16,
-    duty_b_permille: u16,
-    flags: u8,
-}
-
-impl From<RawRow> for Telemetry {
-    fn from(r: RawRow) -> Self {
-        Telemetry {
-            mcu_time_us: r.mcu_time_us,
-            sample_seq: r.sample_seq,
-            encoder_counts: r.encoder_counts,
-            desired_angle_mdeg: r.desired_angle_mdeg,
-            force_cn: r.force_cn,
-            pressure_a_kpa: r.pressure_a_kpa,
-            pressure_b_kpa: r.pressure_b_kpa,
-            valve_mask: r.valve_mask,
-            recruited_a: r.recruited_a,
-            recruited_b: r.recruited_b,
-            duty_a_permille: r.duty_a_permille,
-            duty_b_permille: r.duty_b_permille,
-            flags: r.flags,
-        }
-    }
-}
 
 /// A run file, read.
 #[derive(Debug, Clone, Default)]
@@ -126,12 +91,12 @@ impl RunFile {
         let rest = header.as_bytes().chain(reader);
         let mut csv = csv::Reader::from_reader(rest);
         let mut samples = Vec::new();
-        for row in csv.deserialize::<RawRow>() {
+        for row in csv.deserialize::<SampleRow>() {
             let row = row.map_err(|e| RunFileError::Csv {
                 file: file.to_owned(),
                 reason: e.to_string(),
             })?;
-            samples.push(row.into());
+            samples.push(row.telemetry());
         }
         Ok(Self { run, samples })
     }
@@ -142,16 +107,36 @@ mod tests {
     use super::*;
 
     #[test]
-    fn reads_the_run_line_and_the_raw_columns() {
-        let text = "# run: {\"profile\":\"multi-pma-4\"}\n\
-            host_rx_us,mcu_time_us,sample_seq,encoder_counts,desired_angle_mdeg,force_cn,pressure_a_kpa,pressure_b_kpa,valve_mask,recruited_a,recruited_b,duty_a_permille,duty_b_permille,flags,angle_deg\n\
-            5,1000,1,10,0,0,12,0,1,1,1,500,0,3,0.36\n\
-            6,2000,2,11,0,0,13,0,0,1,1,500,0,3,0.396\n";
-        let f = RunFile::read("t.csv", text.as_bytes()).expect("read");
+    fn reads_the_run_line_and_the_samples_rows_exactly() {
+        let telemetry = |k: u32| Telemetry {
+            mcu_time_us: 1000 * u64::from(k),
+            sample_seq: k,
+            encoder_counts: 10 + k as i32,
+            desired_angle_mdeg: -1234,
+            force_cn: 5678,
+            pressure_a_kpa: 12,
+            pressure_b_kpa: 0,
+            valve_mask: 1,
+            recruited_a: 1,
+            recruited_b: 1,
+            duty_a_permille: 500,
+            duty_b_permille: 0,
+            flags: 3,
+        };
+        let run = ankle_analysis::RunInputs {
+            profile: Some("multi-pma-4".into()),
+            ..ankle_analysis::RunInputs::default()
+        };
+        let mut w =
+            ankle_analysis::samples_csv::SamplesCsvWriter::new(Vec::new(), Some(&run)).expect("w");
+        for k in 1..=2 {
+            w.write(&SampleRow::from_telemetry(&telemetry(k)))
+                .expect("row");
+        }
+        let text = w.into_inner().expect("csv");
+        let f = RunFile::read("t.csv", text.as_slice()).expect("read");
         assert_eq!(f.run.expect("run")["profile"], "multi-pma-4");
-        assert_eq!(f.samples.len(), 2);
-        assert_eq!(f.samples[1].encoder_counts, 11);
-        assert_eq!(f.samples[0].valve_mask, 1);
+        assert_eq!(f.samples, vec![telemetry(1), telemetry(2)]);
         let bad = RunFile::read("t.csv", "mcu_time_us\nx\n".as_bytes()).expect_err("bad row");
         assert!(bad.to_string().contains("t.csv"), "{bad}");
     }
