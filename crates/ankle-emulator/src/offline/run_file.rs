@@ -39,8 +39,6 @@ pub enum RunFileError {
     },
 }
 
-/// The raw telemetry columns of a samples row.
-
 /// A run file, read.
 #[derive(Debug, Clone, Default)]
 pub struct RunFile {

@@ -150,14 +150,14 @@ pub fn run_case_with(
         // The prototype's load (the paper does not state it): the
         // experiment section's plant carries it; the simulation section
         // keeps the load its text states.
-        if case.section == Section::Experiment && variant.name == "nominal" {
-            if let Some((_, kg)) = options
+        if case.section == Section::Experiment
+            && variant.name == "nominal"
+            && let Some((_, kg)) = options
                 .plant_values
                 .iter()
                 .find(|(k, _)| *k == "ankle.load_mass_kg")
-            {
-                req.load_kg = Some(*kg);
-            }
+        {
+            req.load_kg = Some(*kg);
         }
     }
     let (mut angle_min_deg, mut angle_max_deg) = (f64::INFINITY, f64::NEG_INFINITY);
