@@ -1,9 +1,17 @@
 """Contains all the data models used in inputs/outputs"""
 
+from .accounting_stats import AccountingStats
+from .bench_detail import BenchDetail
 from .bench_list import BenchList
 from .bench_row import BenchRow
 from .bench_status import BenchStatus
 from .bench_view import BenchView
+from .calibration_request import CalibrationRequest
+from .calibration_state import CalibrationState
+from .calibration_view import CalibrationView
+from .calibration_view_progress import CalibrationViewProgress
+from .calibration_view_report import CalibrationViewReport
+from .controller import Controller
 from .error_body import ErrorBody
 from .events_response_200 import EventsResponse200
 from .events_response_200_event import EventsResponse200Event
@@ -39,28 +47,40 @@ from .point_request import PointRequest
 from .profile_summary import ProfileSummary
 from .progress import Progress
 from .pruned_file import PrunedFile
+from .recruitment_histogram import RecruitmentHistogram
+from .recruitment_segment import RecruitmentSegment
 from .release_request import ReleaseRequest
 from .retention_view import RetentionView
 from .run import Run
 from .run_event import RunEvent
+from .run_event_kind import RunEventKind
+from .run_event_page import RunEventPage
+from .run_event_summary import RunEventSummary
+from .run_event_summary_by_kind import RunEventSummaryByKind
+from .run_metrics import RunMetrics
 from .run_metrics_view import RunMetricsView
-from .run_metrics_view_accounting import RunMetricsViewAccounting
 from .run_page import RunPage
 from .run_request import RunRequest
+from .run_request_gains import RunRequestGains
 from .run_request_limits import RunRequestLimits
 from .run_request_profile import RunRequestProfile
 from .run_state import RunState
+from .sample_row import SampleRow
 from .scheduling_type_0 import SchedulingType0
 from .scheduling_type_0_policy import SchedulingType0Policy
 from .scheduling_type_1 import SchedulingType1
 from .scheduling_type_1_policy import SchedulingType1Policy
+from .sequence_stats import SequenceStats
 from .side_name import SideName
+from .stall_criteria import StallCriteria
 from .suite_counts import SuiteCounts
 from .suite_created import SuiteCreated
 from .suite_entry_request import SuiteEntryRequest
 from .suite_entry_view import SuiteEntryView
 from .suite_request import SuiteRequest
 from .suite_run_ref import SuiteRunRef
+from .suite_state import SuiteState
+from .suite_verdict import SuiteVerdict
 from .suite_view import SuiteView
 from .trajectory_request_type_0 import TrajectoryRequestType0
 from .trajectory_request_type_0_kind import TrajectoryRequestType0Kind
@@ -72,13 +92,23 @@ from .trajectory_request_type_3 import TrajectoryRequestType3
 from .trajectory_request_type_3_kind import TrajectoryRequestType3Kind
 from .trajectory_request_type_4 import TrajectoryRequestType4
 from .trajectory_request_type_4_kind import TrajectoryRequestType4Kind
+from .twin_state import TwinState
+from .twin_view import TwinView
 from .verdict import Verdict
 
 __all__ = (
+    "AccountingStats",
+    "BenchDetail",
     "BenchList",
     "BenchRow",
     "BenchStatus",
     "BenchView",
+    "CalibrationRequest",
+    "CalibrationState",
+    "CalibrationView",
+    "CalibrationViewProgress",
+    "CalibrationViewReport",
+    "Controller",
     "ErrorBody",
     "EventsResponse200",
     "EventsResponse200Event",
@@ -114,28 +144,40 @@ __all__ = (
     "ProfileSummary",
     "Progress",
     "PrunedFile",
+    "RecruitmentHistogram",
+    "RecruitmentSegment",
     "ReleaseRequest",
     "RetentionView",
     "Run",
     "RunEvent",
+    "RunEventKind",
+    "RunEventPage",
+    "RunEventSummary",
+    "RunEventSummaryByKind",
+    "RunMetrics",
     "RunMetricsView",
-    "RunMetricsViewAccounting",
     "RunPage",
     "RunRequest",
+    "RunRequestGains",
     "RunRequestLimits",
     "RunRequestProfile",
     "RunState",
+    "SampleRow",
     "SchedulingType0",
     "SchedulingType0Policy",
     "SchedulingType1",
     "SchedulingType1Policy",
+    "SequenceStats",
     "SideName",
+    "StallCriteria",
     "SuiteCounts",
     "SuiteCreated",
     "SuiteEntryRequest",
     "SuiteEntryView",
     "SuiteRequest",
     "SuiteRunRef",
+    "SuiteState",
+    "SuiteVerdict",
     "SuiteView",
     "TrajectoryRequestType0",
     "TrajectoryRequestType0Kind",
@@ -147,5 +189,7 @@ __all__ = (
     "TrajectoryRequestType3Kind",
     "TrajectoryRequestType4",
     "TrajectoryRequestType4Kind",
+    "TwinState",
+    "TwinView",
     "Verdict",
 )

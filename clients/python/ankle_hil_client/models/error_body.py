@@ -19,7 +19,7 @@ class ErrorBody:
         error (str): Stable code: `malformed_json`, `duplicate_key`, `bad_query`,
             `validation_failed`, `unauthorized`, `cross_origin`, `not_found`,
             `method_not_allowed`, `timeout`, `conflict`, `payload_too_large`,
-            `unsupported_media_type`, `misdirected_host`, `unavailable`, `disk_full`,
+            `unsupported_media_type`, `misdirected_host`, `ambiguous_host`, `unavailable`, `disk_full`,
             `internal`.
         message (str): What is wrong.
         field (None | str | Unset): The request field at fault (dotted path), for validation errors.

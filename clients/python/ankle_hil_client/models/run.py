@@ -14,9 +14,10 @@ if TYPE_CHECKING:
     from ..models.measurement import Measurement
     from ..models.progress import Progress
     from ..models.pruned_file import PrunedFile
-    from ..models.run_event import RunEvent
+    from ..models.run_event_summary import RunEventSummary
     from ..models.run_metrics_view import RunMetricsView
     from ..models.run_request import RunRequest
+    from ..models.twin_view import TwinView
 
 
 T = TypeVar("T", bound="Run")
@@ -28,7 +29,7 @@ class Run:
 
     Attributes:
         created_at (str): When it was submitted, RFC 3339.
-        events (list[RunEvent]): Event log of the run.
+        event_summary (RunEventSummary): A small summary of a run's event log.
         id (int): Run id.
         measurements (list[Measurement]): Measurements against their limits (once finished).
         request (RunRequest): `POST /api/v1/runs` body: what to run on the bench.
@@ -44,11 +45,12 @@ class Run:
         reason (None | str | Unset): Why it failed, was aborted or interrupted.
         started_at (None | str | Unset): When it started on the bench, RFC 3339.
         suite_id (int | None | Unset): Its suite, if it is part of one.
+        twin (None | TwinView | Unset):
         verdict (None | Unset | Verdict):
     """
 
     created_at: str
-    events: list[RunEvent]
+    event_summary: RunEventSummary
     id: int
     measurements: list[Measurement]
     request: RunRequest
@@ -62,19 +64,18 @@ class Run:
     reason: None | str | Unset = UNSET
     started_at: None | str | Unset = UNSET
     suite_id: int | None | Unset = UNSET
+    twin: None | TwinView | Unset = UNSET
     verdict: None | Unset | Verdict = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.progress import Progress
         from ..models.run_metrics_view import RunMetricsView
+        from ..models.twin_view import TwinView
 
         created_at = self.created_at
 
-        events = []
-        for events_item_data in self.events:
-            events_item = events_item_data.to_dict()
-            events.append(events_item)
+        event_summary = self.event_summary.to_dict()
 
         id = self.id
 
@@ -142,6 +143,14 @@ class Run:
         else:
             suite_id = self.suite_id
 
+        twin: dict[str, Any] | None | Unset
+        if isinstance(self.twin, Unset):
+            twin = UNSET
+        elif isinstance(self.twin, TwinView):
+            twin = self.twin.to_dict()
+        else:
+            twin = self.twin
+
         verdict: None | str | Unset
         if isinstance(self.verdict, Unset):
             verdict = UNSET
@@ -155,7 +164,7 @@ class Run:
         field_dict.update(
             {
                 "created_at": created_at,
-                "events": events,
+                "event_summary": event_summary,
                 "id": id,
                 "measurements": measurements,
                 "request": request,
@@ -179,6 +188,8 @@ class Run:
             field_dict["started_at"] = started_at
         if suite_id is not UNSET:
             field_dict["suite_id"] = suite_id
+        if twin is not UNSET:
+            field_dict["twin"] = twin
         if verdict is not UNSET:
             field_dict["verdict"] = verdict
 
@@ -189,19 +200,15 @@ class Run:
         from ..models.measurement import Measurement
         from ..models.progress import Progress
         from ..models.pruned_file import PrunedFile
-        from ..models.run_event import RunEvent
+        from ..models.run_event_summary import RunEventSummary
         from ..models.run_metrics_view import RunMetricsView
         from ..models.run_request import RunRequest
+        from ..models.twin_view import TwinView
 
         d = dict(src_dict)
         created_at = d.pop("created_at")
 
-        events = []
-        _events = d.pop("events")
-        for events_item_data in _events:
-            events_item = RunEvent.from_dict(events_item_data)
-
-            events.append(events_item)
+        event_summary = RunEventSummary.from_dict(d.pop("event_summary"))
 
         id = d.pop("id")
 
@@ -306,6 +313,23 @@ class Run:
 
         suite_id = _parse_suite_id(d.pop("suite_id", UNSET))
 
+        def _parse_twin(data: object) -> None | TwinView | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                twin_type_1 = TwinView.from_dict(data)
+
+                return twin_type_1
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | TwinView | Unset, data)
+
+        twin = _parse_twin(d.pop("twin", UNSET))
+
         def _parse_verdict(data: object) -> None | Unset | Verdict:
             if data is None:
                 return data
@@ -325,7 +349,7 @@ class Run:
 
         run = cls(
             created_at=created_at,
-            events=events,
+            event_summary=event_summary,
             id=id,
             measurements=measurements,
             request=request,
@@ -339,6 +363,7 @@ class Run:
             reason=reason,
             started_at=started_at,
             suite_id=suite_id,
+            twin=twin,
             verdict=verdict,
         )
 

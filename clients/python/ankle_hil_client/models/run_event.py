@@ -6,6 +6,7 @@ from typing import Any, Self, TypeVar, cast
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
+from ..models.run_event_kind import RunEventKind
 from ..types import UNSET, Unset
 
 T = TypeVar("T", bound="RunEvent")
@@ -17,13 +18,13 @@ class RunEvent:
 
     Attributes:
         at (str): Host time, RFC 3339.
-        kind (str): Machine-readable kind: `state`, `fault`, `log`, `operator`, `link`, `run`.
+        kind (RunEventKind): What a run event is about.
         text (str): Human-readable text.
         bench_time_us (int | None | Unset): Bench (MCU) time, microseconds, when known.
     """
 
     at: str
-    kind: str
+    kind: RunEventKind
     text: str
     bench_time_us: int | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
@@ -31,7 +32,7 @@ class RunEvent:
     def to_dict(self) -> dict[str, Any]:
         at = self.at
 
-        kind = self.kind
+        kind = self.kind.value
 
         text = self.text
 
@@ -60,7 +61,7 @@ class RunEvent:
         d = dict(src_dict)
         at = d.pop("at")
 
-        kind = d.pop("kind")
+        kind = RunEventKind(d.pop("kind"))
 
         text = d.pop("text")
 

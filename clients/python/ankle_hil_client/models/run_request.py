@@ -5,6 +5,8 @@ from typing import TYPE_CHECKING, Any, Self, TypeVar, cast
 
 from attrs import define as _attrs_define
 
+from ..models.controller import Controller
+from ..models.run_request_gains import RunRequestGains
 from ..models.run_request_profile import RunRequestProfile
 from ..types import UNSET, Unset
 
@@ -33,11 +35,9 @@ class RunRequest:
         bench (None | str | Unset): The bench to run on (`GET /api/v1/benches`). Without it: this
             daemon's bench (SQLite), or the first free bench of the lab serving
             `profile` (PostgreSQL). Example: rig-2.
-        controller (None | str | Unset): Control law: `paper` (the paper's PID + force matching) or `model`
-            (model-based feed-forward, docs/model.md §3.5) (default: the profile's
-            `[control] controller`). Example: model.
+        controller (Controller | None | Unset):
         faults (list[FaultRequest] | Unset): Faults to inject into a virtual bench (emulator only).
-        gains (None | str | Unset): Gain set of the profile: `simulation` or `experiment` (default: the
+        gains (RunRequestGains | Unset): Gain set of the profile: `simulation` or `experiment` (default: the
             profile's default gain set).
         limits (RunRequestLimits | Unset): Measurement limits by measurement name (see [`MEASUREMENT_NAMES`]);
             they override the profile's and the daemon's defaults.
@@ -57,9 +57,9 @@ class RunRequest:
         | TrajectoryRequestType4
     )
     bench: None | str | Unset = UNSET
-    controller: None | str | Unset = UNSET
+    controller: Controller | None | Unset = UNSET
     faults: list[FaultRequest] | Unset = UNSET
-    gains: None | str | Unset = UNSET
+    gains: RunRequestGains | Unset = UNSET
     limits: RunRequestLimits | Unset = UNSET
     load_kg: float | None | Unset = UNSET
     seed: int | None | Unset = UNSET
@@ -93,6 +93,8 @@ class RunRequest:
         controller: None | str | Unset
         if isinstance(self.controller, Unset):
             controller = UNSET
+        elif isinstance(self.controller, Controller):
+            controller = self.controller.value
         else:
             controller = self.controller
 
@@ -103,11 +105,9 @@ class RunRequest:
                 faults_item = faults_item_data.to_dict()
                 faults.append(faults_item)
 
-        gains: None | str | Unset
-        if isinstance(self.gains, Unset):
-            gains = UNSET
-        else:
-            gains = self.gains
+        gains: str | Unset = UNSET
+        if not isinstance(self.gains, Unset):
+            gains = self.gains.value
 
         limits: dict[str, Any] | Unset = UNSET
         if not isinstance(self.limits, Unset):
@@ -239,12 +239,20 @@ class RunRequest:
 
         bench = _parse_bench(d.pop("bench", UNSET))
 
-        def _parse_controller(data: object) -> None | str | Unset:
+        def _parse_controller(data: object) -> Controller | None | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
                 return data
-            return cast(None | str | Unset, data)
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                controller_type_1 = Controller(data)
+
+                return controller_type_1
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(Controller | None | Unset, data)
 
         controller = _parse_controller(d.pop("controller", UNSET))
 
@@ -257,14 +265,12 @@ class RunRequest:
 
                 faults.append(faults_item)
 
-        def _parse_gains(data: object) -> None | str | Unset:
-            if data is None:
-                return data
-            if isinstance(data, Unset):
-                return data
-            return cast(None | str | Unset, data)
-
-        gains = _parse_gains(d.pop("gains", UNSET))
+        _gains = d.pop("gains", UNSET)
+        gains: RunRequestGains | Unset
+        if isinstance(_gains, Unset):
+            gains = UNSET
+        else:
+            gains = RunRequestGains(_gains)
 
         _limits = d.pop("limits", UNSET)
         limits: RunRequestLimits | Unset

@@ -6,6 +6,8 @@ from typing import Any, Self, TypeVar, cast
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
+from ..models.run_state import RunState
+from ..models.verdict import Verdict
 from ..types import UNSET, Unset
 
 T = TypeVar("T", bound="SuiteEntryView")
@@ -19,21 +21,21 @@ class SuiteEntryView:
         attempt (int): Attempt of this run, from 1.
         name (str): Entry name.
         run_id (int): Its current run.
-        state (str): The run's state (`deleted` when retention removed it).
         bench_id (None | str | Unset): The run's bench.
         reason (None | str | Unset): Why it failed, was aborted or interrupted.
         rmse_deg (float | None | Unset): RMSE of the angle, degrees.
-        verdict (None | str | Unset): `pass` / `fail` once ended.
+        state (None | RunState | Unset):
+        verdict (None | Unset | Verdict):
     """
 
     attempt: int
     name: str
     run_id: int
-    state: str
     bench_id: None | str | Unset = UNSET
     reason: None | str | Unset = UNSET
     rmse_deg: float | None | Unset = UNSET
-    verdict: None | str | Unset = UNSET
+    state: None | RunState | Unset = UNSET
+    verdict: None | Unset | Verdict = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -42,8 +44,6 @@ class SuiteEntryView:
         name = self.name
 
         run_id = self.run_id
-
-        state = self.state
 
         bench_id: None | str | Unset
         if isinstance(self.bench_id, Unset):
@@ -63,9 +63,19 @@ class SuiteEntryView:
         else:
             rmse_deg = self.rmse_deg
 
+        state: None | str | Unset
+        if isinstance(self.state, Unset):
+            state = UNSET
+        elif isinstance(self.state, RunState):
+            state = self.state.value
+        else:
+            state = self.state
+
         verdict: None | str | Unset
         if isinstance(self.verdict, Unset):
             verdict = UNSET
+        elif isinstance(self.verdict, Verdict):
+            verdict = self.verdict.value
         else:
             verdict = self.verdict
 
@@ -76,7 +86,6 @@ class SuiteEntryView:
                 "attempt": attempt,
                 "name": name,
                 "run_id": run_id,
-                "state": state,
             }
         )
         if bench_id is not UNSET:
@@ -85,6 +94,8 @@ class SuiteEntryView:
             field_dict["reason"] = reason
         if rmse_deg is not UNSET:
             field_dict["rmse_deg"] = rmse_deg
+        if state is not UNSET:
+            field_dict["state"] = state
         if verdict is not UNSET:
             field_dict["verdict"] = verdict
 
@@ -98,8 +109,6 @@ class SuiteEntryView:
         name = d.pop("name")
 
         run_id = d.pop("run_id")
-
-        state = d.pop("state")
 
         def _parse_bench_id(data: object) -> None | str | Unset:
             if data is None:
@@ -128,12 +137,37 @@ class SuiteEntryView:
 
         rmse_deg = _parse_rmse_deg(d.pop("rmse_deg", UNSET))
 
-        def _parse_verdict(data: object) -> None | str | Unset:
+        def _parse_state(data: object) -> None | RunState | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
                 return data
-            return cast(None | str | Unset, data)
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                state_type_1 = RunState(data)
+
+                return state_type_1
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | RunState | Unset, data)
+
+        state = _parse_state(d.pop("state", UNSET))
+
+        def _parse_verdict(data: object) -> None | Unset | Verdict:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                verdict_type_1 = Verdict(data)
+
+                return verdict_type_1
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | Unset | Verdict, data)
 
         verdict = _parse_verdict(d.pop("verdict", UNSET))
 
@@ -141,10 +175,10 @@ class SuiteEntryView:
             attempt=attempt,
             name=name,
             run_id=run_id,
-            state=state,
             bench_id=bench_id,
             reason=reason,
             rmse_deg=rmse_deg,
+            state=state,
             verdict=verdict,
         )
 

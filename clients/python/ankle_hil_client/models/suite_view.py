@@ -6,6 +6,10 @@ from typing import TYPE_CHECKING, Any, Self, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
+from ..models.on_interrupt import OnInterrupt
+from ..models.suite_state import SuiteState
+from ..models.suite_verdict import SuiteVerdict
+
 if TYPE_CHECKING:
     from ..models.suite_counts import SuiteCounts
     from ..models.suite_entry_view import SuiteEntryView
@@ -22,19 +26,19 @@ class SuiteView:
         counts (SuiteCounts): Entries by state of their current run (`requeued`: re-queues made).
         id (int): Suite id.
         name (str): Name.
-        on_interrupt (str): `requeue` or `report`.
+        on_interrupt (OnInterrupt): What a suite does with a run that ends `interrupted`.
         runs (list[SuiteEntryView]): The entries, in order.
-        state (str): `running` until every entry's run has ended, then `finished`.
-        verdict (str): `pending` until finished; `passed` when every entry passed, else `failed`.
+        state (SuiteState): Where a suite is.
+        verdict (SuiteVerdict): What a suite's runs say together.
     """
 
     counts: SuiteCounts
     id: int
     name: str
-    on_interrupt: str
+    on_interrupt: OnInterrupt
     runs: list[SuiteEntryView]
-    state: str
-    verdict: str
+    state: SuiteState
+    verdict: SuiteVerdict
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -44,16 +48,16 @@ class SuiteView:
 
         name = self.name
 
-        on_interrupt = self.on_interrupt
+        on_interrupt = self.on_interrupt.value
 
         runs = []
         for runs_item_data in self.runs:
             runs_item = runs_item_data.to_dict()
             runs.append(runs_item)
 
-        state = self.state
+        state = self.state.value
 
-        verdict = self.verdict
+        verdict = self.verdict.value
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -83,7 +87,7 @@ class SuiteView:
 
         name = d.pop("name")
 
-        on_interrupt = d.pop("on_interrupt")
+        on_interrupt = OnInterrupt(d.pop("on_interrupt"))
 
         runs = []
         _runs = d.pop("runs")
@@ -92,9 +96,9 @@ class SuiteView:
 
             runs.append(runs_item)
 
-        state = d.pop("state")
+        state = SuiteState(d.pop("state"))
 
-        verdict = d.pop("verdict")
+        verdict = SuiteVerdict(d.pop("verdict"))
 
         suite_view = cls(
             counts=counts,

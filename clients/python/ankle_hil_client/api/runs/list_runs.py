@@ -7,6 +7,8 @@ from ... import errors
 from ...client import AuthenticatedClient, Client
 from ...models.error_body import ErrorBody
 from ...models.run_page import RunPage
+from ...models.run_state import RunState
+from ...models.verdict import Verdict
 from ...types import UNSET, Response, Unset
 
 
@@ -14,6 +16,10 @@ def _get_kwargs(
     *,
     page: int | Unset = UNSET,
     per_page: int | Unset = UNSET,
+    bench: str | Unset = UNSET,
+    profile: str | Unset = UNSET,
+    state: RunState | Unset = UNSET,
+    verdict: Verdict | Unset = UNSET,
 ) -> dict[str, Any]:
 
     params: dict[str, Any] = {}
@@ -21,6 +27,22 @@ def _get_kwargs(
     params["page"] = page
 
     params["per_page"] = per_page
+
+    params["bench"] = bench
+
+    params["profile"] = profile
+
+    json_state: str | Unset = UNSET
+    if not isinstance(state, Unset):
+        json_state = state.value
+
+    params["state"] = json_state
+
+    json_verdict: str | Unset = UNSET
+    if not isinstance(verdict, Unset):
+        json_verdict = verdict.value
+
+    params["verdict"] = json_verdict
 
     params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
@@ -93,12 +115,21 @@ def sync_detailed(
     client: AuthenticatedClient | Client,
     page: int | Unset = UNSET,
     per_page: int | Unset = UNSET,
+    bench: str | Unset = UNSET,
+    profile: str | Unset = UNSET,
+    state: RunState | Unset = UNSET,
+    verdict: Verdict | Unset = UNSET,
 ) -> Response[ErrorBody | RunPage]:
-    """Runs, newest first, paged.
+    """Runs, newest first, paged; optionally only those of one bench,
+    profile, state or verdict (`total` counts the runs selected).
 
     Args:
         page (int | Unset):
         per_page (int | Unset):
+        bench (str | Unset):
+        profile (str | Unset):
+        state (RunState | Unset): Life cycle of a run.
+        verdict (Verdict | Unset): Outcome of the measurements.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -111,6 +142,10 @@ def sync_detailed(
     kwargs = _get_kwargs(
         page=page,
         per_page=per_page,
+        bench=bench,
+        profile=profile,
+        state=state,
+        verdict=verdict,
     )
 
     response = client.get_httpx_client().request(
@@ -125,12 +160,21 @@ def sync(
     client: AuthenticatedClient | Client,
     page: int | Unset = UNSET,
     per_page: int | Unset = UNSET,
+    bench: str | Unset = UNSET,
+    profile: str | Unset = UNSET,
+    state: RunState | Unset = UNSET,
+    verdict: Verdict | Unset = UNSET,
 ) -> ErrorBody | RunPage | None:
-    """Runs, newest first, paged.
+    """Runs, newest first, paged; optionally only those of one bench,
+    profile, state or verdict (`total` counts the runs selected).
 
     Args:
         page (int | Unset):
         per_page (int | Unset):
+        bench (str | Unset):
+        profile (str | Unset):
+        state (RunState | Unset): Life cycle of a run.
+        verdict (Verdict | Unset): Outcome of the measurements.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -144,6 +188,10 @@ def sync(
         client=client,
         page=page,
         per_page=per_page,
+        bench=bench,
+        profile=profile,
+        state=state,
+        verdict=verdict,
     ).parsed
 
 
@@ -152,12 +200,21 @@ async def asyncio_detailed(
     client: AuthenticatedClient | Client,
     page: int | Unset = UNSET,
     per_page: int | Unset = UNSET,
+    bench: str | Unset = UNSET,
+    profile: str | Unset = UNSET,
+    state: RunState | Unset = UNSET,
+    verdict: Verdict | Unset = UNSET,
 ) -> Response[ErrorBody | RunPage]:
-    """Runs, newest first, paged.
+    """Runs, newest first, paged; optionally only those of one bench,
+    profile, state or verdict (`total` counts the runs selected).
 
     Args:
         page (int | Unset):
         per_page (int | Unset):
+        bench (str | Unset):
+        profile (str | Unset):
+        state (RunState | Unset): Life cycle of a run.
+        verdict (Verdict | Unset): Outcome of the measurements.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -170,6 +227,10 @@ async def asyncio_detailed(
     kwargs = _get_kwargs(
         page=page,
         per_page=per_page,
+        bench=bench,
+        profile=profile,
+        state=state,
+        verdict=verdict,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -182,12 +243,21 @@ async def asyncio(
     client: AuthenticatedClient | Client,
     page: int | Unset = UNSET,
     per_page: int | Unset = UNSET,
+    bench: str | Unset = UNSET,
+    profile: str | Unset = UNSET,
+    state: RunState | Unset = UNSET,
+    verdict: Verdict | Unset = UNSET,
 ) -> ErrorBody | RunPage | None:
-    """Runs, newest first, paged.
+    """Runs, newest first, paged; optionally only those of one bench,
+    profile, state or verdict (`total` counts the runs selected).
 
     Args:
         page (int | Unset):
         per_page (int | Unset):
+        bench (str | Unset):
+        profile (str | Unset):
+        state (RunState | Unset): Life cycle of a run.
+        verdict (Verdict | Unset): Outcome of the measurements.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -202,5 +272,9 @@ async def asyncio(
             client=client,
             page=page,
             per_page=per_page,
+            bench=bench,
+            profile=profile,
+            state=state,
+            verdict=verdict,
         )
     ).parsed

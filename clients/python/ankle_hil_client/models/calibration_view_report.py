@@ -6,14 +6,13 @@ from typing import Any, Self, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-T = TypeVar("T", bound="RunMetricsViewAccounting")
+T = TypeVar("T", bound="CalibrationViewReport")
 
 
 @_attrs_define
-class RunMetricsViewAccounting:
-    """The accounting of the run's samples by sequence number: frames
-    received, distinct samples, duplicates dropped, reordered, late,
-    missing (against the MCU's own count too), surplus, rate violations.
+class CalibrationViewReport:
+    """The report once done (fitted values with uncertainty, correlations,
+    identifiability, residuals before/after, held-out RMSE, replays).
 
     """
 
@@ -29,10 +28,10 @@ class RunMetricsViewAccounting:
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
         d = dict(src_dict)
-        run_metrics_view_accounting = cls()
+        calibration_view_report = cls()
 
-        run_metrics_view_accounting.additional_properties = d
-        return run_metrics_view_accounting
+        calibration_view_report.additional_properties = d
+        return calibration_view_report
 
     @property
     def additional_keys(self) -> list[str]:
