@@ -249,13 +249,18 @@ fn the_map_names_every_crate_and_top_level_folder() {
     let root = Path::new(&root);
     let text = std::fs::read_to_string(root.join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
     let mut missing = Vec::new();
-    let ignored = [".git", "target", ".venv"];
+    // What git does not keep: build output, the test tools' virtualenvs
+    // (`.venv/`, `.venv-records/`), a local run's records.
+    let ignored = |d: &str| {
+        [".git", "target", ".schemathesis", "ankle-data", "node_modules"].contains(&d)
+            || d.starts_with(".venv")
+    };
     let mut dirs: Vec<String> = std::fs::read_dir(root)
         .expect("workspace root")
         .flatten()
         .filter(|e| e.path().is_dir())
         .filter_map(|e| e.file_name().to_str().map(str::to_owned))
-        .filter(|d| !ignored.contains(&d.as_str()))
+        .filter(|d| !ignored(d))
         .collect();
     dirs.sort();
     for dir in &dirs {
