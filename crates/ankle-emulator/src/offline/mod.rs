@@ -4,6 +4,7 @@
 
 pub mod calibrate;
 pub mod csv_out;
+pub mod paper_fit;
 pub mod plant_params;
 pub mod pma_curve;
 pub mod records_out;
