@@ -5,24 +5,10 @@ const BASE = '/api/v1';
 const TOKEN_KEY = 'ankle-hil-token';
 
 let tokenWaiters = [];
-let readsNeedToken = false;
-
-/** Whether this daemon wants the token for reads too (--protect-reads). */
-export function readsProtected() { return readsNeedToken; }
 let askToken = null;
 
 /** The console sets how to ask the operator for the token. */
 export function onTokenNeeded(fn) { askToken = fn; }
-
-/** Ask once, without the token, whether reads need it. */
-export async function probeReads() {
-  try {
-    const res = await fetch(`${BASE}/bench`, { credentials: 'omit', cache: 'no-store' });
-    if (res.status === 401) readsNeedToken = true;
-  } catch {
-    // The daemon is unreachable: the views say so.
-  }
-}
 
 export function token() { return sessionStorage.getItem(TOKEN_KEY); }
 
@@ -65,7 +51,6 @@ export async function request(path, { method = 'GET', body, raw = false } = {}) 
     if (body !== undefined) init.body = JSON.stringify(body);
     const res = await fetch(BASE + path, init);
     if (res.status === 401) {
-      if (method === 'GET') readsNeedToken = true;
       await waitForToken(Boolean(token()));
       continue;
     }
@@ -124,7 +109,7 @@ export function events(query, onEvent, onState = () => {}) {
           headers: headers({ Accept: 'text/event-stream' }), signal: controller.signal,
           credentials: 'omit', cache: 'no-store',
         });
-        if (res.status === 401) { readsNeedToken = true; await waitForToken(Boolean(token())); continue; }
+        if (res.status === 401) { await waitForToken(Boolean(token())); continue; }
         if (!res.ok || !res.body) throw new Error(`events: HTTP ${res.status}`);
         onState(true);
         backoff = 250;

@@ -3,7 +3,7 @@
 //   #/runs?…         queue and history (server-side pages and filters)
 //   #/runs/ID        one run: metrics against limits, events, viewer, files
 //   #/submit         a run from the profiles and the OpenAPI document
-//   #/suites[/ID]    suites and their table
+//   #/suites?page=N  suites (server-side pages); #/suites/ID a suite's table
 
 import * as api from './api.js';
 import { showEstop, setupEstop } from './estop.js';
@@ -76,7 +76,7 @@ function route() {
   if (name === 'runs' && parts[1]) current = run.render(main, Number(parts[1]), ctx);
   else if (name === 'runs') current = runs.render(main, query, ctx);
   else if (name === 'submit') current = submit.render(main, query, ctx);
-  else if (name === 'suites') current = suites.render(main, parts[1] ? Number(parts[1]) : null, ctx);
+  else if (name === 'suites') current = suites.render(main, parts[1] ? Number(parts[1]) : null, query);
   else current = lab.render(main, ctx);
   document.title = `${name} · ankle-hil bench console`;
 }
@@ -109,7 +109,6 @@ function setupToken() {
 
 async function start() {
   setupToken();
-  await api.probeReads();
   setupEstop(() => benchSoon());
   window.addEventListener('hashchange', route);
   route();

@@ -2,7 +2,7 @@
 // metrics, events, the twin comparison (when the daemon gives one), the
 // CSV and .rrd downloads, and rerun's web viewer on the run.
 
-import { get, download, readsProtected, ApiError } from './api.js';
+import { get, download, ApiError } from './api.js';
 import { h, num, table, badge, progressBar } from './dom.js';
 import { abortButton } from './runs.js';
 
@@ -65,14 +65,12 @@ function viewerUrl(run) {
   return `/viewer/?url=${encodeURIComponent(source)}&hide_welcome_screen&persist=0`;
 }
 
+// With --token the viewer's own requests (gRPC-web reads, the .rrd) carry
+// the token from this tab's sessionStorage: its page loads /viewer/auth.js
+// first (console/src/viewer-auth.js).
 function viewer(run) {
   const box = h('section.viewer', { 'aria-labelledby': 'viewer-title', dataset: { viewer: 'loading' } },
     h('h2#viewer-title', {}, run.state === 'running' ? 'Live in rerun' : 'Recording in rerun'));
-  if (readsProtected()) {
-    box.dataset.viewer = 'unavailable';
-    box.append(h('p.muted', {}, 'The embedded viewer cannot present the bearer token (--protect-reads): download the .rrd and open it in rerun 0.36.3.'));
-    return box;
-  }
   const frame = h('iframe', { src: viewerUrl(run), title: `rerun viewer of run ${run.id}`, loading: 'eager' });
   const onMessage = (e) => {
     if (e.origin === location.origin && e.source === frame.contentWindow && e.data === 'READY') {

@@ -1,23 +1,59 @@
-// Suites: a suite's table (GET /suites/{id}); the suites known from the
-// runs' suite_id (there is no list of suites in the API).
+// Suites: the list (GET /suites, paged by the server, newest first, each
+// with its state, verdict and counts) and one suite's table of entries
+// (GET /suites/{id}). Both follow the runs live (the `run` events).
 
 import { get } from './api.js';
 import { h, num, table, badge } from './dom.js';
 
+const PER_PAGE = 20;
+
+function verdictBadge(verdict) {
+  const kind = verdict === 'passed' ? 'pass' : (verdict === 'failed' ? 'fail' : 'none');
+  return badge(`verdict ${verdict}`, kind);
+}
+
+function countsText(c) {
+  return `${c.total} entries: ${c.passed} passed, ${c.failed} failed, ${c.running} running, ${c.queued} queued, `
+    + `${c.aborted} aborted, ${c.interrupted} interrupted, ${c.requeued} re-queued`;
+}
+
 function suiteTable(s) {
-  const c = s.counts;
-  return h('section', { 'aria-labelledby': 'suite-title' },
+  return h('section', { 'aria-labelledby': 'suite-title', dataset: { suite: s.id, state: s.state, verdict: s.verdict } },
     h('h1#suite-title', {}, `Suite ${s.id}: ${s.name}`),
-    h('p', {}, badge(s.state), ' ', badge(`verdict ${s.verdict}`, s.verdict === 'passed' ? 'pass' : (s.verdict === 'failed' ? 'fail' : 'none')),
-      ` · ${c.total} entries: ${c.passed} passed, ${c.failed} failed, ${c.running} running, ${c.queued} queued, ${c.aborted} aborted, ${c.interrupted} interrupted, ${c.requeued} re-queued · on interrupt: ${s.on_interrupt}`),
+    h('p', {}, h('a', { href: '#/suites' }, '← all suites')),
+    h('p', {}, badge(s.state), ' ', verdictBadge(s.verdict), ` · ${countsText(s.counts)} · on interrupt: ${s.on_interrupt}`),
     table('Entries of the suite', ['entry', 'run', 'bench', 'state', 'verdict', 'rmse_deg', 'attempt', 'reason'],
-      s.runs.map((e) => h('tr', {},
+      s.runs.map((e) => h('tr', { dataset: { entry: e.name, state: e.state || '', verdict: e.verdict || '' } },
         h('th', { scope: 'row' }, e.name), h('td', {}, h('a', { href: `#/runs/${e.run_id}` }, `run ${e.run_id}`)),
-        h('td', {}, e.bench_id || 'any'), h('td', {}, badge(e.state)), h('td', {}, badge(e.verdict || '–', e.verdict || 'none')),
+        h('td', {}, e.bench_id || 'any'), h('td', {}, badge(e.state || 'deleted')), h('td', {}, badge(e.verdict || '–', e.verdict || 'none')),
         h('td', {}, num(e.rmse_deg, 3)), h('td', {}, String(e.attempt)), h('td', {}, e.reason || ''))), 'suite'));
 }
 
-export function render(main, id) {
+function suiteList(list, page) {
+  const pages = Math.max(1, Math.ceil(list.total / PER_PAGE));
+  const link = (p, text) => h('a', { href: `#/suites?page=${p}` }, text);
+  const first = list.total ? (page - 1) * PER_PAGE + 1 : 0;
+  return [
+    h('h1', {}, 'Suites'),
+    h('p', {}, 'Suites are submitted with ', h('code', {}, 'ankle-daemon suite FILE'), ' or POST /api/v1/suites.'),
+    list.total || page > 1
+      ? table(`Suites ${first}–${first ? first + list.suites.length - 1 : 0} of ${list.total}`,
+        ['suite', 'name', 'state', 'verdict', 'entries', 'passed', 'failed', 'running', 'queued', 'submitted'],
+        list.suites.map((s) => h('tr', { dataset: { suite: s.id, state: s.state, verdict: s.verdict } },
+          h('th', { scope: 'row' }, h('a', { href: `#/suites/${s.id}` }, `suite ${s.id}`)),
+          h('td', {}, s.name), h('td', {}, badge(s.state)), h('td', {}, verdictBadge(s.verdict)),
+          h('td', {}, String(s.counts.total)), h('td', {}, String(s.counts.passed)), h('td', {}, String(s.counts.failed)),
+          h('td', {}, String(s.counts.running)), h('td', {}, String(s.counts.queued)),
+          h('td', {}, s.created_at.replace('T', ' ').replace(/\..*/, '')))), 'suites')
+      : h('p.muted', {}, 'No suite yet.'),
+    h('nav.pager', { 'aria-label': 'Pages of suites' },
+      page > 1 ? link(page - 1, '← newer') : null, ` page ${page} of ${pages} `,
+      page < pages ? link(page + 1, 'older →') : null),
+  ];
+}
+
+export function render(main, id, query) {
+  const page = Math.max(1, Number(query && query.get('page')) || 1);
   let alive = true;
   let pending = null;
   async function load() {
@@ -26,23 +62,14 @@ export function render(main, id) {
       if (alive) main.replaceChildren(suiteTable(s));
       return;
     }
-    const page = await get('/runs?per_page=200');
-    const ids = [...new Set(page.runs.map((r) => r.suite_id).filter((x) => x != null))];
-    const form = h('form.filters', { 'aria-label': 'Open a suite' },
-      h('label', { for: 'suite-id' }, 'suite id'), h('input', { id: 'suite-id', name: 'id', type: 'number', min: '1' }),
-      h('button', { type: 'submit' }, 'Open'));
-    form.addEventListener('submit', (e) => { e.preventDefault(); location.hash = `#/suites/${form.elements.id.value}`; });
-    if (!alive) return;
-    main.replaceChildren(h('h1', {}, 'Suites'),
-      h('p', {}, 'Suites are submitted with ', h('code', {}, 'ankle-daemon suite FILE'), ' or POST /api/v1/suites.'),
-      form,
-      ids.length ? h('ul', {}, ids.map((s) => h('li', {}, h('a', { href: `#/suites/${s}` }, `suite ${s}`))))
-        : h('p.muted', {}, 'No suite among the latest 200 runs.'));
+    const list = await get(`/suites?page=${page}&per_page=${PER_PAGE}`);
+    if (alive) main.replaceChildren(...suiteList(list, page));
   }
-  load().catch((e) => main.replaceChildren(h('h1', {}, 'Suites'), h('p.field-error', {}, e.message)));
+  const failed = (e) => main.replaceChildren(h('h1', {}, 'Suites'), h('p.field-error', {}, e.message));
+  load().catch(failed);
   return {
     update(kind) {
-      if (kind === 'run' && id && !pending) pending = setTimeout(() => { pending = null; load().catch(() => {}); }, 200);
+      if (kind === 'run' && !pending) pending = setTimeout(() => { pending = null; load().catch(failed); }, 200);
     },
     destroy() { alive = false; clearTimeout(pending); },
   };

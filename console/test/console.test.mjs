@@ -47,11 +47,15 @@ async function until(what, fn, timeoutMs = 30000, everyMs = 50) {
   throw new Error(`timed out waiting for ${what} (last: ${last})`);
 }
 
-/** Start a daemon on the emulated bench; resolves when its bench is connected. */
-async function startDaemon(extra = [], dataDir = null) {
+/**
+ * Start a daemon on the emulated bench (at full speed; `realtime`: at the
+ * bench's own pace, for a run that lasts); resolves when its bench is connected.
+ */
+async function startDaemon(extra = [], dataDir = null, { realtime = false } = {}) {
   const port = await freePort();
   const dir = dataDir || mkdtempSync(join(tmpdir(), 'ankle-console-'));
-  const args = ['--emulate', '--emulate-speed', 'max', '--emulator-bin', EMULATOR,
+  const speed = realtime ? [] : ['--emulate-speed', 'max'];
+  const args = ['--emulate', ...speed, '--emulator-bin', EMULATOR,
     '--listen', `127.0.0.1:${port}`, '--data-dir', dir, '--min-free-mb', '1', ...extra];
   const child = spawn(DAEMON, args, { cwd: ROOT, stdio: ['ignore', 'ignore', 'pipe'],
     env: { ...process.env, RUST_LOG: process.env.RUST_LOG || 'warn' } });
@@ -224,6 +228,30 @@ async function mainTests(browser) {
     await axe(page, 'run page');
   });
 
+  await test('the suites view lists the suites (server pages) and opens a suite with its table', async () => {
+    const sine = (duration_s) => ({ profile: 'multi-pma-4',
+      trajectory: { kind: 'sine', amplitude_deg: 20, omega_rad_s: 1, duration_s } });
+    const made = await api(d, '/suites', { method: 'POST', body: { name: 'console-suite',
+      runs: [{ name: 'short', request: sine(1) }, { name: 'longer', request: sine(2) }] } });
+    assert(made.status === 201, `POST /suites: ${made.status} ${JSON.stringify(made.json)}`);
+    const id = made.json.id;
+    await page.goto(`${d.url}/#/suites`);
+    const row = `table.suites tbody tr[data-suite="${id}"]`;
+    await page.waitForSelector(row, { timeout: 15000 });
+    assert((await page.textContent(row)).includes('console-suite'), 'the row names the suite');
+    // It follows the runs live: finished without a reload.
+    await page.waitForSelector(`${row}[data-state="finished"]`, { timeout: 90000 });
+    const listed = (await api(d, '/suites?per_page=5')).json;
+    assert(listed.total >= 1 && listed.suites[0].id === id, `GET /suites: ${JSON.stringify(listed)}`);
+    assert(await page.getAttribute(row, 'data-verdict') === listed.suites[0].verdict, 'the verdict shown is the API\'s');
+    await axe(page, 'suites');
+    await page.click(`${row} a[href="#/suites/${id}"]`);
+    await page.waitForSelector(`section[data-suite="${id}"] table.suite tbody tr`, { timeout: 15000 });
+    const entries = await page.$$eval('table.suite tbody tr', (rows) => rows.map((r) => r.dataset.entry));
+    assert(JSON.stringify(entries) === JSON.stringify(['short', 'longer']), `entries: ${entries}`);
+    await axe(page, 'a suite');
+  });
+
   await test('the e-stop pressed with the keyboard only latches the bench, the page shows it; reset returns it to Disarmed', async () => {
     await page.goto(`${d.url}/#/runs`);
     await page.waitForSelector('#estop-state[data-latched="false"]');
@@ -254,8 +282,27 @@ async function mainTests(browser) {
   return d;
 }
 
+/** In the viewer frame: the active recording's active timeline and its range. */
+async function viewerTimeline(frame) {
+  return frame.evaluate(() => {
+    const h = window._handle;
+    if (!h) return null;
+    const rid = h.get_active_recording_id();
+    if (!rid) return null;
+    const timeline = h.get_active_timeline(rid);
+    if (!timeline) return { rid, timeline: null, range: null, max: null };
+    const range = h.get_timeline_time_range(rid, timeline);
+    // The range as rerun gives it ({min, max} or the like): its largest number.
+    const text = JSON.stringify(range, (k, v) => (typeof v === 'bigint' ? Number(v) : v));
+    const numbers = (text || '').match(/-?\d+(\.\d+)?(e[+-]?\d+)?/gi) || [];
+    const max = numbers.length ? Math.max(...numbers.map(Number)) : null;
+    return { rid, timeline, range: text, max };
+  });
+}
+
 async function tokenTests(browser) {
-  const d = await startDaemon(['--token', TOKEN, '--protect-reads']);
+  // At the bench's own pace: the live run lasts while the viewer starts.
+  const d = await startDaemon(['--token', TOKEN, '--protect-reads'], null, { realtime: true });
   const page = await openPage(browser);
   const seen = [];
   page.on('response', (r) => { if (r.url().includes('/api/v1/')) seen.push(r.status()); });
@@ -277,6 +324,62 @@ async function tokenTests(browser) {
     const problems = page.problems.filter((p) => !/401/.test(p));
     assert(!problems.length, problems.join('\n'));
   });
+
+  await test('with --token --protect-reads the viewer shows the LIVE run: canvas, no wasm error, data arriving, every read with the token', async () => {
+    // A long run at the bench's pace, aborted once the viewer has shown it.
+    const sub = await api(d, '/runs', { method: 'POST', token: TOKEN, body: { profile: 'multi-pma-4',
+      trajectory: { kind: 'sine', amplitude_deg: 20, omega_rad_s: 1, duration_s: 400 } } });
+    assert(sub.status === 201, `POST /runs: ${sub.status} ${JSON.stringify(sub.json)}`);
+    const id = sub.json.id;
+    await until('the run is running', async () => (await api(d, `/runs/${id}`, { token: TOKEN })).json.state === 'running', 30000, 100);
+    const reads = [];
+    page.on('response', (r) => {
+      if (/MessageProxyService\/ReadMessages$/.test(r.url())) {
+        reads.push({ status: r.status(), auth: r.request().headers().authorization || null, inViewer: r.frame().url().includes('/viewer/') });
+      }
+    });
+    const problemsBefore = page.problems.length;
+    await page.evaluate((run) => { location.hash = `#/runs/${run}`; }, id);
+    await page.waitForSelector('.viewer iframe');
+    const src = await page.getAttribute('.viewer iframe', 'src');
+    assert(src.includes(encodeURIComponent(`rerun+http://127.0.0.1:${d.port}/proxy`)), `the live stream: ${src}`);
+    // rerun's 41 MB wasm on chromium's software rasterizer: slow on a busy machine.
+    await page.waitForSelector('.viewer[data-viewer="ready"]', { timeout: 240000 });
+    const frame = page.frames().find((f) => f.url().includes('/viewer/'));
+    assert(frame, 'the viewer frame');
+    const canvas = await frame.waitForSelector('#the_canvas_id', { state: 'attached', timeout: 10000 });
+    const box = await canvas.boundingBox();
+    assert(box && box.width > 100 && box.height > 100, `canvas size ${JSON.stringify(box)}`);
+    // Data arriving while the run runs: the live recording's timeline grows.
+    const first = await until('the live recording in the viewer', async () => {
+      const t = await viewerTimeline(frame);
+      return t && t.max !== null ? t : null;
+    }, 120000, 500);
+    log(`     (live recording ${first.rid}, timeline ${first.timeline}: ${first.range})`);
+    const later = await until('more data of the live run', async () => {
+      const t = await viewerTimeline(frame);
+      return t && t.rid === first.rid && t.max > first.max ? t : null;
+    }, 120000, 500);
+    const run = (await api(d, `/runs/${id}`, { token: TOKEN })).json;
+    assert(run.state === 'running', `the run was still running while data arrived: ${run.state}`);
+    log(`     (the timeline grew from ${first.max} to ${later.max} while run ${id} ran)`);
+    assert(reads.length && reads.every((r) => r.status === 200 && r.auth === `Bearer ${TOKEN}` && r.inViewer),
+      `the viewer's gRPC-web reads: ${JSON.stringify(reads)}`);
+    // A recorded run's .rrd goes through the same fetch in the viewer's page.
+    const rrd = await frame.evaluate(async (run) => {
+      const r = await fetch(`/api/v1/runs/${run}/recording.rrd`);
+      await r.body.cancel();
+      return r.status;
+    }, id);
+    assert(rrd === 200, `the .rrd from the viewer's page: ${rrd}`);
+    assert(!(await frame.evaluate(() => window._handle.has_panicked())), 'the viewer has not panicked');
+    const wasm = page.problems.slice(problemsBefore).filter((p) => /wasm|webassembly|panick|crash|401/i.test(p));
+    assert(!wasm.length, wasm.join('\n'));
+    assert(!page.foreign.length, `answers from other origins: ${page.foreign}`);
+    assert(!(await page.context().cookies()).length, 'no cookie');
+    await api(d, `/runs/${id}/abort`, { method: 'POST', token: TOKEN });
+  });
+
   await test('the guards still refuse a cross-site request (Origin) and a foreign Host', async () => {
     const r = await fetch(`${d.url}/api/v1/estop`, { method: 'POST',
       headers: { Origin: 'http://evil.example', Authorization: `Bearer ${TOKEN}` } });
@@ -287,6 +390,8 @@ async function tokenTests(browser) {
     const n = await fetch(`${d.url}/rerun.sdk_comms.v1alpha1.MessageProxyService/ReadMessages`, { method: 'POST',
       headers: { 'Content-Type': 'application/grpc-web+proto' }, body: new Uint8Array(5) });
     assert(n.status === 401, `gRPC read without the token: ${n.status}`);
+    const rrd = await fetch(`${d.url}/api/v1/runs/1/recording.rrd`);
+    assert(rrd.status === 401, `.rrd without the token: ${rrd.status}`);
   });
   await page.context().close();
 }

@@ -14,6 +14,15 @@
 //!   proxy service are forwarded to it (streamed), behind the daemon's Host,
 //!   Origin and token guards. Nothing can write to the proxy from outside.
 //! * A **recorded run**: `?url=/api/v1/runs/{id}/recording.rrd`.
+//! * **With `--token --protect-reads`** both reads need the bearer token,
+//!   and rerun's viewer has no way to send a header of ours (its proxy
+//!   client sends none; a token in its URL would end in logs and history).
+//!   So its page is served with one more script of its own first,
+//!   `/viewer/auth.js` (`console/src/viewer-auth.js`): it wraps the page's
+//!   `fetch` so that requests to the daemon's own origin carry the token
+//!   the console keeps in the tab's `sessionStorage` (the viewer is a
+//!   same-origin frame of the console). The guards stay as they are: every
+//!   read still presents the token, no cookie, no other origin gets it.
 
 use std::net::{Ipv4Addr, SocketAddr, TcpListener};
 use std::sync::{Arc, OnceLock};
@@ -51,10 +60,19 @@ pub fn is_grpc_read(path: &str, headers: &HeaderMap) -> bool {
             .is_some_and(|ct| ct.starts_with("application/grpc-web"))
 }
 
+/// The script the viewer's page runs first: the console's token on its
+/// same-origin requests (see the module documentation).
+pub const AUTH_JS: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../console/src/viewer-auth.js"
+));
+/// Where the viewer's page loads [`AUTH_JS`] from (before its own scripts).
+const AUTH_SCRIPT_TAG: &str = "<script src=\"auth.js\"></script>";
+
 /// The viewer's assets, once per process (they are built into the binary).
 struct Assets {
     data: re_web_viewer_server::WebViewerData,
-    /// `index.html` without third-party links.
+    /// `index.html` without third-party links, loading [`AUTH_JS`] first.
     index_html: Vec<u8>,
     /// The CSP of `index.html` (hashes of its inline scripts and styles).
     index_csp: String,
@@ -67,7 +85,7 @@ fn assets() -> Result<&'static Assets, String> {
             let data = re_web_viewer_server::WebViewerData::load(None)
                 .map_err(|e| format!("the rerun web viewer assets: {e}"))?;
             let html = String::from_utf8_lossy(data.index_html()).into_owned();
-            let html = without_third_party_links(&html);
+            let html = with_auth_script(&without_third_party_links(&html));
             let index_csp = viewer_csp(&html);
             Ok(Assets {
                 data,
@@ -98,6 +116,18 @@ pub fn without_third_party_links(html: &str) -> String {
     }
     out.push_str(rest);
     out
+}
+
+/// `html` with [`AUTH_SCRIPT_TAG`] as the first element of its `<head>`
+/// (before any script of the viewer; at the very start without a head).
+pub fn with_auth_script(html: &str) -> String {
+    match html.find("<head>") {
+        Some(at) => {
+            let at = at + "<head>".len();
+            format!("{}{AUTH_SCRIPT_TAG}{}", &html[..at], &html[at..])
+        }
+        None => format!("{AUTH_SCRIPT_TAG}{html}"),
+    }
 }
 
 /// The bodies of `<open>…</close>` elements without attributes in `html`.
@@ -178,6 +208,7 @@ async fn viewer_asset(request: Request) -> Response {
             Some(&assets.index_csp),
         ),
         "/viewer/re_viewer.js" => asset_response("text/javascript", stat(data.viewer_js()), None),
+        "/viewer/auth.js" => asset_response("text/javascript", stat(AUTH_JS), None),
         "/viewer/re_viewer_bg.wasm" => {
             asset_response("application/wasm", stat(data.viewer_wasm()), None)
         }
@@ -355,6 +386,9 @@ mod tests {
             let tag = &tag[..tag.find('>').unwrap_or(tag.len())];
             assert!(!tag.contains("://"), "{tag}");
         }
+        let auth = html.find(AUTH_SCRIPT_TAG).expect("the auth script is loaded");
+        let first_script = html.find("<script").expect("scripts");
+        assert_eq!(auth, first_script, "auth.js runs before the viewer's scripts");
         let n = inline_blocks(&html, "<script>", "</script>").len();
         assert!(n >= 2, "the viewer's index.html has its inline scripts");
         let styles = inline_blocks(&html, "<style>", "</style>").len();

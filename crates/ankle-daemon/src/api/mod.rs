@@ -206,7 +206,7 @@ pub fn api_parts() -> (Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(sse::events))
         .routes(routes!(lab::list_benches))
         .routes(routes!(lab::take_lease, lab::release_lease))
-        .routes(routes!(suites::create_suite))
+        .routes(routes!(suites::list_suites, suites::create_suite))
         .routes(routes!(suites::get_suite))
         .routes(routes!(twin::get_twin_csv))
         .routes(routes!(twin::get_bench))

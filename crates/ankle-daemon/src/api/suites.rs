@@ -1,6 +1,7 @@
 //! Suites: `POST /suites` queues a named list of runs in one transaction
 //! (each validated like `POST /runs`, the first refusal answers for all),
-//! `GET /suites/{id}` tells where each entry is and the suite's verdict.
+//! `GET /suites/{id}` tells where each entry is and the suite's verdict,
+//! `GET /suites` lists them (paged, newest first) with their counts.
 
 use axum::Json;
 use axum::extract::{Path, State};
@@ -11,11 +12,14 @@ use utoipa::ToSchema;
 
 use super::AppState;
 use super::error::{ApiError, ErrorBody};
-use super::extract::{ApiJson, canonical_id};
+use super::extract::{ApiJson, ApiQuery, canonical_id};
 use super::lab::{admit, check_name, queued};
 use crate::record::{RunRequest, RunState, Verdict};
 use crate::runs::plan::build_plan;
 use crate::store::suites::{NewEntry, OnInterrupt, StoredSuite};
+
+/// Most suites per page of `GET /suites`.
+pub const MAX_SUITES_PER_PAGE: u64 = 100;
 
 pub use super::bounds::MAX_SUITE_RUNS;
 
@@ -170,6 +174,55 @@ pub struct SuiteEntryView {
     pub attempt: i64,
 }
 
+/// One suite in `GET /suites`: its state, verdict and counts (its entries:
+/// `GET /suites/{id}`).
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct SuiteSummary {
+    /// Suite id.
+    pub id: i64,
+    /// Name.
+    pub name: String,
+    /// What a run that ends `interrupted` does.
+    pub on_interrupt: OnInterrupt,
+    /// When it was submitted, RFC 3339.
+    pub created_at: String,
+    /// `running` until every entry's run has ended, then `finished`.
+    pub state: SuiteState,
+    /// `pending` until finished; `passed` when every entry passed, else `failed`.
+    pub verdict: SuiteVerdict,
+    /// Entries by where their current run is.
+    pub counts: SuiteCounts,
+}
+
+/// A page of suites, newest first.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct SuitePage {
+    /// The suites of this page.
+    pub suites: Vec<SuiteSummary>,
+    /// Suites in the store.
+    pub total: u64,
+    /// Page number, from 1.
+    pub page: u64,
+    /// Suites per page.
+    pub per_page: u64,
+}
+
+/// The summary of a stored suite (what [`suite_view`] says of it, without
+/// its entries).
+pub fn suite_summary(suite: StoredSuite) -> SuiteSummary {
+    let created_at = suite.created_at.clone();
+    let view = suite_view(suite);
+    SuiteSummary {
+        id: view.id,
+        name: view.name,
+        on_interrupt: view.on_interrupt,
+        created_at,
+        state: view.state,
+        verdict: view.verdict,
+        counts: view.counts,
+    }
+}
+
 /// The view of a stored suite.
 pub fn suite_view(suite: StoredSuite) -> SuiteView {
     let mut counts = SuiteCounts::default();
@@ -310,4 +363,27 @@ pub async fn get_suite(
         .await?
         .map(|suite| Json(suite_view(suite)))
         .ok_or_else(|| ApiError::NotFound(format!("no suite {id}")))
+}
+
+/// Suites, newest first, paged (`total` counts them all); each with its
+/// state, verdict and counts.
+#[utoipa::path(get, path = "/suites", tag = "lab",
+    params(
+        ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
+        ("per_page" = Option<u64>, Query, minimum = 1, maximum = 100, description = "Suites per page, 1..=100 (default 20)"),
+    ),
+    responses((status = 200, body = SuitePage), (status = 400, body = ErrorBody, description = "A bad page or per_page")))]
+pub async fn list_suites(
+    State(s): State<AppState>,
+    q: ApiQuery,
+) -> Result<Json<SuitePage>, ApiError> {
+    let page = q.u64("page", 1, 1..=super::handlers::MAX_PAGE)?;
+    let per_page = q.u64("per_page", 20, 1..=MAX_SUITES_PER_PAGE)?;
+    let stored = s.store.list_suites(page, per_page).await?;
+    Ok(Json(SuitePage {
+        suites: stored.suites.into_iter().map(suite_summary).collect(),
+        total: stored.total,
+        page,
+        per_page,
+    }))
 }

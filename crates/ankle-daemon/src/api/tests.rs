@@ -724,6 +724,21 @@ async fn suite_on(f: &Fixture) {
     assert_error(&got, StatusCode::NOT_FOUND, "not_found");
     let got = send(&f.app, get("/api/v1/suites/01")).await;
     assert_error(&got, StatusCode::NOT_FOUND, "not_found");
+    // The list: newest first, paged, with the counts; bad paging is a 400.
+    let (status, _, list) = send(&f.app, get("/api/v1/suites?per_page=1")).await;
+    assert_eq!(status, StatusCode::OK, "{list:?}");
+    assert_eq!((list["total"].as_u64(), list["per_page"].as_u64()), (Some(1), Some(1)));
+    assert_eq!(list["suites"][0]["id"], id);
+    assert_eq!(list["suites"][0]["name"], "paper");
+    assert_eq!(list["suites"][0]["counts"]["queued"], 2);
+    assert_eq!(list["suites"][0]["verdict"], "pending");
+    let (_, _, beyond) = send(&f.app, get("/api/v1/suites?page=2&per_page=1")).await;
+    assert_eq!(beyond["suites"].as_array().map(Vec::len), Some(0));
+    for bad in ["page=0", "per_page=0", "per_page=101", "page=x", "page=01"] {
+        let got = send(&f.app, get(&format!("/api/v1/suites?{bad}"))).await;
+        assert_error(&got, StatusCode::BAD_REQUEST, "bad_query");
+        assert!(got.2["field"].as_str().is_some(), "{bad}: {:?}", got.2);
+    }
 }
 
 async fn raw(app: &Router, req: Request<Body>) -> (StatusCode, axum::http::HeaderMap, Vec<u8>) {

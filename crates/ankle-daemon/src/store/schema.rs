@@ -64,6 +64,11 @@ const MIGRATIONS: &[(i64, &str, &str)] = &[
         "records",
         include_str!("../../migrations/0005_records.sql"),
     ),
+    (
+        6,
+        "run list",
+        include_str!("../../migrations/0006_run_list.sql"),
+    ),
 ];
 
 /// The migrator of `backend`: every migration with its id column spelled.

@@ -6,10 +6,13 @@
 //! many daemons notice — up to [`super::MAX_ATTEMPTS`].
 
 use serde::{Deserialize, Serialize};
+use sqlx::any::AnyRow;
 use sqlx::{AnyConnection, Row};
 use utoipa::ToSchema;
 
-use super::{MAX_ATTEMPTS, NewRun, Store, StoreError, append_event_on, insert_run_on, now_rfc3339};
+use super::{
+    MAX_ATTEMPTS, NewRun, Store, StoreError, append_event_on, clamp_i64, insert_run_on, now_rfc3339,
+};
 use crate::record::{RunEvent, RunMetricsView, RunRequest, RunState, Verdict};
 
 /// What a suite does with a run that ends `interrupted`.
@@ -69,8 +72,20 @@ pub struct StoredSuite {
     pub name: String,
     /// Interruption policy.
     pub on_interrupt: OnInterrupt,
+    /// When it was submitted, RFC 3339.
+    pub created_at: String,
     /// Its entries in order.
     pub entries: Vec<StoredEntry>,
+}
+
+/// A page of suites, newest first (`GET /suites`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredSuitePage {
+    /// The suites of this page, each with its entries (no RMSE: the list
+    /// does not show it).
+    pub suites: Vec<StoredSuite>,
+    /// Suites in the store.
+    pub total: u64,
 }
 
 /// One entry to create: its name, its validated request and its bench.
@@ -134,48 +149,113 @@ impl Store {
 
     /// Suite `id` with its entries and their current runs.
     pub async fn get_suite(&self, id: i64) -> Result<Option<StoredSuite>, StoreError> {
-        let Some(suite) = sqlx::query("SELECT id, name, on_interrupt FROM suites WHERE id = $1")
-            .bind(id)
-            .fetch_optional(self.pool())
-            .await?
+        let Some(suite) =
+            sqlx::query("SELECT id, name, on_interrupt, created_at FROM suites WHERE id = $1")
+                .bind(id)
+                .fetch_optional(self.pool())
+                .await?
         else {
             return Ok(None);
         };
-        let rows = sqlx::query(
-            "SELECT sr.name, sr.run_id, sr.attempt, r.bench_id, r.state, r.verdict, r.reason,
-             r.metrics FROM suite_runs sr LEFT JOIN runs r ON r.id = sr.run_id
-             WHERE sr.suite_id = $1 ORDER BY sr.position",
-        )
+        let rows = sqlx::query(&format!(
+            "SELECT {ENTRY_COLUMNS}, r.metrics {ENTRY_FROM} WHERE sr.suite_id = $1 ORDER BY sr.position"
+        ))
         .bind(id)
         .fetch_all(self.pool())
         .await?;
         let mut entries = Vec::with_capacity(rows.len());
         for r in rows {
             let metrics: Option<String> = r.try_get(7)?;
-            let rmse_deg = metrics
+            let mut entry = entry_of_row(&r)?;
+            entry.rmse_deg = metrics
                 .as_deref()
                 .and_then(|m| serde_json::from_str::<RunMetricsView>(m).ok())
                 .and_then(|m| m.analysis.rmse_deg)
                 .filter(|v| v.is_finite());
-            entries.push(StoredEntry {
-                name: r.try_get(0)?,
-                run_id: r.try_get(1)?,
-                attempt: r.try_get(2)?,
-                bench_id: r.try_get(3)?,
-                state: checked(r.try_get(4)?, RunState::parse, "run state")?,
-                verdict: checked(r.try_get(5)?, Verdict::parse, "verdict")?,
-                reason: r.try_get(6)?,
-                rmse_deg,
-            });
+            entries.push(entry);
         }
-        Ok(Some(StoredSuite {
-            id: suite.try_get(0)?,
-            name: suite.try_get(1)?,
-            on_interrupt: checked(Some(suite.try_get(2)?), OnInterrupt::parse, "on_interrupt")?
-                .unwrap_or(OnInterrupt::Report),
-            entries,
-        }))
+        let mut suite = suite_of_row(&suite)?;
+        suite.entries = entries;
+        Ok(Some(suite))
     }
+
+    /// Page `page` (from 1) of the suites, newest first, each with its
+    /// entries' current runs (state, verdict, attempt; no metrics): two
+    /// queries and the count, whatever the page size.
+    pub async fn list_suites(
+        &self,
+        page: u64,
+        per_page: u64,
+    ) -> Result<StoredSuitePage, StoreError> {
+        let mut conn = self.pool().acquire().await?;
+        let total: i64 = sqlx::query("SELECT COUNT(*) FROM suites")
+            .fetch_one(&mut *conn)
+            .await?
+            .try_get(0)?;
+        let offset = page.saturating_sub(1).saturating_mul(per_page);
+        let rows = sqlx::query(
+            "SELECT id, name, on_interrupt, created_at FROM suites ORDER BY id DESC LIMIT $1 OFFSET $2",
+        )
+        .bind(clamp_i64(per_page))
+        .bind(clamp_i64(offset))
+        .fetch_all(&mut *conn)
+        .await?;
+        let mut suites = rows.iter().map(suite_of_row).collect::<Result<Vec<_>, _>>()?;
+        if !suites.is_empty() {
+            let marks: Vec<String> = (1..=suites.len()).map(|i| format!("${i}")).collect();
+            let sql = format!(
+                "SELECT {ENTRY_COLUMNS}, sr.suite_id {ENTRY_FROM} WHERE sr.suite_id IN ({})
+                 ORDER BY sr.suite_id, sr.position",
+                marks.join(", ")
+            );
+            let mut q = sqlx::query(&sql);
+            for s in &suites {
+                q = q.bind(s.id);
+            }
+            for r in q.fetch_all(&mut *conn).await? {
+                let suite_id: i64 = r.try_get(7)?;
+                if let Some(s) = suites.iter_mut().find(|s| s.id == suite_id) {
+                    s.entries.push(entry_of_row(&r)?);
+                }
+            }
+        }
+        Ok(StoredSuitePage {
+            suites,
+            total: total.max(0) as u64,
+        })
+    }
+}
+
+/// The columns of an entry and its current run ([`entry_of_row`]; the
+/// queries add one more, at index 7).
+const ENTRY_COLUMNS: &str =
+    "sr.name, sr.run_id, sr.attempt, r.bench_id, r.state, r.verdict, r.reason";
+/// Entries with their current runs (a run retention deleted reads as NULLs).
+const ENTRY_FROM: &str = "FROM suite_runs sr LEFT JOIN runs r ON r.id = sr.run_id";
+
+fn entry_of_row(r: &AnyRow) -> Result<StoredEntry, StoreError> {
+    Ok(StoredEntry {
+        name: r.try_get(0)?,
+        run_id: r.try_get(1)?,
+        attempt: r.try_get(2)?,
+        bench_id: r.try_get(3)?,
+        state: checked(r.try_get(4)?, RunState::parse, "run state")?,
+        verdict: checked(r.try_get(5)?, Verdict::parse, "verdict")?,
+        reason: r.try_get(6)?,
+        rmse_deg: None,
+    })
+}
+
+/// A suite row (`id, name, on_interrupt, created_at`), no entries yet.
+fn suite_of_row(r: &AnyRow) -> Result<StoredSuite, StoreError> {
+    Ok(StoredSuite {
+        id: r.try_get(0)?,
+        name: r.try_get(1)?,
+        on_interrupt: checked(Some(r.try_get(2)?), OnInterrupt::parse, "on_interrupt")?
+            .unwrap_or(OnInterrupt::Report),
+        created_at: r.try_get(3)?,
+        entries: Vec::new(),
+    })
 }
 
 /// A stored name read back as its type; a name the daemon never writes is
@@ -256,4 +336,73 @@ pub(super) async fn requeue_on(
     )
     .await?;
     Ok(Some(new_id))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::TrajectoryRequest;
+    use crate::store::testdb::test_dbs;
+
+    fn request() -> RunRequest {
+        RunRequest {
+            profile: "multi-pma-4".into(),
+            trajectory: TrajectoryRequest::Sine {
+                amplitude_deg: 20.0,
+                omega_rad_s: 1.0,
+                offset_deg: 0.0,
+                duration_s: 2.0,
+            },
+            load_kg: None,
+            seed: None,
+            gains: None,
+            controller: None,
+            limits: Default::default(),
+            faults: Vec::new(),
+            bench: None,
+            submitted_by: None,
+        }
+    }
+
+    #[tokio::test]
+    async fn suites_are_listed_newest_first_in_pages_with_their_entries() -> anyhow::Result<()> {
+        for db in test_dbs().await {
+            let dir = tempfile::tempdir()?;
+            let store = Store::open(&db.url, dir.path(), "rig-1").await?;
+            let req = request();
+            let entry = |name| NewEntry {
+                name,
+                request: &req,
+                bench_id: None,
+            };
+            let mut ids = Vec::new();
+            for (i, name) in ["a", "b", "c"].into_iter().enumerate() {
+                let entries: Vec<NewEntry<'_>> =
+                    ["e1", "e2", "e3"][..=i].iter().map(|n| entry(*n)).collect();
+                ids.push(store.create_suite(name, OnInterrupt::Report, &entries).await?.0);
+            }
+            let first = store.list_suites(1, 2).await?;
+            assert_eq!(first.total, 3, "{}", db.backend.name());
+            let got: Vec<(i64, &str, usize)> = first
+                .suites
+                .iter()
+                .map(|s| (s.id, s.name.as_str(), s.entries.len()))
+                .collect();
+            assert_eq!(got, vec![(ids[2], "c", 3), (ids[1], "b", 2)]);
+            let names: Vec<&str> = first.suites[0].entries.iter().map(|e| e.name.as_str()).collect();
+            assert_eq!(names, ["e1", "e2", "e3"], "entries in their order");
+            assert!(first.suites[0].entries.iter().all(|e| e.state == Some(RunState::Queued)));
+            assert!(!first.suites[0].created_at.is_empty());
+            let second = store.list_suites(2, 2).await?;
+            assert_eq!((second.total, second.suites.len()), (3, 1));
+            assert_eq!((second.suites[0].id, second.suites[0].entries.len()), (ids[0], 1));
+            let beyond = store.list_suites(3, 2).await?;
+            assert!(beyond.suites.is_empty());
+            // The one-suite view agrees with the list.
+            let one = store.get_suite(ids[1]).await?.expect("suite");
+            assert_eq!(one.entries.len(), 2);
+            assert_eq!(one.created_at, first.suites[1].created_at);
+        }
+        Ok(())
+    }
 }
