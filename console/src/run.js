@@ -60,7 +60,7 @@ function eventsTable(events) {
 function viewerUrl(run) {
   const live = run.state === 'running' || run.state === 'queued';
   const source = live
-    ? `rerun+http://${location.host}/proxy`
+    ? `rerun+${location.protocol}//${location.host}/proxy`
     : `${location.origin}/api/v1/runs/${run.id}/recording.rrd`;
   return `/viewer/?url=${encodeURIComponent(source)}&hide_welcome_screen&persist=0`;
 }

@@ -220,7 +220,8 @@ async function mainTests(browser) {
     const answer = await rrd;
     assert(answer.status() === 200 && answer.frame() === frame, `the viewer fetched the .rrd: ${answer.status()}`);
     await sleep(4000);
-    await page.screenshot({ path: join(ROOT, 'docs', 'console-run.png'), fullPage: false });
+    // The viewer's wasm draws on chromium's software rasterizer: a frame can take long on a busy machine.
+    await page.screenshot({ path: join(ROOT, 'docs', 'console-run.png'), fullPage: false, timeout: 180000 });
     const wasm = page.problems.filter((p) => /wasm|webassembly|panick|crash/i.test(p));
     assert(!wasm.length, wasm.join('\n'));
     assert(!page.foreign.length, `answers from other origins: ${page.foreign}`);
@@ -304,6 +305,9 @@ async function tokenTests(browser) {
   // At the bench's own pace: the live run lasts while the viewer starts.
   const d = await startDaemon(['--token', TOKEN, '--protect-reads'], null, { realtime: true });
   const page = await openPage(browser);
+  // The live viewer redraws as data arrives, in the page's own renderer
+  // (same origin): on a busy machine every call into the page waits for it.
+  page.setDefaultTimeout(180000);
   const seen = [];
   page.on('response', (r) => { if (r.url().includes('/api/v1/')) seen.push(r.status()); });
   await test('with --token --protect-reads nothing loads until the token is given', async () => {
@@ -335,7 +339,8 @@ async function tokenTests(browser) {
     const reads = [];
     page.on('response', (r) => {
       if (/MessageProxyService\/ReadMessages$/.test(r.url())) {
-        reads.push({ status: r.status(), auth: r.request().headers().authorization || null, inViewer: r.frame().url().includes('/viewer/') });
+        reads.push(r.request().allHeaders().then((headers) => ({ status: r.status(),
+          auth: headers.authorization || null, inViewer: r.frame().url().includes('/viewer/') })));
       }
     });
     const problemsBefore = page.problems.length;
@@ -363,8 +368,9 @@ async function tokenTests(browser) {
     const run = (await api(d, `/runs/${id}`, { token: TOKEN })).json;
     assert(run.state === 'running', `the run was still running while data arrived: ${run.state}`);
     log(`     (the timeline grew from ${first.max} to ${later.max} while run ${id} ran)`);
-    assert(reads.length && reads.every((r) => r.status === 200 && r.auth === `Bearer ${TOKEN}` && r.inViewer),
-      `the viewer's gRPC-web reads: ${JSON.stringify(reads)}`);
+    const answered = await Promise.all(reads);
+    assert(answered.length && answered.every((r) => r.status === 200 && r.auth === `Bearer ${TOKEN}` && r.inViewer),
+      `the viewer's gRPC-web reads: ${JSON.stringify(answered)}`);
     // A recorded run's .rrd goes through the same fetch in the viewer's page.
     const rrd = await frame.evaluate(async (run) => {
       const r = await fetch(`/api/v1/runs/${run}/recording.rrd`);

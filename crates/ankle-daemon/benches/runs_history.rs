@@ -44,11 +44,36 @@ const REQUEST: &str = r#"{"profile":"multi-pma-4","trajectory":{"kind":"step","f
 const METRICS: &str = r#"{"samples":1000,"duration_s":0.999,"rmse_deg":3.587552531740823,"err_min_deg":0.0,"err_max_deg":10.0,"stall_intervals_s":[[0.0,0.25]],"stall_time_s":0.25,"stall_criteria":{"window_s":0.1,"halt_speed_deg_per_s":2.0,"merge_gap_s":0.1,"min_duration_s":0.2,"min_error_deg":1.5},"recruitment_histogram":{"side_a":[0,300,100,100,500],"side_b":[0,400,600,0,0]},"recruitment_timeline":[{"start_s":0.0,"end_s":0.25,"n_a":1,"n_b":1},{"start_s":0.25,"end_s":0.3,"n_a":2,"n_b":1},{"start_s":0.3,"end_s":0.35,"n_a":3,"n_b":2},{"start_s":0.35,"end_s":0.39999999999999997,"n_a":4,"n_b":2},{"start_s":0.39999999999999997,"end_s":0.44999999999999996,"n_a":1,"n_b":1},{"start_s":0.44999999999999996,"end_s":0.5,"n_a":2,"n_b":1},{"start_s":0.5,"end_s":0.5499999999999999,"n_a":3,"n_b":2},{"start_s":0.5499999999999999,"end_s":0.999,"n_a":4,"n_b":2}],"sequence":{"missing_samples":0,"sequence_gaps":0,"out_of_order_samples":0},"air_g":0.567,"valve_switchings":104,"valve_switchings_per_s":104.10410410410411,"corrupted_frames":0,"dropped_frames":0,"mcu_reported_samples":1000,"accounting":{"received_frames":1000,"samples":1000,"duplicate_samples":0,"reordered_samples":0,"late_samples":0,"missing_samples":0,"surplus_samples":0,"rate_violations":0,"device_samples":1000}}"#;
 const MEASUREMENTS: &str = r#"[{"name":"corrupted_frames","value":0.0,"max":0.0,"outcome":"pass"},{"name":"dropped_frames","value":0.0,"outcome":"pass"},{"name":"duplicate_samples","value":0.0,"outcome":"pass"},{"name":"err_max_deg","value":10.0,"outcome":"pass"},{"name":"err_min_deg","value":0.0,"outcome":"pass"},{"name":"missing_samples","value":0.0,"max":0.0,"outcome":"pass"},{"name":"rate_violations","value":0.0,"max":0.0,"outcome":"pass"},{"name":"reordered_samples","value":0.0,"outcome":"pass"},{"name":"rmse_deg","value":3.587552531740823,"outcome":"pass"},{"name":"samples","value":1000.0,"min":1.0,"outcome":"pass"},{"name":"stall_time_s","value":0.25,"outcome":"pass"},{"name":"surplus_samples","value":0.0,"max":0.0,"outcome":"pass"}]"#;
 const EVENTS: &[(&str, Option<u64>, RunEventKind, &str)] = &[
-    ("2026-12-21T14:08:58.645Z", None, RunEventKind::Run, "started on the bench"),
-    ("2026-12-21T14:08:58.652Z", None, RunEventKind::State, "MCU state Armed (HostCommand)"),
-    ("2026-12-21T14:08:58.652Z", None, RunEventKind::State, "MCU state Running (HostCommand)"),
-    ("2026-12-21T14:08:58.687Z", Some(6_399_000), RunEventKind::State, "MCU state Armed (TrajectoryDone)"),
-    ("2026-12-21T14:08:58.687Z", Some(6_399_000), RunEventKind::Run, "run finished: TrajectoryDone, 1000 samples sent"),
+    (
+        "2026-12-21T14:08:58.645Z",
+        None,
+        RunEventKind::Run,
+        "started on the bench",
+    ),
+    (
+        "2026-12-21T14:08:58.652Z",
+        None,
+        RunEventKind::State,
+        "MCU state Armed (HostCommand)",
+    ),
+    (
+        "2026-12-21T14:08:58.652Z",
+        None,
+        RunEventKind::State,
+        "MCU state Running (HostCommand)",
+    ),
+    (
+        "2026-12-21T14:08:58.687Z",
+        Some(6_399_000),
+        RunEventKind::State,
+        "MCU state Armed (TrajectoryDone)",
+    ),
+    (
+        "2026-12-21T14:08:58.687Z",
+        Some(6_399_000),
+        RunEventKind::Run,
+        "run finished: TrajectoryDone, 1000 samples sent",
+    ),
 ];
 
 fn env_or(name: &str, default: usize) -> usize {
@@ -122,8 +147,10 @@ async fn history(store: &Store, db_file: &Path, runs: usize) -> anyhow::Result<(
             "profile" => "CASE n.i % 4 WHEN 0 THEN 'multi-pma-4' WHEN 1 THEN 'multi-pma-2' \
                           WHEN 2 THEN 'd-pma' ELSE 's-pma' END"
                 .into(),
-            "state" => "CASE n.i % 10 WHEN 0 THEN 'failed' WHEN 1 THEN 'aborted' ELSE 'completed' END"
-                .into(),
+            "state" => {
+                "CASE n.i % 10 WHEN 0 THEN 'failed' WHEN 1 THEN 'aborted' ELSE 'completed' END"
+                    .into()
+            }
             "verdict" => "CASE n.i % 3 WHEN 0 THEN 'fail' ELSE 'pass' END".into(),
             "bench_id" => "CASE n.i % 2 WHEN 0 THEN 'bench-1' ELSE 'bench-2' END".into(),
             other => format!("r.{other}"),
@@ -134,8 +161,16 @@ async fn history(store: &Store, db_file: &Path, runs: usize) -> anyhow::Result<(
         "WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < {})
          INSERT INTO runs ({}) SELECT {} FROM runs r, n WHERE r.id = {id}",
         runs.saturating_sub(1),
-        copied.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(", "),
-        copied.iter().map(|c| varied(c)).collect::<Vec<_>>().join(", "),
+        copied
+            .iter()
+            .map(|c| c.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        copied
+            .iter()
+            .map(|c| varied(c))
+            .collect::<Vec<_>>()
+            .join(", "),
     );
     let mut tx = conn.begin().await?;
     sqlx::query(&sql).execute(&mut *tx).await?;
@@ -238,16 +273,25 @@ async fn main() -> anyhow::Result<()> {
         let mut bytes = 0;
         for _ in 0..reps {
             let t = Instant::now();
-            let (list, ListTimings { acquire, count, ids, rows, events }) =
-                store.list_runs_timed(filter, *page, 20).await?;
+            let (
+                list,
+                ListTimings {
+                    acquire,
+                    count,
+                    ids,
+                    rows,
+                    events,
+                },
+            ) = store.list_runs_timed(filter, *page, 20).await?;
             let listed = t.elapsed();
             let t = Instant::now();
             bytes = serde_json::to_vec(&list)?.len();
             let json = t.elapsed();
             assert_eq!(list.runs.len(), 20, "{name}: a full page");
-            for (slot, d) in steps
-                .iter_mut()
-                .zip([acquire + count, ids, rows, events, json, listed + json])
+            for (slot, d) in
+                steps
+                    .iter_mut()
+                    .zip([acquire + count, ids, rows, events, json, listed + json])
             {
                 slot.push(d);
             }

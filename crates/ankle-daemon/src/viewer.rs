@@ -386,9 +386,14 @@ mod tests {
             let tag = &tag[..tag.find('>').unwrap_or(tag.len())];
             assert!(!tag.contains("://"), "{tag}");
         }
-        let auth = html.find(AUTH_SCRIPT_TAG).expect("the auth script is loaded");
+        let auth = html
+            .find(AUTH_SCRIPT_TAG)
+            .expect("the auth script is loaded");
         let first_script = html.find("<script").expect("scripts");
-        assert_eq!(auth, first_script, "auth.js runs before the viewer's scripts");
+        assert_eq!(
+            auth, first_script,
+            "auth.js runs before the viewer's scripts"
+        );
         let n = inline_blocks(&html, "<script>", "</script>").len();
         assert!(n >= 2, "the viewer's index.html has its inline scripts");
         let styles = inline_blocks(&html, "<style>", "</style>").len();

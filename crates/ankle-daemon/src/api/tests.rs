@@ -727,7 +727,10 @@ async fn suite_on(f: &Fixture) {
     // The list: newest first, paged, with the counts; bad paging is a 400.
     let (status, _, list) = send(&f.app, get("/api/v1/suites?per_page=1")).await;
     assert_eq!(status, StatusCode::OK, "{list:?}");
-    assert_eq!((list["total"].as_u64(), list["per_page"].as_u64()), (Some(1), Some(1)));
+    assert_eq!(
+        (list["total"].as_u64(), list["per_page"].as_u64()),
+        (Some(1), Some(1))
+    );
     assert_eq!(list["suites"][0]["id"], id);
     assert_eq!(list["suites"][0]["name"], "paper");
     assert_eq!(list["suites"][0]["counts"]["queued"], 2);
@@ -823,7 +826,9 @@ async fn the_console_page_is_public_with_a_strict_csp_while_the_api_keeps_its_to
     // A cross-site page cannot read it either (the guards apply to everything).
     let (status, _, _) = raw(
         &f.app,
-        request("GET", "/")
+        Request::builder()
+            .method("GET")
+            .uri("/")
             .header(header::HOST, "evil.example")
             .body(empty())
             .expect("req"),

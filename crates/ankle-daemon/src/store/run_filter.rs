@@ -379,7 +379,10 @@ mod tests {
             }
             let first = &page.runs[2].event_summary;
             assert_eq!(first.latest.len(), SUMMARY_LATEST_EVENTS as usize);
-            assert_eq!(first.latest.last().map(|e| e.text.as_str()), Some("event 11"));
+            assert_eq!(
+                first.latest.last().map(|e| e.text.as_str()),
+                Some("event 11")
+            );
             // Paged in the database: page 2 of 1 per page is the second newest.
             let page = store
                 .list_runs_filtered(&RunFilter::default(), 2, 1)

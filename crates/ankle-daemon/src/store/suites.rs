@@ -200,7 +200,10 @@ impl Store {
         .bind(clamp_i64(offset))
         .fetch_all(&mut *conn)
         .await?;
-        let mut suites = rows.iter().map(suite_of_row).collect::<Result<Vec<_>, _>>()?;
+        let mut suites = rows
+            .iter()
+            .map(suite_of_row)
+            .collect::<Result<Vec<_>, _>>()?;
         if !suites.is_empty() {
             let marks: Vec<String> = (1..=suites.len()).map(|i| format!("${i}")).collect();
             let sql = format!(
@@ -379,7 +382,12 @@ mod tests {
             for (i, name) in ["a", "b", "c"].into_iter().enumerate() {
                 let entries: Vec<NewEntry<'_>> =
                     ["e1", "e2", "e3"][..=i].iter().map(|n| entry(*n)).collect();
-                ids.push(store.create_suite(name, OnInterrupt::Report, &entries).await?.0);
+                ids.push(
+                    store
+                        .create_suite(name, OnInterrupt::Report, &entries)
+                        .await?
+                        .0,
+                );
             }
             let first = store.list_suites(1, 2).await?;
             assert_eq!(first.total, 3, "{}", db.backend.name());
@@ -389,13 +397,25 @@ mod tests {
                 .map(|s| (s.id, s.name.as_str(), s.entries.len()))
                 .collect();
             assert_eq!(got, vec![(ids[2], "c", 3), (ids[1], "b", 2)]);
-            let names: Vec<&str> = first.suites[0].entries.iter().map(|e| e.name.as_str()).collect();
+            let names: Vec<&str> = first.suites[0]
+                .entries
+                .iter()
+                .map(|e| e.name.as_str())
+                .collect();
             assert_eq!(names, ["e1", "e2", "e3"], "entries in their order");
-            assert!(first.suites[0].entries.iter().all(|e| e.state == Some(RunState::Queued)));
+            assert!(
+                first.suites[0]
+                    .entries
+                    .iter()
+                    .all(|e| e.state == Some(RunState::Queued))
+            );
             assert!(!first.suites[0].created_at.is_empty());
             let second = store.list_suites(2, 2).await?;
             assert_eq!((second.total, second.suites.len()), (3, 1));
-            assert_eq!((second.suites[0].id, second.suites[0].entries.len()), (ids[0], 1));
+            assert_eq!(
+                (second.suites[0].id, second.suites[0].entries.len()),
+                (ids[0], 1)
+            );
             let beyond = store.list_suites(3, 2).await?;
             assert!(beyond.suites.is_empty());
             // The one-suite view agrees with the list.
