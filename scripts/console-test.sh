@@ -8,6 +8,10 @@
 # has built them). Writes docs/console-lab.png and docs/console-run.png.
 #   scripts/console-test.sh            the tests (80–115 s on 2 busy cores, most of it the viewer's wasm)
 #   scripts/console-test.sh --figures  the figures of the console (page ready, e-stop, 10 000 runs)
+#   scripts/console-test.sh --live-viewer  also the viewer on the LIVE run with --protect-reads
+#                                      (opt-in: on a busy 2-core machine the live viewer's software
+#                                      rendering starves the page and the test times out)
+#   scripts/console-test.sh --token-only   only the --token --protect-reads tests
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
