@@ -162,7 +162,7 @@ impl Store {
             for row in q.fetch_all(&mut *conn).await? {
                 stored.push(StoredRun::from_row(&row)?);
             }
-            stored.sort_by(|a, b| b.id.cmp(&a.id));
+            stored.sort_by_key(|s| std::cmp::Reverse(s.id));
         }
         lap(&mut timings.rows);
 
