@@ -637,74 +637,18 @@ fn builder(setup: &RunSetup) -> RecordingStreamBuilder {
     b
 }
 
-/// Samples the file thread gathers into one batch (one chunk per entity)
-/// before logging them: rerun stores each `send_columns` call as a chunk
-/// with its own schema and index, so a 50 ms batch of a 1 kHz run (what
-/// the daemon hands over in realtime) costs more in chunk overhead than in
-/// data. The events and link reports that arrive meanwhile are logged right
-/// after the gathered samples (each at its own time on the timelines). The
-/// live stream keeps the small batches (the viewer sees samples at once).
-pub const FILE_BATCH_SAMPLES: usize = 8192;
-
-/// Gathers sample batches for the file (see [`FILE_BATCH_SAMPLES`]).
-#[derive(Default)]
-struct FileBatch {
-    samples: SampleBatch,
-    deferred: Vec<Work>,
-}
-
-impl FileBatch {
-    fn add(&mut self, work: Work) {
-        match work {
-            Work::Samples(batch) => {
-                let offset = self.samples.samples.len();
-                self.samples.samples.extend_from_slice(&batch.samples);
-                self.samples
-                    .frames
-                    .extend(batch.frames.iter().map(|i| i + offset));
-            }
-            other => self.deferred.push(other),
-        }
-    }
-
-    fn full(&self) -> bool {
-        self.samples.samples.len() >= FILE_BATCH_SAMPLES
-    }
-
-    /// Log everything gathered: the samples, then what came meanwhile.
-    fn log(&mut self, rec: &RecordingStream, layout: &Layout) -> Vec<RecorderError> {
-        let mut errors = Vec::new();
-        let samples = std::mem::take(&mut self.samples);
-        let gathered = Work::Samples(Arc::new(samples));
-        for work in std::iter::once(gathered).chain(std::mem::take(&mut self.deferred)) {
-            if let Err(e) = apply(rec, layout, &work) {
-                errors.push(e);
-            }
-        }
-        errors
-    }
-}
-
 fn file_worker(
     rec: RecordingStream,
     layout: Layout,
     rx: Receiver<Work>,
 ) -> Result<(), RecorderError> {
     let mut first_error = logging::log_static_setup(&rec, &layout).err();
-    let mut gathered = FileBatch::default();
-    let log = |gathered: &mut FileBatch, first_error: &mut Option<RecorderError>| {
-        for e in gathered.log(&rec, &layout) {
+    for work in rx {
+        if let Err(e) = apply(&rec, &layout, &work) {
             tracing::warn!("rerun recording: {e}");
             first_error.get_or_insert(e);
         }
-    };
-    for work in rx {
-        gathered.add(work);
-        if gathered.full() {
-            log(&mut gathered, &mut first_error);
-        }
     }
-    log(&mut gathered, &mut first_error);
     let flushed = rec.flush_blocking();
     // Dropping the last handle closes the file sink, which writes the footer.
     drop(rec);
