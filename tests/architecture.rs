@@ -252,7 +252,14 @@ fn the_map_names_every_crate_and_top_level_folder() {
     // What git does not keep: build output, the test tools' virtualenvs
     // (`.venv/`, `.venv-records/`), a local run's records.
     let ignored = |d: &str| {
-        [".git", "target", ".schemathesis", "ankle-data", "node_modules"].contains(&d)
+        [
+            ".git",
+            "target",
+            ".schemathesis",
+            "ankle-data",
+            "node_modules",
+        ]
+        .contains(&d)
             || d.starts_with(".venv")
     };
     let mut dirs: Vec<String> = std::fs::read_dir(root)

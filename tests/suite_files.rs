@@ -19,11 +19,7 @@ use ankle_profile::{BenchProfile, GainSet, TrajectorySpec};
 fn suite(name: &str) -> (SuiteRequest, Vec<RunRequest>) {
     let path = profiles_dir().join("suites").join(format!("{name}.toml"));
     let suite = suite_file::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let requests = suite
-        .runs
-        .iter()
-        .map(|r| r.request.clone())
-        .collect();
+    let requests = suite.runs.iter().map(|r| r.request.clone()).collect();
     (suite, requests)
 }
 

@@ -189,7 +189,8 @@ mod tests {
 
     #[test]
     fn a_refusal_reads_field_and_message() {
-        let body = r#"{"error":"validation_failed","field":"load_kg","message":"must be within [0, 10]"}"#;
+        let body =
+            r#"{"error":"validation_failed","field":"load_kg","message":"must be within [0, 10]"}"#;
         assert_eq!(refusal(body), "load_kg: must be within [0, 10]");
         assert_eq!(refusal("<html>"), "<html>");
     }

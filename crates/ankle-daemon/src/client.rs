@@ -94,7 +94,11 @@ pub async fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         }
         Err(e) => return Err(e.into()),
     };
-    println!("run {} queued: {}", run.id, api.url(&format!("/runs/{}", run.id)));
+    println!(
+        "run {} queued: {}",
+        run.id,
+        api.url(&format!("/runs/{}", run.id))
+    );
     if !args.wait {
         return Ok(ExitCode::SUCCESS);
     }

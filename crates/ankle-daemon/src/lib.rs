@@ -30,8 +30,8 @@
 //!   `POST /api/v1/suites` body; [`suite_client`]: `ankle-daemon suite FILE`.
 
 pub mod api;
-pub mod cli;
 pub mod api_client;
+pub mod cli;
 pub mod client;
 pub mod clock;
 pub mod console;
@@ -51,4 +51,5 @@ pub mod suite_client;
 pub mod suite_file;
 pub mod tracing_http;
 pub mod twin;
+pub mod twin_record;
 pub mod viewer;

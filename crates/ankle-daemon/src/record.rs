@@ -539,7 +539,7 @@ pub struct Run {
     /// The run held against its model (docs/model.md §5): in `GET
     /// /runs/{id}` once the run ended with samples.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub twin: Option<crate::twin::model::TwinView>,
+    pub twin: Option<crate::twin_record::TwinView>,
     /// Its files retention removed (`--keep-days`, `--keep-gb`): which,
     /// when, by which rule. Empty while every file is kept.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 
 use crate::api::suites::{SuiteCreated, SuiteVerdict, SuiteView};
-use crate::cli::SuiteArgs;
 use crate::api_client::ApiClient;
+use crate::cli::SuiteArgs;
 use crate::record::{RunState, Verdict};
 use crate::suite_file;
 

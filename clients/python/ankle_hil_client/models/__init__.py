@@ -77,9 +77,11 @@ from .suite_counts import SuiteCounts
 from .suite_created import SuiteCreated
 from .suite_entry_request import SuiteEntryRequest
 from .suite_entry_view import SuiteEntryView
+from .suite_page import SuitePage
 from .suite_request import SuiteRequest
 from .suite_run_ref import SuiteRunRef
 from .suite_state import SuiteState
+from .suite_summary import SuiteSummary
 from .suite_verdict import SuiteVerdict
 from .suite_view import SuiteView
 from .trajectory_request_type_0 import TrajectoryRequestType0
@@ -174,9 +176,11 @@ __all__ = (
     "SuiteCreated",
     "SuiteEntryRequest",
     "SuiteEntryView",
+    "SuitePage",
     "SuiteRequest",
     "SuiteRunRef",
     "SuiteState",
+    "SuiteSummary",
     "SuiteVerdict",
     "SuiteView",
     "TrajectoryRequestType0",

@@ -17,12 +17,13 @@ T = TypeVar("T", bound="SuiteRequest")
 
 @_attrs_define
 class SuiteRequest:
-    """`POST /suites` body.
+    """`POST /suites` body (what `ankle-daemon suite FILE` sends, from
+    `suite_file`).
 
-    Attributes:
-        name (str): Suite name. Example: paper.
-        runs (list[SuiteEntryRequest]): The runs, in order (1 to 1000).
-        on_interrupt (OnInterrupt | Unset): What a suite does with a run that ends `interrupted`.
+        Attributes:
+            name (str): Suite name. Example: paper.
+            runs (list[SuiteEntryRequest]): The runs, in order (1 to 1000).
+            on_interrupt (OnInterrupt | Unset): What a suite does with a run that ends `interrupted`.
     """
 
     name: str

@@ -273,6 +273,10 @@ pub const EVENTS_PAGE: QueryParam = page("/runs/{id}/events");
 /// `GET /runs/{id}/events?per_page`.
 pub const EVENTS_PER_PAGE: QueryParam =
     per_page("/runs/{id}/events", 100, crate::record::MAX_EVENTS_PER_PAGE);
+/// `GET /suites?page`.
+pub const SUITES_PAGE: QueryParam = page("/suites");
+/// `GET /suites?per_page`.
+pub const SUITES_PER_PAGE: QueryParam = per_page("/suites", 20, 100);
 /// `GET /events?decimate`: every N-th sample.
 pub const SSE_DECIMATE: QueryParam = QueryParam {
     path: "/events",
@@ -302,6 +306,8 @@ pub const QUERY_PARAMS: &[QueryParam] = &[
     RUNS_PROFILE,
     EVENTS_PAGE,
     EVENTS_PER_PAGE,
+    SUITES_PAGE,
+    SUITES_PER_PAGE,
     SSE_DECIMATE,
     SSE_MAX_EVENTS,
 ];
@@ -323,16 +329,20 @@ pub fn document_query(doc: &mut Value) -> Vec<usize> {
                 let Some(Value::Array(params)) = item.pointer_mut("/get/parameters") else {
                     continue;
                 };
-                for p in params.iter_mut().filter(|p| p["name"] == q.name && p["in"] == "query") {
+                for p in params
+                    .iter_mut()
+                    .filter(|p| p["name"] == q.name && p["in"] == "query")
+                {
                     let mut keywords = q.bound.keywords();
                     if let (Some(d), Some(k)) = (q.default, keywords.as_object_mut())
                         && d != u64::MAX
                     {
                         k.insert("default".into(), json!(d));
                     }
-                    if let (Some(schema), Some(k)) =
-                        (p.get_mut("schema").and_then(Value::as_object_mut), keywords.as_object())
-                    {
+                    if let (Some(schema), Some(k)) = (
+                        p.get_mut("schema").and_then(Value::as_object_mut),
+                        keywords.as_object(),
+                    ) {
                         schema.extend(k.iter().map(|(k, v)| (k.clone(), v.clone())));
                         reached += 1;
                     }
@@ -414,7 +424,12 @@ mod tests {
         let (_, openapi) = super::super::api_parts();
         let mut doc = serde_json::to_value(&openapi).expect("document");
         for (q, reached) in QUERY_PARAMS.iter().zip(document_query(&mut doc)) {
-            assert!(reached > 0, "GET {}?{} is not in the document", q.path, q.name);
+            assert!(
+                reached > 0,
+                "GET {}?{} is not in the document",
+                q.path,
+                q.name
+            );
         }
         let per_page = doc["paths"]
             .as_object()

@@ -121,7 +121,10 @@ impl ApiQuery {
     /// the same the OpenAPI document states).
     pub fn bounded(&self, p: &super::bounds::QueryParam) -> Result<u64, ApiError> {
         let super::bounds::Bound::Integer { min, max } = p.bound else {
-            return Err(ApiError::Internal(format!("{} is not an integer parameter", p.name)));
+            return Err(ApiError::Internal(format!(
+                "{} is not an integer parameter",
+                p.name
+            )));
         };
         self.u64(p.name, p.default.unwrap_or(min), min..=max)
     }

@@ -12,9 +12,7 @@ use super::bounds;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, ApiQuery, RunId};
 pub use super::model::{BenchStatus, Health};
-use crate::record::{
-    Run, RunEventPage, RunPage, RunRequest, RunState, Verdict,
-};
+use crate::record::{Run, RunEventPage, RunPage, RunRequest, RunState, Verdict};
 use crate::runs::plan::{ProfileSummary, build_plan};
 use crate::store::NewRun;
 

@@ -19,8 +19,6 @@ use crate::runs::plan::build_plan;
 use crate::store::suites::{NewEntry, OnInterrupt, StoredSuite};
 
 /// Most suites per page of `GET /suites`.
-pub const MAX_SUITES_PER_PAGE: u64 = 100;
-
 pub use super::bounds::MAX_SUITE_RUNS;
 
 /// `POST /suites` body (what `ankle-daemon suite FILE` sends, from
@@ -370,16 +368,16 @@ pub async fn get_suite(
 /// state, verdict and counts.
 #[utoipa::path(get, path = "/suites", tag = "lab",
     params(
-        ("page" = Option<u64>, Query, minimum = 1, maximum = 1000000000, description = "Page number from 1 (default 1)"),
-        ("per_page" = Option<u64>, Query, minimum = 1, maximum = 100, description = "Suites per page, 1..=100 (default 20)"),
+        ("page" = Option<u64>, Query, description = "Page number from 1"),
+        ("per_page" = Option<u64>, Query, description = "Suites per page"),
     ),
     responses((status = 200, body = SuitePage), (status = 400, body = ErrorBody, description = "A bad page or per_page")))]
 pub async fn list_suites(
     State(s): State<AppState>,
     q: ApiQuery,
 ) -> Result<Json<SuitePage>, ApiError> {
-    let page = q.u64("page", 1, 1..=super::handlers::MAX_PAGE)?;
-    let per_page = q.u64("per_page", 20, 1..=MAX_SUITES_PER_PAGE)?;
+    let page = q.bounded(&super::bounds::SUITES_PAGE)?;
+    let per_page = q.bounded(&super::bounds::SUITES_PER_PAGE)?;
     let stored = s.store.list_suites(page, per_page).await?;
     Ok(Json(SuitePage {
         suites: stored.suites.into_iter().map(suite_summary).collect(),

@@ -15,7 +15,7 @@ use super::handlers::{load_run, serve_file};
 use crate::record::RunState;
 use crate::store::lab::BenchRow;
 use crate::twin::calibration::{Job, MAX_RUNS, check_param, list_params};
-use crate::twin::model::{CalibrationRequest, CalibrationView};
+use crate::twin_record::{CalibrationRequest, CalibrationView};
 
 const CSV: &str = "text/csv; charset=utf-8";
 
@@ -40,7 +40,7 @@ pub async fn get_twin_csv(
         .store
         .get_twin(run.id)
         .await?
-        .is_some_and(|t| t.state == crate::twin::model::TwinState::Done);
+        .is_some_and(|t| t.state == crate::twin_record::TwinState::Done);
     if !done || !path.exists() {
         return Err(ApiError::NotFound(format!(
             "run {} has no twin (yet)",

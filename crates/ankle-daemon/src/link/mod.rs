@@ -41,8 +41,8 @@
 
 mod client;
 mod health;
-mod session_error;
 pub mod priority;
+mod session_error;
 #[cfg(test)]
 mod tests;
 mod tracked;

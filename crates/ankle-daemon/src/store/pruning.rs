@@ -14,7 +14,7 @@ use sqlx::Row;
 use utoipa::ToSchema;
 
 use super::{Store, StoreError, now_rfc3339};
-use crate::runs::model::RunState;
+use crate::record::RunState;
 
 /// A file retention removed.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, ToSchema)]

@@ -8,7 +8,7 @@ use ankle_analysis::TwinComparison;
 use sqlx::{Any, Row, Transaction};
 
 use super::{Store, StoreError, now_rfc3339};
-use crate::twin::model::{
+use crate::twin_record::{
     CalibrationRequest, CalibrationState, CalibrationView, TwinState, TwinView,
 };
 

@@ -13,7 +13,7 @@ use tokio::io::{AsyncBufReadExt, BufReader};
 use tokio::process::Command;
 
 use super::TwinConfig;
-use super::model::CalibrationRequest;
+use crate::twin_record::CalibrationRequest;
 
 /// Longest a calibration may take before it is given up.
 pub const CALIBRATION_TIMEOUT: Duration = Duration::from_secs(1800);

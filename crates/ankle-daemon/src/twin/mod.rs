@@ -9,7 +9,6 @@
 //! binary (`ankle-emulator calibrate`, [`calibration`]).
 
 pub mod calibration;
-pub mod model;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -23,7 +22,7 @@ use crate::observer::{ObservedSample, ObserverFactory, RunEnd, RunObserver, RunS
 use crate::record::{Measurement, Run, RunRequest, TrajectoryRequest, Verdict};
 use crate::runs::plan::ProfileCatalog;
 use crate::store::{Store, StoreError};
-use model::{TwinState, TwinView};
+use crate::twin_record::{TwinState, TwinView};
 
 /// Longest a twin replay may take before it is given up, s.
 pub const TWIN_TIMEOUT: Duration = Duration::from_secs(120);

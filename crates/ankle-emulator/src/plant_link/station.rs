@@ -81,8 +81,16 @@ impl Station {
 
     /// `Sense`: what the MCU's inputs read now (consumes one force-noise draw).
     pub fn sense(&mut self) -> SensorReadings {
-        let encoder_counts = self.phys.sensors.encoder.counts(self.phys.plant.angle_rad());
-        let force_n = self.phys.sensors.force.read_n(self.phys.plant.net_tendon_force_n()) as f32;
+        let encoder_counts = self
+            .phys
+            .sensors
+            .encoder
+            .counts(self.phys.plant.angle_rad());
+        let force_n = self
+            .phys
+            .sensors
+            .force
+            .read_n(self.phys.plant.net_tendon_force_n()) as f32;
         SensorReadings {
             bench_time_us: self.bench_time_us,
             encoder_counts,
@@ -97,7 +105,9 @@ impl Station {
         let engaged = ankle_firmware::board::first_n_mask(a.recruited_a)
             | (ankle_firmware::board::first_n_mask(a.recruited_b) << 4);
         let inputs = ValveInputs::new(a.valve_mask, engaged);
-        self.phys.plant.advance(f64::from(a.period_us) * 1e-6, &inputs);
+        self.phys
+            .plant
+            .advance(f64::from(a.period_us) * 1e-6, &inputs);
         self.bench_time_us += u64::from(a.period_us);
         if self.run.is_some() {
             match a.kind {

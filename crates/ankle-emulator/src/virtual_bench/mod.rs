@@ -250,7 +250,9 @@ impl VirtualBench {
         let (n_a, n_b) = board.recruited;
         let sample = output.sample;
         let inputs = ValveInputs::new(mask_a | (mask_b << 4), first_n(n_a) | (first_n(n_b) << 4));
-        self.phys.plant.advance(f64::from(period_us) * 1e-6, &inputs);
+        self.phys
+            .plant
+            .advance(f64::from(period_us) * 1e-6, &inputs);
         self.bench_time_us += u64::from(period_us);
         self.last_sample = Some(sample);
         sample
@@ -317,7 +319,9 @@ impl VirtualBench {
                 disturbance_nm,
             } => self.phys.set_plant(
                 self.pinned.load_kg.unwrap_or(f64::from(load_kg)),
-                self.pinned.disturbance_nm.unwrap_or(f64::from(disturbance_nm)),
+                self.pinned
+                    .disturbance_nm
+                    .unwrap_or(f64::from(disturbance_nm)),
             ),
             // Answered by `handle` through `reset_plant`.
             EmulatorCommand::ResetPlant { .. } => Ok(()),

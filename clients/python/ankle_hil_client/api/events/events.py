@@ -12,7 +12,7 @@ from ...types import UNSET, Response, Unset
 
 def _get_kwargs(
     *,
-    decimate: int | Unset = UNSET,
+    decimate: int | Unset = 10,
     samples: bool | Unset = UNSET,
     max_events: int | Unset = UNSET,
 ) -> dict[str, Any]:
@@ -94,7 +94,7 @@ def _build_response(
 def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
-    decimate: int | Unset = UNSET,
+    decimate: int | Unset = 10,
     samples: bool | Unset = UNSET,
     max_events: int | Unset = UNSET,
 ) -> Response[ErrorBody | EventsResponse200]:
@@ -105,7 +105,7 @@ def sync_detailed(
     With `max_events` the stream ends after that many events.
 
     Args:
-        decimate (int | Unset):
+        decimate (int | Unset):  Default: 10.
         samples (bool | Unset):
         max_events (int | Unset):
 
@@ -133,7 +133,7 @@ def sync_detailed(
 def sync(
     *,
     client: AuthenticatedClient | Client,
-    decimate: int | Unset = UNSET,
+    decimate: int | Unset = 10,
     samples: bool | Unset = UNSET,
     max_events: int | Unset = UNSET,
 ) -> ErrorBody | EventsResponse200 | None:
@@ -144,7 +144,7 @@ def sync(
     With `max_events` the stream ends after that many events.
 
     Args:
-        decimate (int | Unset):
+        decimate (int | Unset):  Default: 10.
         samples (bool | Unset):
         max_events (int | Unset):
 
@@ -167,7 +167,7 @@ def sync(
 async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
-    decimate: int | Unset = UNSET,
+    decimate: int | Unset = 10,
     samples: bool | Unset = UNSET,
     max_events: int | Unset = UNSET,
 ) -> Response[ErrorBody | EventsResponse200]:
@@ -178,7 +178,7 @@ async def asyncio_detailed(
     With `max_events` the stream ends after that many events.
 
     Args:
-        decimate (int | Unset):
+        decimate (int | Unset):  Default: 10.
         samples (bool | Unset):
         max_events (int | Unset):
 
@@ -204,7 +204,7 @@ async def asyncio_detailed(
 async def asyncio(
     *,
     client: AuthenticatedClient | Client,
-    decimate: int | Unset = UNSET,
+    decimate: int | Unset = 10,
     samples: bool | Unset = UNSET,
     max_events: int | Unset = UNSET,
 ) -> ErrorBody | EventsResponse200 | None:
@@ -215,7 +215,7 @@ async def asyncio(
     With `max_events` the stream ends after that many events.
 
     Args:
-        decimate (int | Unset):
+        decimate (int | Unset):  Default: 10.
         samples (bool | Unset):
         max_events (int | Unset):
 

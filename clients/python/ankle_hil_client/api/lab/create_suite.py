@@ -124,7 +124,8 @@ def sync_detailed(
     together, fanned out over the free benches serving their profiles.
 
     Args:
-        body (SuiteRequest): `POST /suites` body.
+        body (SuiteRequest): `POST /suites` body (what `ankle-daemon suite FILE` sends, from
+            `suite_file`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -154,7 +155,8 @@ def sync(
     together, fanned out over the free benches serving their profiles.
 
     Args:
-        body (SuiteRequest): `POST /suites` body.
+        body (SuiteRequest): `POST /suites` body (what `ankle-daemon suite FILE` sends, from
+            `suite_file`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -179,7 +181,8 @@ async def asyncio_detailed(
     together, fanned out over the free benches serving their profiles.
 
     Args:
-        body (SuiteRequest): `POST /suites` body.
+        body (SuiteRequest): `POST /suites` body (what `ankle-daemon suite FILE` sends, from
+            `suite_file`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -207,7 +210,8 @@ async def asyncio(
     together, fanned out over the free benches serving their profiles.
 
     Args:
-        body (SuiteRequest): `POST /suites` body.
+        body (SuiteRequest): `POST /suites` body (what `ankle-daemon suite FILE` sends, from
+            `suite_file`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

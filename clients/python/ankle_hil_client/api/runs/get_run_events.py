@@ -14,8 +14,8 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     id: int,
     *,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 100,
 ) -> dict[str, Any]:
 
     params: dict[str, Any] = {}
@@ -101,8 +101,8 @@ def sync_detailed(
     id: int,
     *,
     client: AuthenticatedClient | Client,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 100,
 ) -> Response[ErrorBody | RunEventPage]:
     """A page of the run's event log (state changes, faults, logs, operator
     actions), oldest first. The log is bounded per run (at most 1000 events,
@@ -110,8 +110,8 @@ def sync_detailed(
 
     Args:
         id (int):
-        page (int | Unset):
-        per_page (int | Unset):
+        page (int | Unset):  Default: 1.
+        per_page (int | Unset):  Default: 100.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -138,8 +138,8 @@ def sync(
     id: int,
     *,
     client: AuthenticatedClient | Client,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 100,
 ) -> ErrorBody | RunEventPage | None:
     """A page of the run's event log (state changes, faults, logs, operator
     actions), oldest first. The log is bounded per run (at most 1000 events,
@@ -147,8 +147,8 @@ def sync(
 
     Args:
         id (int):
-        page (int | Unset):
-        per_page (int | Unset):
+        page (int | Unset):  Default: 1.
+        per_page (int | Unset):  Default: 100.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -170,8 +170,8 @@ async def asyncio_detailed(
     id: int,
     *,
     client: AuthenticatedClient | Client,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 100,
 ) -> Response[ErrorBody | RunEventPage]:
     """A page of the run's event log (state changes, faults, logs, operator
     actions), oldest first. The log is bounded per run (at most 1000 events,
@@ -179,8 +179,8 @@ async def asyncio_detailed(
 
     Args:
         id (int):
-        page (int | Unset):
-        per_page (int | Unset):
+        page (int | Unset):  Default: 1.
+        per_page (int | Unset):  Default: 100.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -205,8 +205,8 @@ async def asyncio(
     id: int,
     *,
     client: AuthenticatedClient | Client,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 100,
 ) -> ErrorBody | RunEventPage | None:
     """A page of the run's event log (state changes, faults, logs, operator
     actions), oldest first. The log is bounded per run (at most 1000 events,
@@ -214,8 +214,8 @@ async def asyncio(
 
     Args:
         id (int):
-        page (int | Unset):
-        per_page (int | Unset):
+        page (int | Unset):  Default: 1.
+        per_page (int | Unset):  Default: 100.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

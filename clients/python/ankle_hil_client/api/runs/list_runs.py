@@ -14,8 +14,8 @@ from ...types import UNSET, Response, Unset
 
 def _get_kwargs(
     *,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 20,
     bench: str | Unset = UNSET,
     profile: str | Unset = UNSET,
     state: RunState | Unset = UNSET,
@@ -113,8 +113,8 @@ def _build_response(
 def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 20,
     bench: str | Unset = UNSET,
     profile: str | Unset = UNSET,
     state: RunState | Unset = UNSET,
@@ -124,8 +124,8 @@ def sync_detailed(
     profile, state or verdict (`total` counts the runs selected).
 
     Args:
-        page (int | Unset):
-        per_page (int | Unset):
+        page (int | Unset):  Default: 1.
+        per_page (int | Unset):  Default: 20.
         bench (str | Unset):
         profile (str | Unset):
         state (RunState | Unset): Life cycle of a run.
@@ -158,8 +158,8 @@ def sync_detailed(
 def sync(
     *,
     client: AuthenticatedClient | Client,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 20,
     bench: str | Unset = UNSET,
     profile: str | Unset = UNSET,
     state: RunState | Unset = UNSET,
@@ -169,8 +169,8 @@ def sync(
     profile, state or verdict (`total` counts the runs selected).
 
     Args:
-        page (int | Unset):
-        per_page (int | Unset):
+        page (int | Unset):  Default: 1.
+        per_page (int | Unset):  Default: 20.
         bench (str | Unset):
         profile (str | Unset):
         state (RunState | Unset): Life cycle of a run.
@@ -198,8 +198,8 @@ def sync(
 async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 20,
     bench: str | Unset = UNSET,
     profile: str | Unset = UNSET,
     state: RunState | Unset = UNSET,
@@ -209,8 +209,8 @@ async def asyncio_detailed(
     profile, state or verdict (`total` counts the runs selected).
 
     Args:
-        page (int | Unset):
-        per_page (int | Unset):
+        page (int | Unset):  Default: 1.
+        per_page (int | Unset):  Default: 20.
         bench (str | Unset):
         profile (str | Unset):
         state (RunState | Unset): Life cycle of a run.
@@ -241,8 +241,8 @@ async def asyncio_detailed(
 async def asyncio(
     *,
     client: AuthenticatedClient | Client,
-    page: int | Unset = UNSET,
-    per_page: int | Unset = UNSET,
+    page: int | Unset = 1,
+    per_page: int | Unset = 20,
     bench: str | Unset = UNSET,
     profile: str | Unset = UNSET,
     state: RunState | Unset = UNSET,
@@ -252,8 +252,8 @@ async def asyncio(
     profile, state or verdict (`total` counts the runs selected).
 
     Args:
-        page (int | Unset):
-        per_page (int | Unset):
+        page (int | Unset):  Default: 1.
+        per_page (int | Unset):  Default: 20.
         bench (str | Unset):
         profile (str | Unset):
         state (RunState | Unset): Life cycle of a run.

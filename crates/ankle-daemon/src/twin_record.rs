@@ -1,5 +1,7 @@
 //! The twin as the HTTP API and the records see it: a run's comparison
-//! with its model, and a bench's calibrations.
+//! with its model, and a bench's calibrations. Beside `record.rs`, not in
+//! `twin/`: the store and the API use these types, and `twin/` uses the
+//! store, so they import nothing of ours.
 
 use ankle_analysis::TwinComparison;
 use serde::{Deserialize, Serialize};
