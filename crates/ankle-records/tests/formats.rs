@@ -32,10 +32,10 @@ fn row(i: u32) -> SampleRow {
         flags: 3,
     };
     let mut r = SampleRow::from_telemetry(&t);
-    if i % 3 == 0 {
+    if i.is_multiple_of(3) {
         r.host_rx_us = Some(17 + 1_000 * u64::from(i));
     }
-    if i % 2 == 0 {
+    if i.is_multiple_of(2) {
         r.tendon_force_a_n = Some(f64::from(i) * 0.5);
     }
     r
