@@ -35,6 +35,10 @@ fn downloads_stream_from_disk_with_range_and_constant_memory() {
     let id = daemon.submit(&sine_run("multi-pma-4", 10.0, 1.0, 0.5));
     let run = daemon.wait_finished(id, Duration::from_secs(60));
     assert_eq!(run["state"], "completed", "{run}");
+    // The twin check rewrites the recording when it ends (the twin's
+    // entities added): the big file below goes in after it.
+    let twin = daemon.wait_twin(id, Duration::from_secs(120));
+    assert_eq!(twin["state"], "done", "{twin}");
     // A 256 MB recording (sparse: the page cache serves it quickly).
     let rrd = dir.path().join("runs").join(format!("{id}.rrd"));
     let size: u64 = 256 * 1024 * 1024;
