@@ -213,7 +213,7 @@ pub async fn get_samples(
         }
         return Ok(([(header::CONTENT_TYPE, CSV)], "").into_response());
     }
-    serve_file(path, request, CSV).await
+    serve_kept_file(path, request, CSV, format!("run {} samples", run.id)).await
 }
 
 /// The run's rerun recording (`.rrd`), streamed from disk with HTTP `Range`
@@ -254,7 +254,31 @@ pub async fn get_recording(
             run.id
         )));
     }
-    serve_file(path, request, "application/octet-stream").await
+    let what = format!("run {} recording.rrd", run.id);
+    serve_kept_file(path, request, "application/octet-stream", what).await
+}
+
+/// A file the daemon keeps: a zstd stream is sent decompressed (a `Range`
+/// is not served: the whole text comes, 200), a plain file (older records)
+/// by [`serve_file`].
+async fn serve_kept_file(
+    path: std::path::PathBuf,
+    request: Request,
+    content_type: &'static str,
+    what: String,
+) -> Result<Response, ApiError> {
+    let probe = path.clone();
+    let compressed = tokio::task::spawn_blocking(move || {
+        ankle_analysis::samples_file::is_zstd(&probe)
+    })
+    .await
+    .map_err(|e| ApiError::Internal(format!("{what}: {e}")))?
+    .map_err(|e| ApiError::Internal(format!("{what}: {e}")))?;
+    if !compressed {
+        return serve_file(path, request, content_type).await;
+    }
+    let body = crate::records::decompressed_body(what, path);
+    Ok(([(header::CONTENT_TYPE, content_type)], body).into_response())
 }
 
 const CSV: &str = "text/csv; charset=utf-8";
