@@ -11,7 +11,7 @@
 //! stop at.
 
 use std::fs::File;
-use std::io::{self, BufRead, BufReader, Read};
+use std::io::{self, BufRead, BufReader, Read, Write};
 use std::path::Path;
 
 /// The first four bytes of a zstd frame.
@@ -49,6 +49,54 @@ pub fn open(path: &Path) -> io::Result<Box<dyn BufRead + Send>> {
     }
 }
 
+/// A file written plain, or as a zstd stream when its name ends in `.zst`
+/// (call [`FileWriter::finish`] to end the stream).
+#[derive(Debug)]
+pub enum FileWriter {
+    /// Plain text.
+    Plain(io::BufWriter<File>),
+    /// A zstd stream at [`ZSTD_LEVEL`].
+    Zstd(zstd::stream::write::Encoder<'static, File>),
+}
+
+impl FileWriter {
+    /// Create (truncate) `path`: a zstd stream when it ends in `.zst`.
+    pub fn create(path: &Path) -> io::Result<Self> {
+        let file = File::create(path)?;
+        if path.extension().is_some_and(|e| e == "zst") {
+            Ok(Self::Zstd(zstd::stream::write::Encoder::new(
+                file, ZSTD_LEVEL,
+            )?))
+        } else {
+            Ok(Self::Plain(io::BufWriter::new(file)))
+        }
+    }
+
+    /// Everything written, the stream ended, the file flushed.
+    pub fn finish(self) -> io::Result<()> {
+        match self {
+            Self::Plain(mut w) => w.flush(),
+            Self::Zstd(z) => z.finish()?.flush(),
+        }
+    }
+}
+
+impl io::Write for FileWriter {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        match self {
+            Self::Plain(w) => w.write(buf),
+            Self::Zstd(z) => z.write(buf),
+        }
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        match self {
+            Self::Plain(w) => w.flush(),
+            Self::Zstd(z) => z.flush(),
+        }
+    }
+}
+
 /// A zstd reader whose end is the end of the last complete block: an
 /// incomplete last frame (a file being written) is the end of the data,
 /// not an error. Any other error is one.
@@ -68,7 +116,6 @@ impl<R: Read> Read for UntilCut<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::Write;
 
     #[test]
     fn plain_and_compressed_files_read_the_same_and_a_cut_stream_ends_at_its_last_block() {
