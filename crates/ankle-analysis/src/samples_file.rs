@@ -51,12 +51,20 @@ pub fn open(path: &Path) -> io::Result<Box<dyn BufRead + Send>> {
 
 /// A file written plain, or as a zstd stream when its name ends in `.zst`
 /// (call [`FileWriter::finish`] to end the stream).
-#[derive(Debug)]
 pub enum FileWriter {
     /// Plain text.
     Plain(io::BufWriter<File>),
     /// A zstd stream at [`ZSTD_LEVEL`].
     Zstd(zstd::stream::write::Encoder<'static, File>),
+}
+
+impl std::fmt::Debug for FileWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Plain(_) => "FileWriter::Plain",
+            Self::Zstd(_) => "FileWriter::Zstd",
+        })
+    }
 }
 
 impl FileWriter {

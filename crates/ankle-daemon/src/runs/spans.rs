@@ -6,11 +6,11 @@
 //! * `queued`: opened and closed at the claim (a span cannot start in the
 //!   past); its `queued_ms` field is how long the run waited since it was
 //!   submitted;
-//! * `configure`: `Configure`, and on a virtual bench its plant and faults;
+//! * `configure`: `Configure`, and on a virtual bench its plant;
 //! * `upload`: the trajectory (`SetTrajectory`, or the point table's chunks
 //!   that fit the MCU's window);
 //! * `running`: from `Arm`/`Start` (on a virtual bench, the faults injected
- *   before arming) to the end of the run;
+//!   before arming) to the end of the run;
 //! * `finishing`: closing the samples, metrics, verdict, until the record is
 //!   written.
 //!

@@ -26,10 +26,18 @@ type Encoder = zstd::stream::write::Encoder<'static, File>;
 /// Writer of one run's samples file; flushes a complete zstd block at
 /// least every 100 ms so a crash loses at most the last moment of data and
 /// readers see the samples so far.
-#[derive(Debug)]
 pub struct SampleWriter {
     writer: Option<SamplesCsvWriter<Encoder>>,
     last_flush: Instant,
+}
+
+impl std::fmt::Debug for SampleWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SampleWriter")
+            .field("open", &self.writer.is_some())
+            .field("last_flush", &self.last_flush)
+            .finish()
+    }
 }
 
 fn closed() -> StoreError {
