@@ -114,7 +114,9 @@ fn main() -> Result<()> {
     let mut args = std::env::args().skip(1);
     let duration_s: f64 = args.next().map_or(Ok(600.0), |s| s.parse())?;
     let scratch = tempfile::tempdir()?;
-    let dir = args.next().map_or_else(|| scratch.path().to_owned(), PathBuf::from);
+    let dir = args
+        .next()
+        .map_or_else(|| scratch.path().to_owned(), PathBuf::from);
     std::fs::create_dir_all(&dir)?;
 
     let profile_path =
@@ -160,7 +162,13 @@ fn main() -> Result<()> {
         Ok(())
     })?;
     let (read_items, read_s) = timed(|| read_csv(&path))?;
-    figures.push(Figure { form: "csv", path, write_s, read_s, read_items });
+    figures.push(Figure {
+        form: "csv",
+        path,
+        write_s,
+        read_s,
+        read_items,
+    });
 
     // The daemon's kept samples file: its own writer.
     let path = dir.join("run.csv.zst");
@@ -173,7 +181,13 @@ fn main() -> Result<()> {
         Ok(())
     })?;
     let (read_items, read_s) = timed(|| read_csv(&path))?;
-    figures.push(Figure { form: "csv.zst (kept)", path, write_s, read_s, read_items });
+    figures.push(Figure {
+        form: "csv.zst (kept)",
+        path,
+        write_s,
+        read_s,
+        read_items,
+    });
 
     let path = dir.join("run.parquet");
     let ((), write_s) = timed(|| {
@@ -185,7 +199,13 @@ fn main() -> Result<()> {
         Ok(())
     })?;
     let (read_items, read_s) = timed(|| read_parquet(&path))?;
-    figures.push(Figure { form: "parquet", path, write_s, read_s, read_items });
+    figures.push(Figure {
+        form: "parquet",
+        path,
+        write_s,
+        read_s,
+        read_items,
+    });
 
     let path = dir.join("run.mcap");
     let ((), write_s) = timed(|| {
@@ -198,7 +218,13 @@ fn main() -> Result<()> {
         Ok(())
     })?;
     let (read_items, read_s) = timed(|| read_mcap(&path))?;
-    figures.push(Figure { form: "mcap", path, write_s, read_s, read_items });
+    figures.push(Figure {
+        form: "mcap",
+        path,
+        write_s,
+        read_s,
+        read_items,
+    });
 
     for (form, rrd_form) in [
         ("rrd (before)", RrdForm::Plain),
@@ -220,7 +246,13 @@ fn main() -> Result<()> {
             Ok(rec.finish()?.path)
         })?;
         let (read_items, read_s) = timed(|| read_rrd(&path))?;
-        figures.push(Figure { form, path, write_s, read_s, read_items });
+        figures.push(Figure {
+            form,
+            path,
+            write_s,
+            read_s,
+            read_items,
+        });
     }
 
     println!(
@@ -239,7 +271,12 @@ fn main() -> Result<()> {
             f.read_items
         );
     }
-    let bytes_of = |form: &str| figures.iter().find(|f| f.form == form).map_or(0, |f| size(&f.path));
+    let bytes_of = |form: &str| {
+        figures
+            .iter()
+            .find(|f| f.form == form)
+            .map_or(0, |f| size(&f.path))
+    };
     let before = bytes_of("csv") + bytes_of("rrd (before)");
     let kept = bytes_of("csv.zst (kept)") + bytes_of("rrd.zst (kept)");
     println!(

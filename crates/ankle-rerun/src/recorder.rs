@@ -33,8 +33,8 @@ use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::blueprint::blueprint_msgs;
-use crate::rrd_zstd::{self, ZstdRrdFile};
 use crate::log::{self as logging, Layout, LinkSample, ReceivedSample, RecordedEvent, SampleBatch};
+use crate::rrd_zstd::{self, ZstdRrdFile};
 use crate::schematic::{FrameDecimator, SchematicGeometry};
 
 /// Application id of every recording.

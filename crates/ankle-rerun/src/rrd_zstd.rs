@@ -66,8 +66,8 @@ pub(crate) fn create(
         source,
     };
     let file = File::create(path).map_err(io)?;
-    let mut stream = zstd::stream::write::Encoder::new(BufWriter::new(file), RRD_ZSTD_LEVEL)
-        .map_err(io)?;
+    let mut stream =
+        zstd::stream::write::Encoder::new(BufWriter::new(file), RRD_ZSTD_LEVEL).map_err(io)?;
     stream.window_log(RRD_ZSTD_WINDOW_LOG).map_err(io)?;
     let encoder = Encoder::new_eager(CrateVersion::LOCAL, per_chunk, stream)
         .map_err(|e| RecorderError::Encode(e.to_string()))?;
@@ -137,7 +137,10 @@ impl ZstdRrdFile {
             state.error.get_or_insert(e);
         }
         match state.error.take() {
-            Some(e) => Err(RecorderError::Encode(format!("{}: {e}", self.path.display()))),
+            Some(e) => Err(RecorderError::Encode(format!(
+                "{}: {e}",
+                self.path.display()
+            ))),
             None => Ok(()),
         }
     }

@@ -11,7 +11,9 @@ use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, ApiQuery, RunId};
 pub use super::model::{BenchStatus, Health};
-use crate::record::{MAX_EVENTS_PER_PAGE, Run, RunEventPage, RunPage, RunRequest, RunState, Verdict};
+use crate::record::{
+    MAX_EVENTS_PER_PAGE, Run, RunEventPage, RunPage, RunRequest, RunState, Verdict,
+};
 use crate::runs::plan::{ProfileSummary, build_plan};
 use crate::store::NewRun;
 
@@ -272,12 +274,11 @@ pub(super) async fn serve_kept_file(
     what: String,
 ) -> Result<Response, ApiError> {
     let probe = path.clone();
-    let compressed = tokio::task::spawn_blocking(move || {
-        ankle_analysis::samples_file::is_zstd(&probe)
-    })
-    .await
-    .map_err(|e| ApiError::Internal(format!("{what}: {e}")))?
-    .map_err(|e| ApiError::Internal(format!("{what}: {e}")))?;
+    let compressed =
+        tokio::task::spawn_blocking(move || ankle_analysis::samples_file::is_zstd(&probe))
+            .await
+            .map_err(|e| ApiError::Internal(format!("{what}: {e}")))?
+            .map_err(|e| ApiError::Internal(format!("{what}: {e}")))?;
     if !compressed {
         return serve_file(path, request, content_type).await;
     }

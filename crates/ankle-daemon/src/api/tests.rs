@@ -923,8 +923,7 @@ async fn a_file_retention_removed_answers_404_saying_when_and_by_which_rule() {
     use crate::store::pruning::FileBounds;
     let f = fixture().await;
     let store = &f.store;
-    let req: crate::record::RunRequest =
-        serde_json::from_value(sine(1.0)).expect("request");
+    let req: crate::record::RunRequest = serde_json::from_value(sine(1.0)).expect("request");
     let id = store
         .insert_run(crate::store::NewRun {
             request: &req,
@@ -985,8 +984,9 @@ async fn a_file_retention_removed_answers_404_saying_when_and_by_which_rule() {
         assert_error(&got, StatusCode::NOT_FOUND, "not_found");
         let message = got.2["message"].as_str().unwrap_or_default();
         assert!(
-            message.contains(&format!("{kind} file was removed by retention (keep-gb) at "))
-                && message.contains(&at(kind)),
+            message.contains(&format!(
+                "{kind} file was removed by retention (keep-gb) at "
+            )) && message.contains(&at(kind)),
             "{path}: {message}"
         );
     }

@@ -31,13 +31,13 @@ use super::commands::{BenchView, Command, ManagerError};
 use super::plan::{PlanOptions, ProfileCatalog, RunPlan, build_plan, run_inputs};
 use super::rules::{END_GRACE, SILENCE_CONFIRM, TELEMETRY_SILENCE, fault_words, sample_period_us};
 use super::sequence::set_up_and_start;
+use super::spans::RunSpans;
 use crate::events::{DaemonEvent, EventBus};
 use crate::link::{BenchClient, BenchError, LinkEvent, LinkState};
 use crate::observer::{ObserverFactory, RunObserver, RunStart};
 use crate::record::{RunEvent, RunEventKind, RunRequest, RunState};
 use crate::store::disk::DiskGuard;
 use crate::store::lab::Claimed;
-use super::spans::RunSpans;
 use crate::store::{RunOutcome, SampleWriter, Store, now_rfc3339};
 
 /// The slow safety re-check of the queue (wake-ups do the real work).
@@ -885,7 +885,10 @@ impl BenchActor {
         });
         self.run_event(None, RunEventKind::Run, "started on the bench");
         let (plan, mut spans) = match self.active.as_mut() {
-            Some(a) => (a.plan.clone(), std::mem::replace(&mut a.spans, RunSpans::detached())),
+            Some(a) => (
+                a.plan.clone(),
+                std::mem::replace(&mut a.spans, RunSpans::detached()),
+            ),
             None => return,
         };
         let result = set_up_and_start(&self.bench, &plan, &mut spans).await;

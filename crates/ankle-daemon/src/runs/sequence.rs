@@ -58,11 +58,17 @@ pub async fn set_up_and_start(
 ) -> Result<Started, SetupError> {
     use tracing::Instrument as _;
     spans.enter(RunPhase::Configure);
-    configure(bench, plan).instrument(spans.current().clone()).await?;
+    configure(bench, plan)
+        .instrument(spans.current().clone())
+        .await?;
     spans.enter(RunPhase::Upload);
-    let rest = upload(bench, plan).instrument(spans.current().clone()).await?;
+    let rest = upload(bench, plan)
+        .instrument(spans.current().clone())
+        .await?;
     spans.enter(RunPhase::Running);
-    arm_and_start(bench, plan, rest).instrument(spans.current().clone()).await
+    arm_and_start(bench, plan, rest)
+        .instrument(spans.current().clone())
+        .await
 }
 
 /// `Configure` (again after a `Stop` when the MCU is not disarmed); on a

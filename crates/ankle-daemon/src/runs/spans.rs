@@ -60,7 +60,9 @@ pub struct RunSpans {
 fn phase_span(parent: &Span, phase: RunPhase, run_id: i64, bench_id: &str) -> Span {
     // Span names are literals: one macro call per phase.
     match phase {
-        RunPhase::Queued => tracing::info_span!(parent: parent, "queued", run_id, bench_id, queued_ms = tracing::field::Empty),
+        RunPhase::Queued => {
+            tracing::info_span!(parent: parent, "queued", run_id, bench_id, queued_ms = tracing::field::Empty)
+        }
         RunPhase::Configure => tracing::info_span!(parent: parent, "configure", run_id, bench_id),
         RunPhase::Upload => tracing::info_span!(parent: parent, "upload", run_id, bench_id),
         RunPhase::Running => tracing::info_span!(parent: parent, "running", run_id, bench_id),
@@ -148,7 +150,11 @@ mod tests {
                 .span(id)
                 .and_then(|s| s.parent())
                 .map_or("none", |p| p.name());
-            let line = format!("open {} parent={parent}{}", attrs.metadata().name(), fields.0);
+            let line = format!(
+                "open {} parent={parent}{}",
+                attrs.metadata().name(),
+                fields.0
+            );
             self.0.lock().unwrap().push(line);
         }
 
@@ -156,7 +162,10 @@ mod tests {
             let mut fields = Fields(String::new());
             values.record(&mut fields);
             let name = ctx.span(id).map_or("?", |s| s.name());
-            self.0.lock().unwrap().push(format!("record {name}{}", fields.0));
+            self.0
+                .lock()
+                .unwrap()
+                .push(format!("record {name}{}", fields.0));
         }
 
         fn on_close(&self, id: Id, ctx: Context<'_, S>) {

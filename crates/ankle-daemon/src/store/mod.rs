@@ -34,8 +34,8 @@ use sqlx::{AnyConnection, AnyPool, Executor, Row};
 
 pub mod disk;
 pub mod lab;
-pub mod run_filter;
 pub mod pruning;
+pub mod run_filter;
 pub mod samples;
 pub mod schema;
 pub mod suites;
@@ -672,7 +672,8 @@ fn truncate_partial_row_if_mine(store: &Store, path: &Path) -> Result<(), StoreE
 pub fn metrics_from_samples_at(path: &Path) -> Result<RunMetricsView, StoreError> {
     let mut acc = MetricsAccumulator::default();
     if path.exists() {
-        let mut reader = ankle_analysis::samples_csv::reader(ankle_analysis::samples_file::open(path)?);
+        let mut reader =
+            ankle_analysis::samples_csv::reader(ankle_analysis::samples_file::open(path)?);
         for row in reader.deserialize::<ankle_analysis::SampleRow>() {
             match row {
                 Ok(row) => acc.push_row(&row),

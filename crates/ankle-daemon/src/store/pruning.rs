@@ -105,8 +105,8 @@ impl Store {
                 ("twin", self.twin_csv_path(id)),
             ]
             .into_iter()
-                .filter_map(|(kind, path)| size_of(&path).map(|b| (kind, path, b)))
-                .collect();
+            .filter_map(|(kind, path)| size_of(&path).map(|b| (kind, path, b)))
+            .collect();
             if !files.is_empty() {
                 out.push(Candidate {
                     id,
@@ -266,7 +266,10 @@ mod tests {
 
     /// The run starts and leaves its two files (1000 bytes each).
     async fn start_with_files(store: &Store, id: i64) {
-        store.set_running(id, &now_rfc3339()).await.expect("running");
+        store
+            .set_running(id, &now_rfc3339())
+            .await
+            .expect("running");
         fs::create_dir_all(store.data_dir().join("runs")).expect("runs dir");
         fs::write(store.samples_path(id), vec![b'x'; 1000]).expect("samples");
         fs::write(store.recording_path(id), vec![b'r'; 1000]).expect("recording");
@@ -345,18 +348,29 @@ mod tests {
             let view = store.get_run(done).await?.expect("run");
             assert_eq!(view.pruned.len(), 2);
             assert!(view.pruned.iter().all(|p| p.rule == "keep-gb"));
-            assert!(store.get_run(running).await?.expect("run").pruned.is_empty());
+            assert!(
+                store
+                    .get_run(running)
+                    .await?
+                    .expect("run")
+                    .pruned
+                    .is_empty()
+            );
             assert_eq!(store.pruned_files(10).await?.len(), 2);
 
             // The suite done: its runs go too; the running run still stays.
             complete(&store, members[1]).await;
             let pruned = store.prune_files(ALL_BYTES, crate::store::now_ms()).await?;
-            let runs: std::collections::BTreeSet<i64> =
-                pruned.iter().map(|p| p.run_id).collect();
+            let runs: std::collections::BTreeSet<i64> = pruned.iter().map(|p| p.run_id).collect();
             assert_eq!(runs, [members[0], members[1]].into_iter().collect());
             assert!(kept(&store, running));
             // Nothing left to prune: a second pass removes nothing.
-            assert!(store.prune_files(ALL_BYTES, crate::store::now_ms()).await?.is_empty());
+            assert!(
+                store
+                    .prune_files(ALL_BYTES, crate::store::now_ms())
+                    .await?
+                    .is_empty()
+            );
         }
         Ok(())
     }
@@ -380,7 +394,11 @@ mod tests {
             let later = now + 2 * 86_400_000;
             let pruned = store.prune_files(one_day, later).await?;
             assert_eq!(pruned.len(), 2, "{:?}", db.backend);
-            assert!(pruned.iter().all(|p| p.rule == "keep-days" && p.run_id == id));
+            assert!(
+                pruned
+                    .iter()
+                    .all(|p| p.rule == "keep-days" && p.run_id == id)
+            );
             assert!(!store.samples_path(id).exists());
         }
         Ok(())

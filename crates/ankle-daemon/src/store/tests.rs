@@ -128,7 +128,9 @@ async fn a_running_run_is_interrupted_at_reopen_and_keeps_its_samples() -> anyho
             &mut ankle_analysis::samples_file::open(&store.samples_path(id))?,
             &mut text,
         )?;
-        assert!(ankle_analysis::samples_file::is_zstd(&store.samples_path(id))?);
+        assert!(ankle_analysis::samples_file::is_zstd(
+            &store.samples_path(id)
+        )?);
         assert_eq!(
             text.lines().count(),
             13,

@@ -59,7 +59,9 @@ impl Store {
     /// Path of the twin CSV of run `id` (bench beside twin, per sample),
     /// kept as a zstd stream like the samples (docs/records.md).
     pub fn twin_csv_path(&self, id: i64) -> PathBuf {
-        self.data_dir.join("runs").join(format!("{id}.twin.csv.zst"))
+        self.data_dir
+            .join("runs")
+            .join(format!("{id}.twin.csv.zst"))
     }
 
     async fn put_twin(
