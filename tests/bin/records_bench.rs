@@ -98,7 +98,7 @@ fn read_rrd(path: &Path) -> Result<u64> {
     };
     let mut n = 0;
     for msg in DecoderApp::decode_lazy(BufReader::with_capacity(1 << 20, text)) {
-        msg?;
+        drop(msg?);
         n += 1;
     }
     Ok(n)
