@@ -147,7 +147,8 @@ pub enum RrdForm {
     #[default]
     Zstd,
     /// `<id>.rrd.zst`, each chunk LZ4 as rerun writes it, inside one zstd
-    /// stream (bigger than [`RrdForm::Zstd`]; kept for the figures).
+    /// stream (in `records-bench` about 15 % fewer bytes than
+    /// [`RrdForm::Zstd`], slower to write and to read back).
     ZstdOverLz4,
     /// `<id>.rrd`: rerun's own file sink, each chunk LZ4 (the form before;
     /// opens in `rerun` directly, about ten times the bytes).
