@@ -311,13 +311,20 @@ mod tests {
             fs::write(store.samples_path(queued), b"q")?;
             fs::write(store.recording_path(queued), b"q")?;
             let req = request();
-            let entry = |name| NewEntry {
-                name,
-                request: &req,
-                bench_id: None,
-            };
+            let entries = [
+                NewEntry {
+                    name: "one",
+                    request: &req,
+                    bench_id: None,
+                },
+                NewEntry {
+                    name: "two",
+                    request: &req,
+                    bench_id: None,
+                },
+            ];
             let (_suite, members) = store
-                .create_suite("s", OnInterrupt::Report, &[entry("one"), entry("two")])
+                .create_suite("s", OnInterrupt::Report, &entries)
                 .await?;
             start_with_files(&store, members[0]).await;
             complete(&store, members[0]).await;
