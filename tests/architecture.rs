@@ -249,27 +249,22 @@ fn the_map_names_every_crate_and_top_level_folder() {
     let root = Path::new(&root);
     let text = std::fs::read_to_string(root.join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
     let mut missing = Vec::new();
-    // What git does not keep: build output, the test tools' virtualenvs
-    // (`.venv/`, `.venv-records/`), a local run's records.
-    let ignored = |d: &str| {
-        [
-            ".git",
-            "target",
-            ".schemathesis",
-            "ankle-data",
-            "node_modules",
-        ]
-        .contains(&d)
-            || d.starts_with(".venv")
-    };
-    let mut dirs: Vec<String> = std::fs::read_dir(root)
-        .expect("workspace root")
-        .flatten()
-        .filter(|e| e.path().is_dir())
-        .filter_map(|e| e.file_name().to_str().map(str::to_owned))
-        .filter(|d| !ignored(d))
+    // The folders git keeps or would keep (tracked, or new and not
+    // ignored): build output, the test tools' virtualenvs and caches and a
+    // local run's records are in .gitignore, the one list of them.
+    let listed = std::process::Command::new("git")
+        .args(["ls-files", "--cached", "--others", "--exclude-standard"])
+        .current_dir(root)
+        .output()
+        .expect("git ls-files (the test runs in a git checkout)");
+    assert!(listed.status.success(), "git ls-files failed");
+    let mut dirs: Vec<String> = String::from_utf8_lossy(&listed.stdout)
+        .lines()
+        .filter_map(|p| p.split_once('/').map(|(top, _)| top.to_owned()))
         .collect();
+    dirs.dedup();
     dirs.sort();
+    dirs.dedup();
     for dir in &dirs {
         if !text.contains(&format!("{dir}/")) {
             missing.push(format!("folder {dir}/"));

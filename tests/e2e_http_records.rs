@@ -1,5 +1,5 @@
 //! Records served and kept as a lab needs them: downloads streamed from
-//! disk (constant memory, HTTP Range), retention that deletes files and
+//! disk (constant memory, decompressed as sent; HTTP Range on plain files), retention that deletes files and
 //! rows together, a free-space check, a maximum run length per profile.
 
 use std::io::Read;
@@ -39,12 +39,18 @@ fn downloads_stream_from_disk_with_range_and_constant_memory() {
     // entities added): the big file below goes in after it.
     let twin = daemon.wait_twin(id, Duration::from_secs(120));
     assert_eq!(twin["state"], "done", "{twin}");
-    // A 256 MB recording (sparse: the page cache serves it quickly).
-    let rrd = dir.path().join("runs").join(format!("{id}.rrd"));
+    // A recording of 256 MB as the daemon keeps it, a zstd stream (of
+    // zeros: small on disk), served decompressed as it is sent.
+    let rrd = dir.path().join("runs").join(format!("{id}.rrd.zst"));
     let size: u64 = 256 * 1024 * 1024;
-    std::fs::File::create(&rrd)
-        .and_then(|f| f.set_len(size))
-        .expect("big recording");
+    {
+        let mut z = zstd::Encoder::new(std::fs::File::create(&rrd).expect("rrd"), 3).expect("zstd");
+        let zeros = vec![0u8; 1 << 20];
+        for _ in 0..size >> 20 {
+            std::io::Write::write_all(&mut z, &zeros).expect("write");
+        }
+        z.finish().expect("finish");
+    }
     let pid = daemon.pid().expect("pid");
     let before_kb = peak_rss_kb(pid);
     let url = format!("{}/api/v1/runs/{id}/recording.rrd", daemon.url);
@@ -83,7 +89,12 @@ fn downloads_stream_from_disk_with_range_and_constant_memory() {
         growth_mb < 128,
         "8 concurrent downloads of 256 MB grew the daemon by {growth_mb} MB"
     );
-    // Range: the bytes asked for, 206.
+    // A record kept plain (as before the zstd form; sparse: the page cache
+    // serves it quickly) is served from disk with Range: the bytes asked
+    // for, 206.
+    std::fs::File::create(&rrd)
+        .and_then(|f| f.set_len(size))
+        .expect("big plain recording");
     let client = reqwest::blocking::Client::new();
     let r = client
         .get(&url)
@@ -149,12 +160,12 @@ fn retention_keeps_the_newest_runs_and_deletes_files_and_rows_together() {
     );
     for &id in &ids[..2] {
         assert_eq!(daemon.get(&format!("/api/v1/runs/{id}")).status, 404);
-        assert!(!runs.join(format!("{id}.csv")).exists());
-        assert!(!runs.join(format!("{id}.rrd")).exists());
+        assert!(!runs.join(format!("{id}.csv.zst")).exists());
+        assert!(!runs.join(format!("{id}.rrd.zst")).exists());
     }
     for &id in &ids[2..] {
         assert_eq!(daemon.run(id)["state"], "completed");
-        assert!(runs.join(format!("{id}.csv")).exists());
+        assert!(runs.join(format!("{id}.csv.zst")).exists());
     }
 }
 

@@ -74,7 +74,9 @@ fn download_recording(daemon: &Daemon, id: i64, dir: &Path) -> PathBuf {
     let response = reqwest::blocking::get(&url).expect("GET recording.rrd");
     assert_eq!(response.status().as_u16(), 200, "GET {url}");
     let bytes = response.bytes().expect("recording body");
-    let on_disk = std::fs::read(daemon.data_dir.join(format!("runs/{id}.rrd"))).expect("rrd");
+    // Kept as one zstd stream, served decompressed: the `.rrd` itself.
+    let kept = daemon.data_dir.join(format!("runs/{id}.rrd.zst"));
+    let on_disk = std::fs::read(rerun_support::plain_rrd(&kept)).expect("rrd");
     assert!(
         bytes[..] == on_disk[..],
         "served recording differs from the file"

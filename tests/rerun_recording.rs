@@ -12,7 +12,7 @@ fn recording_of_an_emulated_run_verifies_and_has_one_row_per_sample_per_entity()
     let dir = tempfile::tempdir().expect("tempdir");
     let config = RecorderConfig::new(dir.path());
     let summary = record_emulated_run(&config, "emulated-run-1", 3.0);
-    assert_eq!(summary.path, dir.path().join("runs/emulated-run-1.rrd"));
+    assert_eq!(summary.path, dir.path().join("runs/emulated-run-1.rrd.zst"));
     verify(&summary.path);
     let rows = rows(&summary.path);
     assert_rows_match(&rows, &summary, 4);

@@ -28,9 +28,38 @@ pub fn rerun_bin() -> PathBuf {
     venv
 }
 
+/// The `.rrd` that `rerun` opens for `path`: the run's `.rrd.zst` (the
+/// form the recorder keeps) decompressed beside it (`zstd -d`), any other
+/// file as it is.
+pub fn plain_rrd(path: &Path) -> PathBuf {
+    if path.extension().is_none_or(|e| e != "zst") {
+        return path.to_owned();
+    }
+    let plain = path.with_extension("");
+    let mut text = zstd::stream::read::Decoder::new(
+        std::fs::File::open(path).unwrap_or_else(|e| panic!("open {}: {e}", path.display())),
+    )
+    .expect("zstd decoder");
+    let mut out = std::fs::File::create(&plain).expect("create the plain .rrd");
+    std::io::copy(&mut text, &mut out)
+        .unwrap_or_else(|e| panic!("decompress {}: {e}", path.display()));
+    plain
+}
+
 fn run(args: &[&std::ffi::OsStr]) -> Output {
+    let args: Vec<std::ffi::OsString> = args
+        .iter()
+        .map(|a| {
+            let p = Path::new(a);
+            if p.extension().is_some_and(|e| e == "zst") && p.is_file() {
+                plain_rrd(p).into_os_string()
+            } else {
+                a.to_os_string()
+            }
+        })
+        .collect();
     Command::new(rerun_bin())
-        .args(args)
+        .args(&args)
         .env("RERUN_ANALYTICS", "0")
         .output()
         .expect("run the rerun CLI")

@@ -8,8 +8,8 @@ mod rerun_support;
 
 use ankle_emulator::offline::{SimulateRequest, simulate};
 use ankle_profile::{BenchProfile, TrajectorySpec};
-use ankle_rerun::RecorderConfig;
 use ankle_rerun::twin::{TwinSample, add_twin, twin_entities};
+use ankle_rerun::{RecorderConfig, RrdForm};
 use rerun_support::{assert_same_data, record_emulated_run, rows, verify, without_entities};
 
 /// The run `record_emulated_run` recorded (same profile, trajectory, seed:
@@ -36,10 +36,27 @@ fn twin_of_the_run(duration_s: f64, offset_deg: f64) -> Vec<TwinSample> {
 
 #[test]
 fn the_twin_is_written_beside_the_bench_and_nothing_else_changes() {
+    twin_written_into(RrdForm::Zstd);
+}
+
+#[test]
+fn the_twin_is_written_into_a_plain_rrd_too() {
+    twin_written_into(RrdForm::Plain);
+}
+
+/// The twin written into a recording kept as `form` (the daemon keeps
+/// `.rrd.zst`; a plain `.rrd` stays plain).
+fn twin_written_into(form: RrdForm) {
     let dir = tempfile::tempdir().expect("tempdir");
-    let config = RecorderConfig::new(dir.path());
+    let mut config = RecorderConfig::new(dir.path());
+    config.rrd_form = form;
     let summary = record_emulated_run(&config, "twin-run-1", 2.0);
-    let original = dir.path().join("original.rrd");
+    assert!(
+        summary.path.to_string_lossy().ends_with(form.extension()),
+        "{}",
+        summary.path.display()
+    );
+    let original = dir.path().join(format!("original.{}", form.extension()));
     std::fs::copy(&summary.path, &original).expect("copy");
 
     let twin = twin_of_the_run(2.0, 0.5);

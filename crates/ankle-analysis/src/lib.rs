@@ -24,6 +24,7 @@ mod metrics;
 pub mod recruitment;
 mod row;
 pub mod samples_csv;
+pub mod samples_file;
 mod sequence;
 pub mod stall;
 pub mod twin;

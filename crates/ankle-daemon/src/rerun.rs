@@ -69,7 +69,7 @@ impl RunObserver for RerunObserver {
     fn on_run_start(&mut self, run: &RunStart) {
         self.epoch_ns = host_now_ns();
         let mut config = (*self.config).clone();
-        // The recorder writes `<data_dir>/runs/<id>.rrd`, the store's recording path.
+        // The recorder writes `<data_dir>/runs/<id>.rrd.zst`, the store's recording path.
         config.data_dir = run.runs_dir.parent().map_or_else(|| ".".into(), Into::into);
         let r = &run.request;
         let setup =

@@ -1,8 +1,7 @@
 //! The binary's model commands: `twin` (a recorded run held against its
 //! model) and `calibrate` (plant parameters fitted to recorded runs).
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -193,12 +192,17 @@ pub fn run_twin(args: &TwinArgs) -> Result<()> {
     req.plant = Some(plant);
     let outcome = twin(&req, &run.samples)?;
     if let Some(path) = &args.csv {
-        let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
-        let mut w = csv::Writer::from_writer(BufWriter::new(file));
+        // A `.zst` name: a zstd stream (the daemon keeps the twin so).
+        let file = ankle_analysis::samples_file::FileWriter::create(path)
+            .with_context(|| format!("creating {}", path.display()))?;
+        let mut w = csv::Writer::from_writer(file);
         for row in &outcome.rows {
             w.serialize(row)?;
         }
-        w.flush()?;
+        w.into_inner()
+            .map_err(|e| anyhow::anyhow!("writing {}: {}", path.display(), e.error()))?
+            .finish()
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     let stdout = std::io::stdout();
     let mut lock = stdout.lock();

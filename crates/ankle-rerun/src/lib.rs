@@ -1,5 +1,6 @@
 //! Rerun logging of bench telemetry: one recording per run, always written to
-//! `<data-dir>/runs/<id>.rrd` and optionally streamed live to a viewer.
+//! `<data-dir>/runs/<id>.rrd.zst` (the `.rrd` as one zstd stream) and
+//! optionally streamed live to a viewer.
 //!
 //! The daemon's run manager creates a [`RunRecorder`] when a run starts
 //! ([`RunRecorder::start`]), feeds it every received sample
@@ -24,11 +25,12 @@ pub mod entities;
 pub mod force;
 mod log;
 pub mod recorder;
+mod rrd_zstd;
 pub mod schematic;
 pub mod twin;
 
 pub use log::{EventLevel, LinkSample, ReceivedSample, RecordedEvent, SampleBatch};
 pub use recorder::{
     APPLICATION_ID, LiveStats, LiveTarget, RecorderConfig, RecorderError, RecordingSummary,
-    RunRecorder, RunSetup, host_now_ns, recording_path,
+    RrdForm, RunRecorder, RunSetup, host_now_ns, recording_path,
 };

@@ -1,5 +1,6 @@
-//! One recording per run: the `.rrd` file sink (loses nothing) and the
-//! optional live gRPC sink (drops and counts what it cannot take).
+//! One recording per run: the `.rrd` file sink (loses nothing; by default
+//! the `.rrd` as one zstd stream, [`crate::rrd_zstd`]) and the optional
+//! live gRPC sink (drops and counts what it cannot take).
 //!
 //! The caller (the daemon's run manager) only appends to an in-memory batch
 //! and hands full batches to two dedicated threads through channels, so
@@ -7,7 +8,7 @@
 //! link or the run:
 //!
 //! ```text
-//! push_sample ─▶ batch ─┬─ unbounded channel ─▶ file thread ─▶ RecordingStream ─▶ FileSink (<id>.rrd)
+//! push_sample ─▶ batch ─┬─ unbounded channel ─▶ file thread ─▶ RecordingStream ─▶ zstd .rrd sink (<id>.rrd.zst)
 //!                       └─ bounded, try_send ─▶ live thread ─▶ RecordingStream ─▶ LiveSink ─▶ GrpcSink
 //!                            (full: drop + count)   (not connected: drop + count)
 //! ```
@@ -24,6 +25,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use ankle_protocol::{ActuatorModel, Configure, MAX_PMAS_PER_SIDE};
+use rerun::external::re_log_encoding::EncodingOptions;
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg};
 use rerun::external::re_uri::{ProxyUri, RedapUri};
 use rerun::log::ChunkBatcherConfig;
@@ -32,6 +34,7 @@ use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::blueprint::blueprint_msgs;
 use crate::log::{self as logging, Layout, LinkSample, ReceivedSample, RecordedEvent, SampleBatch};
+use crate::rrd_zstd::{self, ZstdRrdFile};
 use crate::schematic::{FrameDecimator, SchematicGeometry};
 
 /// Application id of every recording.
@@ -85,6 +88,18 @@ pub enum RecorderError {
     /// A recorder thread could not be started.
     #[error("cannot start the {0} thread: {1}")]
     Spawn(&'static str, #[source] std::io::Error),
+    /// The recording could not be written.
+    #[error("writing the recording {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Rerun's encoder refused a message.
+    #[error("encoding the recording: {0}")]
+    Encode(String),
     /// The file thread ended before the run did.
     #[error("the recording thread of {0} stopped unexpectedly")]
     WorkerGone(PathBuf),
@@ -124,11 +139,39 @@ fn parse_proxy(url: &str) -> Result<ProxyUri, RecorderError> {
     }
 }
 
+/// How the `.rrd` of a run is kept on disk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RrdForm {
+    /// `<id>.rrd.zst`: rerun's encoding with its chunks left unencoded,
+    /// inside one zstd stream (the default: see [`crate::rrd_zstd`]).
+    #[default]
+    Zstd,
+    /// `<id>.rrd.zst`, each chunk LZ4 as rerun writes it, inside one zstd
+    /// stream (in `records-bench` about 15 % fewer bytes than
+    /// [`RrdForm::Zstd`], slower to write and to read back).
+    ZstdOverLz4,
+    /// `<id>.rrd`: rerun's own file sink, each chunk LZ4 (the form before;
+    /// opens in `rerun` directly, about ten times the bytes).
+    Plain,
+}
+
+impl RrdForm {
+    /// The file name's ending: `.rrd.zst` or `.rrd`.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Self::Zstd | Self::ZstdOverLz4 => "rrd.zst",
+            Self::Plain => "rrd",
+        }
+    }
+}
+
 /// How the daemon records runs (one per daemon).
 #[derive(Debug, Clone)]
 pub struct RecorderConfig {
-    /// `--data-dir`; recordings go to `<data_dir>/runs/<id>.rrd`.
+    /// `--data-dir`; recordings go to `<data_dir>/runs/<id>.rrd.zst`.
     pub data_dir: PathBuf,
+    /// How the file is kept (default: one zstd stream).
+    pub rrd_form: RrdForm,
     /// `--rerun URL`: also stream every run live to this viewer.
     pub live: Option<LiveTarget>,
     /// A batch is handed to the sinks when it holds this many samples …
@@ -157,6 +200,7 @@ impl RecorderConfig {
     pub fn new(data_dir: impl Into<PathBuf>) -> Self {
         Self {
             data_dir: data_dir.into(),
+            rrd_form: RrdForm::default(),
             live: None,
             batch_max_samples: 1000,
             batch_max_age: Duration::from_millis(50),
@@ -176,12 +220,21 @@ impl RecorderConfig {
 
     /// Where the recording of `run_id` is written.
     pub fn recording_path(&self, run_id: &str) -> Result<PathBuf, RecorderError> {
-        recording_path(&self.data_dir, run_id)
+        recording_path_as(&self.data_dir, run_id, self.rrd_form)
     }
 }
 
-/// `<data_dir>/runs/<run_id>.rrd`, after checking the run id is a plain file name.
+/// `<data_dir>/runs/<run_id>.rrd.zst` (the default [`RrdForm`]), after
+/// checking the run id is a plain file name.
 pub fn recording_path(data_dir: &Path, run_id: &str) -> Result<PathBuf, RecorderError> {
+    recording_path_as(data_dir, run_id, RrdForm::default())
+}
+
+fn recording_path_as(
+    data_dir: &Path,
+    run_id: &str,
+    form: RrdForm,
+) -> Result<PathBuf, RecorderError> {
     let ok_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
     let valid = (1..=128).contains(&run_id.len())
         && !run_id.starts_with('.')
@@ -189,7 +242,9 @@ pub fn recording_path(data_dir: &Path, run_id: &str) -> Result<PathBuf, Recorder
     if !valid {
         return Err(RecorderError::InvalidRunId(run_id.to_owned()));
     }
-    Ok(data_dir.join("runs").join(format!("{run_id}.rrd")))
+    Ok(data_dir
+        .join("runs")
+        .join(format!("{run_id}.{}", form.extension())))
 }
 
 /// What the recorder needs to know about a run.
@@ -406,13 +461,24 @@ impl RunRecorder {
         }
         let layout = Layout::new(setup);
         let blueprint = blueprint_msgs(APPLICATION_ID, setup.pmas_per_side())?;
-        let file_rec =
-            builder(setup)
-                .save(&path)
-                .map_err(|source| RecorderError::OpenRecording {
-                    path: path.clone(),
-                    source,
-                })?;
+        let open_err = |source| RecorderError::OpenRecording {
+            path: path.clone(),
+            source,
+        };
+        let (file_rec, zstd_file) = match config.rrd_form {
+            RrdForm::Plain => (builder(setup).save(&path).map_err(open_err)?, None),
+            form => {
+                let per_chunk = if form == RrdForm::ZstdOverLz4 {
+                    EncodingOptions::PROTOBUF_COMPRESSED
+                } else {
+                    EncodingOptions::PROTOBUF_UNCOMPRESSED
+                };
+                let (sink, file) = rrd_zstd::create(&path, per_chunk)?;
+                let sinks: Vec<Box<dyn LogSink>> = vec![Box::new(sink)];
+                let rec = builder(setup).set_sinks(sinks).map_err(open_err)?;
+                (rec, Some(file))
+            }
+        };
         for msg in &blueprint {
             file_rec.record_msg(msg.clone());
         }
@@ -420,7 +486,7 @@ impl RunRecorder {
         let file_layout = layout.clone();
         let file_thread = std::thread::Builder::new()
             .name("ankle-rerun-file".into())
-            .spawn(move || file_worker(file_rec, file_layout, file_rx))
+            .spawn(move || file_worker(file_rec, zstd_file, file_layout, file_rx))
             .map_err(|e| RecorderError::Spawn("rerun file", e))?;
         let live = match &config.live {
             Some(target) => Some(start_live(config, target, setup, layout, &blueprint)?),
@@ -637,23 +703,44 @@ fn builder(setup: &RunSetup) -> RecordingStreamBuilder {
     b
 }
 
+/// How often the file thread ends a zstd block of a running run's
+/// recording (each flush costs a little ratio; 100 ms keeps a download of a
+/// running run at most that far behind).
+const FILE_FLUSH_INTERVAL: Duration = Duration::from_millis(100);
+
 fn file_worker(
     rec: RecordingStream,
+    zstd_file: Option<ZstdRrdFile>,
     layout: Layout,
     rx: Receiver<Work>,
 ) -> Result<(), RecorderError> {
     let mut first_error = logging::log_static_setup(&rec, &layout).err();
+    let mut last_flush = Instant::now();
     for work in rx {
         if let Err(e) = apply(&rec, &layout, &work) {
             tracing::warn!("rerun recording: {e}");
             first_error.get_or_insert(e);
         }
+        // The file holds the run so far (a complete zstd block, at most
+        // every FILE_FLUSH_INTERVAL): a download of a running run's
+        // recording gets it.
+        if zstd_file.is_some() && last_flush.elapsed() >= FILE_FLUSH_INTERVAL {
+            last_flush = Instant::now();
+            if let Err(e) = rec.flush_blocking() {
+                first_error.get_or_insert(RecorderError::Flush(e.to_string()));
+            }
+        }
     }
     let flushed = rec.flush_blocking();
-    // Dropping the last handle closes the file sink, which writes the footer.
-    drop(rec);
     if let Err(e) = flushed {
         first_error.get_or_insert(RecorderError::Flush(e.to_string()));
+    }
+    // The zstd file is ended here (rerun's footer, the end of the frame);
+    // rerun's own file sink writes its footer when the last handle drops.
+    let ended = zstd_file.map_or(Ok(()), ZstdRrdFile::finish);
+    drop(rec);
+    if let Err(e) = ended {
+        first_error.get_or_insert(e);
     }
     first_error.map_or(Ok(()), Err)
 }
@@ -844,7 +931,7 @@ mod tests {
             assert!(recording_path(dir, bad).is_err(), "{bad:?} accepted");
         }
         let ok = recording_path(dir, "9f1c-22_a.1").ok();
-        assert_eq!(ok, Some(PathBuf::from("/data/runs/9f1c-22_a.1.rrd")));
+        assert_eq!(ok, Some(PathBuf::from("/data/runs/9f1c-22_a.1.rrd.zst")));
     }
 
     #[test]

@@ -14,12 +14,14 @@
 //! encoder, which builds the footer's manifests), and renames the new file
 //! over the old one — a reader of the recording sees the old file or the new
 //! one, never a partial one. A twin already in the file (a second check of
-//! the same run) is replaced, not doubled.
+//! the same run) is replaced, not doubled. A kept `<id>.rrd.zst` (the
+//! daemon's default, [`crate::rrd_zstd`]) is read through zstd and written
+//! back as one zstd stream again; a plain `.rrd` stays plain.
 
-use std::io::{BufReader, Write as _};
+use std::io::{BufReader, Read, Write as _};
 use std::path::{Path, PathBuf};
 
-use rerun::external::re_log_encoding::{DecoderApp, Encoder};
+use rerun::external::re_log_encoding::{DecoderApp, Encoder, EncodingOptions};
 use rerun::log::{Chunk, ChunkComponents, ChunkId, LogMsg};
 use rerun::{Scalars, SerializedComponentColumn, StoreKind, TimeColumn};
 
@@ -178,10 +180,16 @@ pub fn add_twin(
         path: rrd.to_owned(),
         source,
     };
+    let zstd_form = rrd.extension().is_some_and(|e| e == "zst");
     let file = std::fs::File::open(rrd).map_err(io)?;
+    let reader: Box<dyn Read> = if zstd_form {
+        Box::new(zstd::Decoder::new(file).map_err(io)?)
+    } else {
+        Box::new(BufReader::new(file))
+    };
     let mut kept = Vec::new();
     let mut replaced = 0u64;
-    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
+    for msg in DecoderApp::decode_lazy(BufReader::new(reader)) {
         let msg = msg.map_err(|e| TwinRecordingError::Decode {
             path: rrd.to_owned(),
             message: e.to_string(),
@@ -205,26 +213,61 @@ pub fn add_twin(
             chunk.to_arrow_msg().map_err(encode_err)?,
         ));
     }
-    let mut encoder = Encoder::local().map_err(encode_err)?;
-    for msg in kept.iter().chain(&twin) {
-        encoder.append(msg).map_err(encode_err)?;
-    }
-    encoder.finish().map_err(encode_err)?;
-    let bytes = encoder.into_inner().map_err(encode_err)?;
-    let tmp = rrd.with_extension("rrd.twin-tmp");
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(&bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, rrd)
+    let name = rrd
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let tmp = rrd.with_file_name(format!("{name}.twin-tmp"));
+    let written = if zstd_form {
+        write_zstd(&tmp, kept.iter().chain(&twin))
+    } else {
+        write_plain(&tmp, kept.iter().chain(&twin))
     };
-    if let Err(e) = write() {
+    if let Err(e) = written.and_then(|()| std::fs::rename(&tmp, rrd).map_err(|e| io_at(&tmp, e))) {
         let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
+        return Err(e);
     }
     Ok(TwinRecordingSummary {
         messages_kept: kept.len() as u64,
         twin_chunks_replaced: replaced,
         rows: samples.len() as u64,
     })
+}
+
+fn io_at(path: &Path, source: std::io::Error) -> TwinRecordingError {
+    TwinRecordingError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// `msgs` as a plain `.rrd` (rerun's default encoding) in `path`, synced.
+fn write_plain<'a>(
+    path: &Path,
+    msgs: impl Iterator<Item = &'a LogMsg>,
+) -> Result<(), TwinRecordingError> {
+    let mut encoder = Encoder::local().map_err(encode_err)?;
+    for msg in msgs {
+        encoder.append(msg).map_err(encode_err)?;
+    }
+    encoder.finish().map_err(encode_err)?;
+    let bytes = encoder.into_inner().map_err(encode_err)?;
+    let mut f = std::fs::File::create(path).map_err(|e| io_at(path, e))?;
+    f.write_all(&bytes)
+        .and_then(|()| f.sync_all())
+        .map_err(|e| io_at(path, e))
+}
+
+/// `msgs` as a kept `.rrd.zst` (as the recorder writes it) in `path`, synced.
+fn write_zstd<'a>(
+    path: &Path,
+    msgs: impl Iterator<Item = &'a LogMsg>,
+) -> Result<(), TwinRecordingError> {
+    let file = std::fs::File::create(path).map_err(|e| io_at(path, e))?;
+    let mut encoder = crate::rrd_zstd::encoder(file, EncodingOptions::PROTOBUF_UNCOMPRESSED)
+        .map_err(|e| io_at(path, e))?
+        .map_err(encode_err)?;
+    for msg in msgs {
+        encoder.append(msg).map_err(encode_err)?;
+    }
+    crate::rrd_zstd::end(encoder).map_err(encode_err)
 }

@@ -179,7 +179,9 @@ pub async fn get_run_events(
 }
 
 /// The run's telemetry samples as CSV, one row per sample, streamed from
-/// disk (HTTP `Range` supported; a queued run's CSV is empty). A run whose
+/// disk: decompressed as it is sent from the zstd stream the daemon keeps
+/// (a running run's up to its last 100 ms), or with HTTP `Range` from a
+/// plain file of older records; a queued run's CSV is empty. A run whose
 /// file another daemon of the lab holds is a redirect to that daemon.
 #[utoipa::path(get, path = "/runs/{id}/samples", tag = "runs",
     params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
@@ -211,11 +213,13 @@ pub async fn get_samples(
         }
         return Ok(([(header::CONTENT_TYPE, CSV)], "").into_response());
     }
-    serve_file(path, request, CSV).await
+    serve_kept_file(path, request, CSV, format!("run {} samples", run.id)).await
 }
 
-/// The run's rerun recording (`.rrd`), streamed from disk with HTTP `Range`
-/// support; 404 until a recorder wrote one (a queued run has none).
+/// The run's rerun recording (`.rrd`), streamed from disk: decompressed as
+/// it is sent from the zstd stream the daemon keeps, or with HTTP `Range`
+/// from a plain `.rrd` of older records; 404 until a recorder wrote one (a
+/// queued run has none).
 #[utoipa::path(get, path = "/runs/{id}/recording.rrd", tag = "runs",
     params(("id" = i64, Path, minimum = 1, description = "Run id (a canonical decimal integer)")),
     responses(
@@ -252,7 +256,30 @@ pub async fn get_recording(
             run.id
         )));
     }
-    serve_file(path, request, "application/octet-stream").await
+    let what = format!("run {} recording.rrd", run.id);
+    serve_kept_file(path, request, "application/octet-stream", what).await
+}
+
+/// A file the daemon keeps: a zstd stream is sent decompressed (a `Range`
+/// is not served: the whole text comes, 200), a plain file (older records)
+/// by [`serve_file`].
+pub(super) async fn serve_kept_file(
+    path: std::path::PathBuf,
+    request: Request,
+    content_type: &'static str,
+    what: String,
+) -> Result<Response, ApiError> {
+    let probe = path.clone();
+    let compressed =
+        tokio::task::spawn_blocking(move || ankle_analysis::samples_file::is_zstd(&probe))
+            .await
+            .map_err(|e| ApiError::Internal(format!("{what}: {e}")))?
+            .map_err(|e| ApiError::Internal(format!("{what}: {e}")))?;
+    if !compressed {
+        return serve_file(path, request, content_type).await;
+    }
+    let body = crate::records::decompressed_body(what, path);
+    Ok(([(header::CONTENT_TYPE, content_type)], body).into_response())
 }
 
 const CSV: &str = "text/csv; charset=utf-8";

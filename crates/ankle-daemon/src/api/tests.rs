@@ -947,3 +947,80 @@ async fn runs_filters_are_checked() {
         }
     }
 }
+
+#[tokio::test]
+async fn a_file_retention_removed_answers_404_saying_when_and_by_which_rule() {
+    use crate::store::pruning::FileBounds;
+    let f = fixture().await;
+    let store = &f.store;
+    let req: crate::record::RunRequest = serde_json::from_value(sine(1.0)).expect("request");
+    let id = store
+        .insert_run(crate::store::NewRun {
+            request: &req,
+            bench_id: None,
+            suite_id: None,
+        })
+        .await
+        .expect("insert");
+    store
+        .set_running(id, &crate::store::now_rfc3339())
+        .await
+        .expect("running");
+    std::fs::create_dir_all(store.data_dir().join("runs")).expect("runs dir");
+    std::fs::write(store.samples_path(id), b"").expect("samples");
+    std::fs::write(store.recording_path(id), b"rrd").expect("recording");
+    let outcome = crate::store::RunOutcome {
+        state: crate::record::RunState::Completed,
+        metrics: store.metrics_from_samples(id).expect("metrics"),
+        measurements: Vec::new(),
+        verdict: crate::record::Verdict::Pass,
+        reason: None,
+    };
+    store.finish_run(id, &outcome).await.expect("finish");
+    let bounds = FileBounds {
+        keep_days: None,
+        keep_bytes: Some(0),
+    };
+    let pruned = store
+        .prune_files(bounds, crate::store::now_ms())
+        .await
+        .expect("prune");
+    assert_eq!(pruned.len(), 2);
+    let (status, _, run) = send(&f.app, get(&format!("/api/v1/runs/{id}"))).await;
+    assert_eq!(status, StatusCode::OK);
+    let kinds: Vec<&str> = run["pruned"]
+        .as_array()
+        .expect("pruned")
+        .iter()
+        .filter_map(|p| p["kind"].as_str())
+        .collect();
+    assert_eq!(kinds.len(), 2, "{run}");
+    assert!(kinds.contains(&"samples") && kinds.contains(&"recording"));
+    let at = |kind: &str| {
+        run["pruned"]
+            .as_array()
+            .and_then(|a| a.iter().find(|p| p["kind"] == kind))
+            .and_then(|p| p["pruned_at"].as_str())
+            .map(str::to_owned)
+            .expect("pruned_at")
+    };
+    for (path, kind) in [
+        ("samples", "samples"),
+        ("samples.parquet", "samples"),
+        ("recording.mcap", "samples"),
+        ("recording.rrd", "recording"),
+    ] {
+        let got = send(&f.app, get(&format!("/api/v1/runs/{id}/{path}"))).await;
+        assert_error(&got, StatusCode::NOT_FOUND, "not_found");
+        let message = got.2["message"].as_str().unwrap_or_default();
+        assert!(
+            message.contains(&format!(
+                "{kind} file was removed by retention (keep-gb) at "
+            )) && message.contains(&at(kind)),
+            "{path}: {message}"
+        );
+    }
+    let (status, _, retention) = send(&f.app, get("/api/v1/retention")).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(retention["pruned"].as_array().map(Vec::len), Some(2));
+}

@@ -11,7 +11,7 @@ use utoipa::ToSchema;
 use super::AppState;
 use super::error::{ApiError, ErrorBody};
 use super::extract::{ApiJson, RunId, canonical_id};
-use super::handlers::{load_run, serve_file};
+use super::handlers::load_run;
 use crate::record::RunState;
 use crate::store::lab::BenchRow;
 use crate::twin::calibration::{Job, MAX_RUNS, check_param, list_params};
@@ -41,13 +41,19 @@ pub async fn get_twin_csv(
         .get_twin(run.id)
         .await?
         .is_some_and(|t| t.state == crate::twin_record::TwinState::Done);
+    if !path.exists()
+        && let Some(gone) = super::records::pruned_error(&run, "twin")
+    {
+        return Err(gone);
+    }
     if !done || !path.exists() {
         return Err(ApiError::NotFound(format!(
             "run {} has no twin (yet)",
             run.id
         )));
     }
-    serve_file(path, request, CSV).await
+    let what = format!("run {} twin.csv", run.id);
+    super::handlers::serve_kept_file(path, request, CSV, what).await
 }
 
 /// A bench with the calibration of its model in force.

@@ -8,9 +8,8 @@
 pub mod mcap;
 pub mod parquet;
 
-use std::fs::File;
-use std::io::{self, BufReader, Write};
-use std::path::Path;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
 
 use ankle_records::{RecordError, SampleRow};
 use axum::body::{Body, Bytes};
@@ -29,12 +28,12 @@ pub fn read_rows(
     path: &Path,
     tolerate_tail: bool,
 ) -> Result<Box<dyn Iterator<Item = Result<SampleRow, RecordError>> + Send>, RecordError> {
-    let file = match File::open(path) {
+    let file = match ankle_analysis::samples_file::open(path) {
         Ok(f) => f,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Box::new(std::iter::empty())),
         Err(e) => return Err(e.into()),
     };
-    let rows = ankle_analysis::samples_csv::reader(BufReader::new(file))
+    let rows = ankle_analysis::samples_csv::reader(file)
         .into_deserialize::<SampleRow>()
         .map(|r| r.map_err(|e| RecordError::Io(io::Error::other(e))));
     if tolerate_tail {
@@ -44,6 +43,17 @@ pub fn read_rows(
     } else {
         Ok(Box::new(rows))
     }
+}
+
+/// The text of a kept file (the samples CSV, the `.rrd`) as the HTTP body,
+/// decompressed as it is sent (the daemon keeps them as zstd streams; a
+/// file still being written ends at its last complete block).
+pub fn decompressed_body(what: String, path: PathBuf) -> Body {
+    stream_body(what, move |out| {
+        let mut text = ankle_analysis::samples_file::open(&path)?;
+        io::copy(&mut text, out)?;
+        Ok(())
+    })
 }
 
 /// A `Write` whose bytes become the HTTP body, piece by piece.

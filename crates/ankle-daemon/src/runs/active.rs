@@ -48,6 +48,8 @@ pub(super) struct RunFault {
 
 pub(super) struct ActiveRun {
     pub(super) id: i64,
+    /// Its trace spans: the phase it is in (`super::spans`).
+    pub(super) spans: super::spans::RunSpans,
     pub(super) request: RunRequest,
     pub(super) plan: Box<RunPlan>,
     pub(super) phase: Phase,

@@ -31,6 +31,7 @@ use super::commands::{BenchView, Command, ManagerError};
 use super::plan::{PlanOptions, ProfileCatalog, RunPlan, build_plan, run_inputs};
 use super::rules::{END_GRACE, SILENCE_CONFIRM, TELEMETRY_SILENCE, fault_words, sample_period_us};
 use super::sequence::set_up_and_start;
+use super::spans::RunSpans;
 use crate::events::{DaemonEvent, EventBus};
 use crate::link::{BenchClient, BenchError, LinkEvent, LinkState};
 use crate::observer::{ObserverFactory, RunObserver, RunStart};
@@ -46,6 +47,8 @@ pub(super) struct Queued {
     pub(super) id: i64,
     pub(super) request: RunRequest,
     pub(super) plan: Box<RunPlan>,
+    /// Its trace spans (the `queued` phase is over).
+    pub(super) spans: RunSpans,
 }
 
 /// A run's end, decided by a synchronous handler, recorded by the loop.
@@ -56,6 +59,8 @@ pub(super) struct Ending {
     pub(super) events: Vec<RunEvent>,
     /// Its events not stored, beyond the run's bound.
     pub(super) events_folded: u64,
+    /// Its trace spans (in `finishing`), closed once it is recorded.
+    pub(super) spans: Option<RunSpans>,
 }
 
 pub(super) struct BenchActor {
@@ -167,7 +172,9 @@ impl BenchActor {
                 }
                 Err(e) => tracing::error!(run = ending.id, "cannot record the end of the run: {e}"),
             }
+            let in_span = ending.spans.as_ref().map(|s| s.current().clone());
             tracing::info!(
+                parent: in_span.as_ref().and_then(tracing::Span::id),
                 run = ending.id,
                 state = outcome.state.as_str(),
                 verdict = outcome.verdict.as_str(),
@@ -788,12 +795,20 @@ impl BenchActor {
     /// Plan a claimed run (its request was validated at submission) and start it.
     async fn start_claimed(&mut self, c: Claimed) {
         self.broadcast_state(c.id, RunState::Running, None);
+        let queued_ms = match self.store.get_run(c.id).await {
+            Ok(Some(run)) => chrono::DateTime::parse_from_rfc3339(&run.created_at)
+                .ok()
+                .map(|t| crate::store::now_ms() - t.timestamp_millis()),
+            _ => None,
+        };
+        let spans = RunSpans::claimed(c.id, self.store.bench_id(), queued_ms);
         match build_plan(&self.profiles, &self.plan_options, c.request) {
             Ok((request, plan)) => {
                 self.start(Queued {
                     id: c.id,
                     request,
                     plan: Box::new(plan),
+                    spans,
                 })
                 .await;
             }
@@ -865,13 +880,21 @@ impl BenchActor {
             rate_reported: 0,
             mcu_reported_samples: None,
             stream: None,
+            spans: q.spans,
         });
         self.run_event(None, RunEventKind::Run, "started on the bench");
-        let plan = match &self.active {
-            Some(a) => a.plan.clone(),
+        let (plan, mut spans) = match self.active.as_mut() {
+            Some(a) => (
+                a.plan.clone(),
+                std::mem::replace(&mut a.spans, RunSpans::detached()),
+            ),
             None => return,
         };
-        match set_up_and_start(&self.bench, &plan).await {
+        let result = set_up_and_start(&self.bench, &plan, &mut spans).await;
+        if let Some(a) = self.active.as_mut() {
+            a.spans = spans;
+        }
+        match result {
             Ok(started) => {
                 if let Some(a) = self.active.as_mut() {
                     a.stream = started.stream;

@@ -13,6 +13,7 @@ use ankle_protocol::{FaultInjection, Reason};
 
 use super::actor::{BenchActor, Ending};
 use super::rules::reason_text;
+use super::spans::RunPhase;
 use super::verdict::{evaluate, verdict};
 use crate::observer::RunEnd;
 use crate::record::{RunMetricsView, RunState, Verdict};
@@ -49,6 +50,7 @@ impl BenchActor {
         let Some(mut active) = self.active.take() else {
             return;
         };
+        active.spans.enter(RunPhase::Finishing);
         if let Some(stream) = active.stream.take() {
             stream.abort();
         }
@@ -56,8 +58,8 @@ impl BenchActor {
         active.close_accounting(&self.bus);
         let bench_time = active.bench_time();
         active.flush_observers();
-        if let Err(e) = active.writer.flush() {
-            tracing::error!(run = active.id, "cannot flush samples: {e}");
+        if let Err(e) = active.writer.finish() {
+            tracing::error!(run = active.id, "cannot close the samples file: {e}");
         }
         let link_now = self.bench.health().counters;
         let accounting = active.accounting.stats();
@@ -144,6 +146,7 @@ impl BenchActor {
             outcome,
             events_folded: active.events.folded(),
             events: active.events.close(bench_time),
+            spans: Some(active.spans),
         });
     }
 
@@ -155,6 +158,7 @@ impl BenchActor {
             outcome,
             events: Vec::new(),
             events_folded: 0,
+            spans: None,
         });
     }
 

@@ -4,8 +4,9 @@
 //! say to each other ([`commands`]), the run on the bench ([`active`]) and
 //! its bounded event log ([`event_log`]), the bench sequencing of a run
 //! ([`sequence`]), its end and record ([`finish`]) by the rules in
-//! [`rules`], the measurements and verdict ([`verdict`]), and retention of
-//! old records ([`retention`]).
+//! [`rules`], the measurements and verdict ([`verdict`]), retention of
+//! old records ([`retention`]) and the trace spans of a run's phases
+//! ([`spans`]).
 
 mod active;
 mod actor;
@@ -17,6 +18,7 @@ pub mod plan;
 pub mod retention;
 mod rules;
 pub mod sequence;
+pub mod spans;
 pub mod verdict;
 
 /// The request and record model, by its former path (for users of the

@@ -7,13 +7,16 @@
 //! the virtual bench `ClearFaults`, `SetPlant`, `ResetPlant`; the trajectory
 //! (`SetTrajectory`, or `BeginPoints` and as many `PointsChunk`s as the
 //! table takes); the virtual bench's faults before arming; `Arm`; `Start`;
-//! then the virtual bench's faults after the start.
+//! then the virtual bench's faults after the start. The run's trace spans
+//! follow: `configure` up to the trajectory, `upload` for it, `running`
+//! from the faults before arming on (`super::spans`).
 
 use std::time::Duration;
 
 use ankle_protocol::{EmulatorCommand, ErrorCode, FaultInjection, POINTS_PER_CHUNK, TrajPoint};
 
 use super::plan::{PlannedTrajectory, RunPlan};
+use super::spans::{RunPhase, RunSpans};
 use crate::link::{BenchClient, BenchError, ChunkWindow, LinkError};
 
 /// Wall time between two looks at a full point table while streaming.
@@ -48,7 +51,29 @@ pub struct Started {
 }
 
 /// Set up the bench for `plan`, arm and start it (see the module documentation).
-pub async fn set_up_and_start(bench: &BenchClient, plan: &RunPlan) -> Result<Started, SetupError> {
+pub async fn set_up_and_start(
+    bench: &BenchClient,
+    plan: &RunPlan,
+    spans: &mut RunSpans,
+) -> Result<Started, SetupError> {
+    use tracing::Instrument as _;
+    spans.enter(RunPhase::Configure);
+    configure(bench, plan)
+        .instrument(spans.current().clone())
+        .await?;
+    spans.enter(RunPhase::Upload);
+    let rest = upload(bench, plan)
+        .instrument(spans.current().clone())
+        .await?;
+    spans.enter(RunPhase::Running);
+    arm_and_start(bench, plan, rest)
+        .instrument(spans.current().clone())
+        .await
+}
+
+/// `Configure` (again after a `Stop` when the MCU is not disarmed); on a
+/// virtual bench, its plant, its seed and the faults before `Arm`.
+async fn configure(bench: &BenchClient, plan: &RunPlan) -> Result<(), SetupError> {
     let virtual_bench = bench.is_virtual();
     match bench.configure(plan.configure).await {
         Ok(()) => {}
@@ -74,6 +99,14 @@ pub async fn set_up_and_start(bench: &BenchClient, plan: &RunPlan) -> Result<Sta
             .emulator(EmulatorCommand::ResetPlant { seed: plan.seed })
             .await?;
     }
+    Ok(())
+}
+
+/// The rest of a point table the MCU's window did not take, and where it is.
+type Rest = Option<(Vec<TrajPoint>, ChunkWindow)>;
+
+/// The trajectory: `SetTrajectory`, or the point table's first chunks.
+async fn upload(bench: &BenchClient, plan: &RunPlan) -> Result<Rest, SetupError> {
     let mut rest = None;
     match &plan.trajectory {
         PlannedTrajectory::Parametric(t) => bench.set_trajectory(*t).await?,
@@ -84,6 +117,18 @@ pub async fn set_up_and_start(bench: &BenchClient, plan: &RunPlan) -> Result<Sta
             }
         }
     }
+    Ok(rest)
+}
+
+/// On a virtual bench the faults before `Arm`; `Arm`, `Start`, the rest of
+/// the point table streamed during the run, and the faults right after
+/// `Start`.
+async fn arm_and_start(
+    bench: &BenchClient,
+    plan: &RunPlan,
+    rest: Rest,
+) -> Result<Started, SetupError> {
+    let virtual_bench = bench.is_virtual();
     if virtual_bench {
         for f in &plan.faults_before_arm {
             bench.inject_fault(*f).await?;

@@ -256,15 +256,19 @@ impl Store {
         &self.data_dir
     }
 
-    /// Path of the samples CSV of run `id` made by this daemon.
+    /// Path of the samples CSV of run `id` made by this daemon: a zstd
+    /// stream (`store::samples`; a run's recorded path may name an older,
+    /// plain `.csv`, read the same way).
     pub fn samples_path(&self, id: i64) -> PathBuf {
-        self.data_dir.join("runs").join(format!("{id}.csv"))
+        self.data_dir.join("runs").join(format!("{id}.csv.zst"))
     }
 
     /// Path of the rerun recording of run `id` made by this daemon (written
-    /// by a recorder, if any).
+    /// by a recorder, if any): the `.rrd` as a zstd stream
+    /// ([`ankle_rerun::recording_path`]).
     pub fn recording_path(&self, id: i64) -> PathBuf {
-        self.data_dir.join("runs").join(format!("{id}.rrd"))
+        ankle_rerun::recording_path(&self.data_dir, &id.to_string())
+            .unwrap_or_else(|_| self.data_dir.join("runs").join(format!("{id}.rrd.zst")))
     }
 
     /// Record a new queued run; returns its id. The lab is not woken yet:
@@ -668,7 +672,8 @@ fn truncate_partial_row_if_mine(store: &Store, path: &Path) -> Result<(), StoreE
 pub fn metrics_from_samples_at(path: &Path) -> Result<RunMetricsView, StoreError> {
     let mut acc = MetricsAccumulator::default();
     if path.exists() {
-        let mut reader = ankle_analysis::samples_csv::reader(std::fs::File::open(path)?);
+        let mut reader =
+            ankle_analysis::samples_csv::reader(ankle_analysis::samples_file::open(path)?);
         for row in reader.deserialize::<ankle_analysis::SampleRow>() {
             match row {
                 Ok(row) => acc.push_row(&row),

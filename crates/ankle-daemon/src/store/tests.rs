@@ -98,13 +98,19 @@ async fn a_running_run_is_interrupted_at_reopen_and_keeps_its_samples() -> anyho
             for i in 0..10 {
                 w.write(&SampleRow::from_telemetry(&telemetry(i)).with_host_rx_us(u64::from(i)))?;
             }
-            w.flush()?;
-            // A crash in the middle of a row.
-            use std::io::Write as _;
-            let mut f = fs::OpenOptions::new()
-                .append(true)
-                .open(store.samples_path(id))?;
-            f.write_all(b"123,45")?;
+            w.finish()?;
+            // A crash in the middle of a row: the file as a writer leaves
+            // it, a flushed but unfinished zstd stream, its text ending in
+            // half a row.
+            use std::io::{Read as _, Write as _};
+            let mut text = String::new();
+            ankle_analysis::samples_file::open(&store.samples_path(id))?
+                .read_to_string(&mut text)?;
+            text.push_str("123,45");
+            let mut z = zstd::Encoder::new(fs::File::create(store.samples_path(id))?, 3)?;
+            z.write_all(text.as_bytes())?;
+            z.flush()?;
+            drop(z);
             id
         };
         let store = Store::open(&db.url, dir.path(), "rig-1").await?;
@@ -117,7 +123,14 @@ async fn a_running_run_is_interrupted_at_reopen_and_keeps_its_samples() -> anyho
         assert_eq!(run.bench_id.as_deref(), Some("rig-1"));
         assert_eq!(run.submitted_by, "anonymous");
         assert_eq!(run.metrics.map(|m| m.analysis.samples), Some(10));
-        let text = fs::read_to_string(store.samples_path(id))?;
+        let mut text = String::new();
+        std::io::Read::read_to_string(
+            &mut ankle_analysis::samples_file::open(&store.samples_path(id))?,
+            &mut text,
+        )?;
+        assert!(ankle_analysis::samples_file::is_zstd(
+            &store.samples_path(id)
+        )?);
         assert_eq!(
             text.lines().count(),
             13,
@@ -337,7 +350,7 @@ async fn two_benches_claiming_at_once_take_every_run_exactly_once() -> anyhow::R
         };
         assert_eq!(run.bench_id.as_deref(), Some(holder));
         let files = a.run_files(ids[0]).await?.expect("files");
-        assert!(files.samples.ends_with(format!("runs/{}.csv", ids[0])));
+        assert!(files.samples.ends_with(format!("runs/{}.csv.zst", ids[0])));
         assert_eq!(
             a.get_run(other).await?.map(|r| r.state),
             Some(RunState::Queued)

@@ -56,9 +56,12 @@ fn calibration_of(row: &sqlx::any::AnyRow) -> Result<CalibrationView, StoreError
 }
 
 impl Store {
-    /// Path of the twin CSV of run `id` (bench beside twin, per sample).
+    /// Path of the twin CSV of run `id` (bench beside twin, per sample),
+    /// kept as a zstd stream like the samples (docs/records.md).
     pub fn twin_csv_path(&self, id: i64) -> PathBuf {
-        self.data_dir.join("runs").join(format!("{id}.twin.csv"))
+        self.data_dir
+            .join("runs")
+            .join(format!("{id}.twin.csv.zst"))
     }
 
     async fn put_twin(

@@ -184,8 +184,10 @@ async fn record_twin(store: &Store, id: i64) {
     }
     let csv = store.twin_csv_path(id);
     let written = tokio::task::spawn_blocking(move || -> Result<u64, String> {
-        let mut reader =
-            csv::Reader::from_path(&csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+        // Kept as a zstd stream like the samples (store/samples.rs).
+        let file = ankle_analysis::samples_file::open(&csv)
+            .map_err(|e| format!("{}: {e}", csv.display()))?;
+        let mut reader = csv::Reader::from_reader(file);
         let mut samples = Vec::new();
         for row in reader.deserialize::<ankle_analysis::TwinRow>() {
             let row = row.map_err(|e| format!("{}: {e}", csv.display()))?;

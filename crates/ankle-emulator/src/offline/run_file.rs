@@ -53,7 +53,8 @@ impl RunFile {
     pub fn load(path: impl AsRef<Path>) -> Result<Self, RunFileError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let f = std::fs::File::open(path).map_err(|source| RunFileError::Read {
+        // The daemon keeps its samples zstd-compressed; older files are plain.
+        let f = ankle_analysis::samples_file::open(path).map_err(|source| RunFileError::Read {
             file: file.clone(),
             source,
         })?;

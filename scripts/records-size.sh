@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# What the daemon keeps of one long run, per sample: a daemon on the
+# emulated bench at max speed runs DURATION s (default 600) of 20 sin t at
+# 1 kHz on multi-pma-4; then every file under its data directory is listed
+# with its bytes and bytes per sample (the samples file, the .rrd, the
+# twin's CSV when the twin check ran, the database), and the total.
+#
+# Usage: scripts/records-size.sh [DURATION_S]   (after `cargo build --bins`)
+# Env:   CARGO_TARGET_DIR
+set -euo pipefail
+duration="${1:-600}"
+repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bin="${CARGO_TARGET_DIR:-$repo_root/target}/debug"
+for b in ankle-emulator ankle-daemon; do
+    [ -x "$bin/$b" ] || { echo "build the binaries first: cargo build --bins" >&2; exit 2; }
+done
+work="$(mktemp -d)"
+daemon_pid=""
+cleanup() {
+    if [ -n "$daemon_pid" ]; then
+        kill -TERM "$daemon_pid" 2>/dev/null || true
+        wait "$daemon_pid" 2>/dev/null || true
+    fi
+    rm -rf "$work"
+}
+trap cleanup EXIT
+port="$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')"
+api="http://127.0.0.1:$port/api/v1"
+"$bin/ankle-daemon" --emulate --emulate-speed max --data-dir "$work/data" --listen "127.0.0.1:$port" \
+    --profiles "$repo_root/bench-configs" --emulator-bin "$bin/ankle-emulator" \
+    --heartbeat-timeout-ms 300 2>"$work/daemon.log" &
+daemon_pid=$!
+for _ in $(seq 1 300); do
+    curl -fsS "$api/health" 2>/dev/null | grep -q '"bench_connected":true' && break
+    sleep 0.1
+done
+start=$(date +%s.%N)
+id="$(curl -fsS -X POST "$api/runs" -H 'content-type: application/json' -d "{
+  \"profile\": \"multi-pma-4\",
+  \"trajectory\": {\"kind\": \"sine\", \"amplitude_deg\": 20, \"omega_rad_s\": 1, \"duration_s\": $duration}}" |
+  python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')"
+state=""
+for _ in $(seq 1 36000); do
+    state="$(curl -fsS "$api/runs/$id" | python3 -c 'import json,sys; print(json.load(sys.stdin)["state"])')"
+    case "$state" in queued|running) sleep 0.5 ;; *) break ;; esac
+done
+end=$(date +%s.%N)
+# The twin check runs after the run: wait for its verdict (or its failure).
+for _ in $(seq 1 600); do
+    twin="$(curl -fsS "$api/runs/$id" | python3 -c 'import json,sys; t=json.load(sys.stdin).get("twin") or {}; print(t.get("state",""))')"
+    case "$twin" in ""|pending|running) sleep 0.5 ;; *) break ;; esac
+done
+samples="$(curl -fsS "$api/runs/$id" | python3 -c 'import json,sys; print(json.load(sys.stdin)["metrics"]["samples"])')"
+echo "run $id: $state, $samples samples, ${duration} s at max speed in $(python3 -c "print(round($end-$start,1))") s wall; twin: ${twin:-none}"
+total=0
+printf '%-28s %12s %10s\n' file bytes B/sample
+while IFS= read -r f; do
+    bytes=$(stat -c %s "$f")
+    total=$((total + bytes))
+    printf '%-28s %12d %10.1f\n' "${f#"$work/data/"}" "$bytes" "$(python3 -c "print($bytes/$samples)")"
+done < <(find "$work/data" -type f | sort)
+printf '%-28s %12d %10.1f\n' "total (data dir)" "$total" "$(python3 -c "print($total/$samples)")"
