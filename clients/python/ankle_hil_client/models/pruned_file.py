@@ -15,7 +15,7 @@ class PrunedFile:
 
     Attributes:
         bytes_ (int): Its size when removed, bytes.
-        kind (str): `samples` or `recording`.
+        kind (str): `samples`, `recording` or `twin` (the twin's CSV).
         pruned_at (str): When, RFC 3339.
         rule (str): The rule: `keep-days` or `keep-gb`.
         run_id (int): The run it belonged to.

@@ -98,8 +98,10 @@ def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
 ) -> Response[Any | ErrorBody | list[int]]:
-    """The run's rerun recording (`.rrd`), streamed from disk with HTTP `Range`
-    support; 404 until a recorder wrote one (a queued run has none).
+    """The run's rerun recording (`.rrd`), streamed from disk: decompressed as
+    it is sent from the zstd stream the daemon keeps, or with HTTP `Range`
+    from a plain `.rrd` of older records; 404 until a recorder wrote one (a
+    queued run has none).
 
     Args:
         id (int):
@@ -128,8 +130,10 @@ def sync(
     *,
     client: AuthenticatedClient | Client,
 ) -> Any | ErrorBody | list[int] | None:
-    """The run's rerun recording (`.rrd`), streamed from disk with HTTP `Range`
-    support; 404 until a recorder wrote one (a queued run has none).
+    """The run's rerun recording (`.rrd`), streamed from disk: decompressed as
+    it is sent from the zstd stream the daemon keeps, or with HTTP `Range`
+    from a plain `.rrd` of older records; 404 until a recorder wrote one (a
+    queued run has none).
 
     Args:
         id (int):
@@ -153,8 +157,10 @@ async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
 ) -> Response[Any | ErrorBody | list[int]]:
-    """The run's rerun recording (`.rrd`), streamed from disk with HTTP `Range`
-    support; 404 until a recorder wrote one (a queued run has none).
+    """The run's rerun recording (`.rrd`), streamed from disk: decompressed as
+    it is sent from the zstd stream the daemon keeps, or with HTTP `Range`
+    from a plain `.rrd` of older records; 404 until a recorder wrote one (a
+    queued run has none).
 
     Args:
         id (int):
@@ -181,8 +187,10 @@ async def asyncio(
     *,
     client: AuthenticatedClient | Client,
 ) -> Any | ErrorBody | list[int] | None:
-    """The run's rerun recording (`.rrd`), streamed from disk with HTTP `Range`
-    support; 404 until a recorder wrote one (a queued run has none).
+    """The run's rerun recording (`.rrd`), streamed from disk: decompressed as
+    it is sent from the zstd stream the daemon keeps, or with HTTP `Range`
+    from a plain `.rrd` of older records; 404 until a recorder wrote one (a
+    queued run has none).
 
     Args:
         id (int):

@@ -97,7 +97,9 @@ def sync_detailed(
     client: AuthenticatedClient | Client,
 ) -> Response[Any | ErrorBody | str]:
     """The run's telemetry samples as CSV, one row per sample, streamed from
-    disk (HTTP `Range` supported; a queued run's CSV is empty). A run whose
+    disk: decompressed as it is sent from the zstd stream the daemon keeps
+    (a running run's up to its last 100 ms), or with HTTP `Range` from a
+    plain file of older records; a queued run's CSV is empty. A run whose
     file another daemon of the lab holds is a redirect to that daemon.
 
     Args:
@@ -128,7 +130,9 @@ def sync(
     client: AuthenticatedClient | Client,
 ) -> Any | ErrorBody | str | None:
     """The run's telemetry samples as CSV, one row per sample, streamed from
-    disk (HTTP `Range` supported; a queued run's CSV is empty). A run whose
+    disk: decompressed as it is sent from the zstd stream the daemon keeps
+    (a running run's up to its last 100 ms), or with HTTP `Range` from a
+    plain file of older records; a queued run's CSV is empty. A run whose
     file another daemon of the lab holds is a redirect to that daemon.
 
     Args:
@@ -154,7 +158,9 @@ async def asyncio_detailed(
     client: AuthenticatedClient | Client,
 ) -> Response[Any | ErrorBody | str]:
     """The run's telemetry samples as CSV, one row per sample, streamed from
-    disk (HTTP `Range` supported; a queued run's CSV is empty). A run whose
+    disk: decompressed as it is sent from the zstd stream the daemon keeps
+    (a running run's up to its last 100 ms), or with HTTP `Range` from a
+    plain file of older records; a queued run's CSV is empty. A run whose
     file another daemon of the lab holds is a redirect to that daemon.
 
     Args:
@@ -183,7 +189,9 @@ async def asyncio(
     client: AuthenticatedClient | Client,
 ) -> Any | ErrorBody | str | None:
     """The run's telemetry samples as CSV, one row per sample, streamed from
-    disk (HTTP `Range` supported; a queued run's CSV is empty). A run whose
+    disk: decompressed as it is sent from the zstd stream the daemon keeps
+    (a running run's up to its last 100 ms), or with HTTP `Range` from a
+    plain file of older records; a queued run's CSV is empty. A run whose
     file another daemon of the lab holds is a redirect to that daemon.
 
     Args:
