@@ -23,12 +23,21 @@ use super::StoreError;
 
 type Encoder = zstd::stream::write::Encoder<'static, File>;
 
-/// Writer of one run's samples file; flushes a complete zstd block at
-/// least every 100 ms so a crash loses at most the last moment of data and
-/// readers see the samples so far.
+/// A complete zstd block is written at least this often …
+pub const FLUSH_EVERY: Duration = Duration::from_millis(100);
+/// … and after at most this many rows (a max-speed run writes thousands of
+/// rows in 100 ms; a daemon killed then loses at most these). zstd's window
+/// spans the blocks, so a short block costs little ratio (docs/records.md).
+pub const FLUSH_ROWS: u32 = 512;
+
+/// Writer of one run's samples file; ends a complete zstd block every
+/// [`FLUSH_EVERY`] or [`FLUSH_ROWS`] rows, whichever comes first, so a
+/// crash loses at most the last moment of data and readers see the samples
+/// so far.
 pub struct SampleWriter {
     writer: Option<SamplesCsvWriter<Encoder>>,
     last_flush: Instant,
+    rows_since_flush: u32,
 }
 
 impl std::fmt::Debug for SampleWriter {
@@ -52,13 +61,15 @@ impl SampleWriter {
         Ok(Self {
             writer: Some(SamplesCsvWriter::new(encoder, Some(run))?),
             last_flush: Instant::now(),
+            rows_since_flush: 0,
         })
     }
 
     /// Append one row.
     pub fn write(&mut self, row: &SampleRow) -> Result<(), StoreError> {
         self.writer.as_mut().ok_or_else(closed)?.write(row)?;
-        if self.last_flush.elapsed() >= Duration::from_millis(100) {
+        self.rows_since_flush += 1;
+        if self.rows_since_flush >= FLUSH_ROWS || self.last_flush.elapsed() >= FLUSH_EVERY {
             self.flush()?;
         }
         Ok(())
@@ -70,6 +81,7 @@ impl SampleWriter {
             w.flush()?;
         }
         self.last_flush = Instant::now();
+        self.rows_since_flush = 0;
         Ok(())
     }
 
