@@ -6,7 +6,7 @@
 # twin's CSV when the twin check ran, the database), and the total.
 #
 # Usage: scripts/records-size.sh [DURATION_S]   (after `cargo build --bins`)
-# Env:   CARGO_TARGET_DIR
+# Env:   CARGO_TARGET_DIR; RECORDS_KEEP=DIR keeps a copy of the data directory
 set -euo pipefail
 duration="${1:-600}"
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -60,3 +60,5 @@ while IFS= read -r f; do
     printf '%-28s %12d %10.1f\n' "${f#"$work/data/"}" "$bytes" "$(python3 -c "print($bytes/$samples)")"
 done < <(find "$work/data" -type f | sort)
 printf '%-28s %12d %10.1f\n' "total (data dir)" "$total" "$(python3 -c "print($total/$samples)")"
+# RECORDS_KEEP=DIR: keep a copy of the data directory there (to inspect it).
+if [ -n "${RECORDS_KEEP:-}" ]; then cp -r "$work/data" "$RECORDS_KEEP"; fi

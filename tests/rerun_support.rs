@@ -92,24 +92,71 @@ fn verify_with(path: &Path, options: &[&str]) {
     );
 }
 
-/// `rerun rrd compare --unordered A B` must succeed: both recordings hold
-/// the same data (every component value at every time point, both timelines).
-pub fn assert_same_data(a: &Path, b: &Path) {
-    let out = run(&[
+/// `rerun rrd optimize` with no size or row bound: every entity's data in
+/// as few chunks as the data allows, however it was chunked when logged
+/// (the recorder's file gathers 8192 samples per chunk, the live stream
+/// sends small batches). Written beside `path` as `<path>.optimized.rrd`.
+pub fn optimized(path: &Path) -> PathBuf {
+    let out = PathBuf::from(format!("{}.optimized.rrd", path.display()));
+    let result = run(&[
         "rrd".as_ref(),
-        "compare".as_ref(),
-        "--unordered".as_ref(),
-        a.as_os_str(),
-        b.as_os_str(),
+        "optimize".as_ref(),
+        "--max-rows".as_ref(),
+        "1000000000".as_ref(),
+        "--max-rows-if-unsorted".as_ref(),
+        "1000000000".as_ref(),
+        "--max-size".as_ref(),
+        "64GiB".as_ref(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        path.as_os_str(),
     ]);
     assert!(
+        result.status.success(),
+        "rerun rrd optimize {} failed:\n{}{}",
+        path.display(),
+        String::from_utf8_lossy(&result.stdout),
+        String::from_utf8_lossy(&result.stderr)
+    );
+    out
+}
+
+/// Both recordings hold the same data (every component value at every time
+/// point, both timelines), whatever their chunks: `rerun rrd compare
+/// --unordered` of the two, each compacted alike first ([`optimized`]).
+pub fn assert_same_data(a: &Path, b: &Path) {
+    let out = compare_optimized(a, b);
+    assert!(
         out.status.success(),
-        "rerun rrd compare --unordered {} {} found differences:\n{}{}",
+        "rerun rrd compare --unordered (optimized) {} {} found differences:\n{}{}",
         a.display(),
         b.display(),
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// The comparison of [`assert_same_data`] finds a difference (the check
+/// that it can).
+pub fn assert_different_data(a: &Path, b: &Path) {
+    let out = compare_optimized(a, b);
+    assert!(
+        !out.status.success(),
+        "rerun rrd compare found {} and {} the same",
+        a.display(),
+        b.display()
+    );
+}
+
+fn compare_optimized(a: &Path, b: &Path) -> Output {
+    let (oa, ob) = (optimized(a), optimized(b));
+    run(&[
+        "rrd".as_ref(),
+        "compare".as_ref(),
+        "--unordered".as_ref(),
+        oa.as_os_str(),
+        ob.as_os_str(),
+    ])
 }
 
 /// `rerun rrd filter --drop-entity E… A -o B`: `a` without the entities

@@ -10,7 +10,9 @@ use ankle_emulator::offline::{SimulateRequest, simulate};
 use ankle_profile::{BenchProfile, TrajectorySpec};
 use ankle_rerun::twin::{TwinSample, add_twin, twin_entities};
 use ankle_rerun::{RecorderConfig, RrdForm};
-use rerun_support::{assert_same_data, record_emulated_run, rows, verify, without_entities};
+use rerun_support::{
+    assert_different_data, assert_same_data, record_emulated_run, rows, verify, without_entities,
+};
 
 /// The run `record_emulated_run` recorded (same profile, trajectory, seed:
 /// the same samples), as a twin whose angle is off by `offset_deg`.
@@ -82,6 +84,14 @@ fn twin_written_into(form: RrdForm) {
     let bench_only = dir.path().join("bench-only.rrd");
     without_entities(&summary.path, &twin_entities(), &bench_only);
     assert_same_data(&bench_only, &original);
+    // … and the comparison sees a missing entity.
+    let short = dir.path().join("short.rrd");
+    without_entities(
+        &bench_only,
+        &[ankle_rerun::entities::EVENTS.to_owned()],
+        &short,
+    );
+    assert_different_data(&short, &original);
 
     // A second twin of the same run replaces the first.
     let again = add_twin(&summary.path, &twin_of_the_run(2.0, -0.5)).expect("again");

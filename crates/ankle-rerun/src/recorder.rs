@@ -703,10 +703,60 @@ fn builder(setup: &RunSetup) -> RecordingStreamBuilder {
     b
 }
 
+/// Samples the file thread gathers into one batch (one chunk per entity)
+/// before logging them: rerun stores each `send_columns` call as a chunk
+/// with its own schema and index, so a 50 ms batch of a 1 kHz run (what
+/// the daemon hands over in realtime) costs more in chunk overhead than in
+/// data (docs/records.md). The events and link reports that arrive
+/// meanwhile are logged right after the gathered samples (each at its own
+/// time on the timelines). The live stream keeps the small batches (the
+/// viewer sees samples at once): the two hold the same data in different
+/// chunks, and the tests compare them compacted alike (`rerun rrd
+/// optimize`).
+pub const FILE_BATCH_SAMPLES: usize = 8192;
+
 /// How often the file thread ends a zstd block of a running run's
-/// recording (each flush costs a little ratio; 100 ms keeps a download of a
-/// running run at most that far behind).
+/// recording (a download of a running run gets what was logged until then).
 const FILE_FLUSH_INTERVAL: Duration = Duration::from_millis(100);
+
+/// Gathers sample batches for the file (see [`FILE_BATCH_SAMPLES`]).
+#[derive(Default)]
+struct FileBatch {
+    samples: SampleBatch,
+    deferred: Vec<Work>,
+}
+
+impl FileBatch {
+    fn add(&mut self, work: Work) {
+        match work {
+            Work::Samples(batch) => {
+                let offset = self.samples.samples.len();
+                self.samples.samples.extend_from_slice(&batch.samples);
+                self.samples
+                    .frames
+                    .extend(batch.frames.iter().map(|i| i + offset));
+            }
+            other => self.deferred.push(other),
+        }
+    }
+
+    fn full(&self) -> bool {
+        self.samples.samples.len() >= FILE_BATCH_SAMPLES
+    }
+
+    /// Log everything gathered: the samples, then what came meanwhile.
+    fn log(&mut self, rec: &RecordingStream, layout: &Layout) -> Vec<RecorderError> {
+        let mut errors = Vec::new();
+        let samples = std::mem::take(&mut self.samples);
+        let gathered = Work::Samples(Arc::new(samples));
+        for work in std::iter::once(gathered).chain(std::mem::take(&mut self.deferred)) {
+            if let Err(e) = apply(rec, layout, &work) {
+                errors.push(e);
+            }
+        }
+        errors
+    }
+}
 
 fn file_worker(
     rec: RecordingStream,
@@ -715,15 +765,21 @@ fn file_worker(
     rx: Receiver<Work>,
 ) -> Result<(), RecorderError> {
     let mut first_error = logging::log_static_setup(&rec, &layout).err();
-    let mut last_flush = Instant::now();
-    for work in rx {
-        if let Err(e) = apply(&rec, &layout, &work) {
+    let mut gathered = FileBatch::default();
+    let log = |gathered: &mut FileBatch, first_error: &mut Option<RecorderError>| {
+        for e in gathered.log(&rec, &layout) {
             tracing::warn!("rerun recording: {e}");
             first_error.get_or_insert(e);
         }
-        // The file holds the run so far (a complete zstd block, at most
-        // every FILE_FLUSH_INTERVAL): a download of a running run's
-        // recording gets it.
+    };
+    let mut last_flush = Instant::now();
+    for work in rx {
+        gathered.add(work);
+        if gathered.full() {
+            log(&mut gathered, &mut first_error);
+        }
+        // The file holds what was logged so far (a complete zstd block, at
+        // most every FILE_FLUSH_INTERVAL).
         if zstd_file.is_some() && last_flush.elapsed() >= FILE_FLUSH_INTERVAL {
             last_flush = Instant::now();
             if let Err(e) = rec.flush_blocking() {
@@ -731,6 +787,7 @@ fn file_worker(
             }
         }
     }
+    log(&mut gathered, &mut first_error);
     let flushed = rec.flush_blocking();
     if let Err(e) = flushed {
         first_error.get_or_insert(RecorderError::Flush(e.to_string()));
