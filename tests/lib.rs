@@ -269,7 +269,26 @@ impl Daemon {
     }
 
     /// [`Daemon::start`] with extra environment variables.
+    ///
+    /// The port comes from [`free_port`], which gives the port back before
+    /// the daemon binds it: a test starting several daemons at once (the
+    /// lab) can see two of them pick the same one. A daemon that exits at
+    /// start because it `cannot listen on` its port is started again on
+    /// another (at most 5 times); any other exit at start fails the test.
     pub fn start_with_env(data_dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Self {
+        for _ in 0..4 {
+            match Self::try_start(data_dir, args, env) {
+                Ok(daemon) => return daemon,
+                Err(stderr) if stderr.contains("cannot listen on") => continue,
+                Err(stderr) => panic!("{stderr}"),
+            }
+        }
+        Self::try_start(data_dir, args, env).unwrap_or_else(|stderr| panic!("{stderr}"))
+    }
+
+    /// One start: the daemon answering `/health`, or what it said when it
+    /// exited at start.
+    fn try_start(data_dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Result<Self, String> {
         let port = free_port();
         let db = if args.iter().any(|a| *a == "--db" || a.starts_with("--db=")) {
             None
@@ -311,16 +330,18 @@ impl Daemon {
         let deadline = Instant::now() + Duration::from_secs(20);
         while Instant::now() < deadline {
             if let Some(status) = daemon.try_wait() {
-                panic!(
+                // Its last lines may still be on their way through the pipe.
+                thread::sleep(Duration::from_millis(200));
+                return Err(format!(
                     "ankle-daemon exited at start ({status}):\n{}",
                     daemon.stderr.snapshot().join("\n")
-                );
+                ));
             }
             if daemon
                 .try_get("/api/v1/health")
                 .is_some_and(|a| a.status == 200)
             {
-                return daemon;
+                return Ok(daemon);
             }
             thread::sleep(Duration::from_millis(50));
         }
