@@ -27,19 +27,12 @@ if ! "$venv/bin/openapi-python-client" --version 2>/dev/null | grep -q "$GENERAT
 fi
 [ -x "$target/debug/ankle-daemon" ] || { echo "build the daemon first: cargo build --bins" >&2; exit 2; }
 
-work="$(mktemp -d)"
-daemon_pid=""
-cleanup() {
-    if [ -n "$daemon_pid" ]; then
-        kill -TERM "$daemon_pid" 2>/dev/null || true
-        wait "$daemon_pid" 2>/dev/null || true
-    fi
-    rm -rf "$work"
-}
-trap cleanup EXIT
+# $work, its cleanup at exit, free_port.
+# shellcheck source=daemon-work.sh
+source "$repo_root/scripts/daemon-work.sh"
 
 # The document as a daemon serves it (its profile enum from bench-configs/).
-port="$("$venv/bin/python" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')"
+port="$(free_port)"
 "$target/debug/ankle-daemon" --emulate --data-dir "$work/data" --listen "127.0.0.1:$port" \
     --profiles "$repo_root/bench-configs" --emulator-bin "$target/debug/ankle-emulator" 2>"$work/daemon.log" &
 daemon_pid=$!

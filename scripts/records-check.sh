@@ -44,16 +44,9 @@ fi
 for b in ankle-emulator ankle-daemon; do
     [ -x "$bin/$b" ] || { echo "build the binaries first: cargo build --bins" >&2; exit 2; }
 done
-work="$(mktemp -d)"
-daemon_pid=""
-cleanup() {
-    if [ -n "$daemon_pid" ]; then
-        kill -TERM "$daemon_pid" 2>/dev/null || true
-        wait "$daemon_pid" 2>/dev/null || true
-    fi
-    rm -rf "$work"
-}
-trap cleanup EXIT
+# $work, its cleanup at exit, free_port.
+# shellcheck source=daemon-work.sh
+source "$repo_root/scripts/daemon-work.sh"
 
 echo "-- simulate --csv --parquet --mcap"
 "$bin/ankle-emulator" simulate --profile "$repo_root/bench-configs/multi-pma-4.toml" \
@@ -63,7 +56,7 @@ $check parquet "$work/sim.csv" "$work/sim.parquet" common
 $check mcap "$work/sim.csv" "$work/sim.mcap" 1
 
 echo "-- a daemon on the emulated bench: a suite of two runs"
-port="$("$venv/bin/python" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')"
+port="$(free_port)"
 api="http://127.0.0.1:$port/api/v1"
 "$bin/ankle-daemon" --emulate --emulate-speed max --data-dir "$work/data" --listen "127.0.0.1:$port" \
     --profiles "$repo_root/bench-configs" --emulator-bin "$bin/ankle-emulator" \

@@ -8,6 +8,7 @@ use ankle_protocol::Telemetry;
 use sqlx::Row;
 
 use super::lab::{Heartbeat, LeaseReleased, LeaseTaken};
+use super::pruning::FileBounds;
 use super::suites::{NewEntry, OnInterrupt};
 use super::testdb::{test_dbs, with_database};
 use super::*;
@@ -527,6 +528,149 @@ async fn an_interrupted_suite_run_is_requeued_once_per_attempt_or_reported() -> 
             Backend::Sqlite => assert!(!stopping.contains(&runs[1])),
             Backend::Postgres => assert!(stopping.is_empty()),
         }
+    }
+    Ok(())
+}
+
+// Retention (store/pruning.rs).
+
+/// The run starts and leaves its two files (1000 bytes each).
+async fn start_with_files(store: &Store, id: i64) {
+    store
+        .set_running(id, &now_rfc3339())
+        .await
+        .expect("running");
+    fs::create_dir_all(store.data_dir().join("runs")).expect("runs dir");
+    fs::write(store.samples_path(id), vec![b'x'; 1000]).expect("samples");
+    fs::write(store.recording_path(id), vec![b'r'; 1000]).expect("recording");
+}
+
+async fn complete(store: &Store, id: i64) {
+    let outcome = completed(store, id);
+    store.finish_run(id, &outcome).await.expect("finish");
+}
+
+fn kept(store: &Store, id: i64) -> bool {
+    store.samples_path(id).exists() && store.recording_path(id).exists()
+}
+
+const ALL_BYTES: FileBounds = FileBounds {
+    keep_days: None,
+    keep_bytes: Some(0),
+};
+
+#[tokio::test]
+async fn retention_spares_runs_in_progress_and_the_runs_a_running_suite_needs() -> anyhow::Result<()>
+{
+    for db in test_dbs().await {
+        let dir = tempfile::tempdir()?;
+        let store = Store::open(&db.url, dir.path(), "rig-1").await?;
+        let done = insert(&store, &request()).await;
+        start_with_files(&store, done).await;
+        complete(&store, done).await;
+        let running = insert(&store, &request()).await;
+        start_with_files(&store, running).await;
+        // A queued run with files (as a re-queued one may have).
+        let queued = insert(&store, &request()).await;
+        fs::write(store.samples_path(queued), b"q")?;
+        fs::write(store.recording_path(queued), b"q")?;
+        let req = request();
+        let entries = [
+            NewEntry {
+                name: "one",
+                request: &req,
+                bench_id: None,
+            },
+            NewEntry {
+                name: "two",
+                request: &req,
+                bench_id: None,
+            },
+        ];
+        let (_suite, members) = store
+            .create_suite("s", OnInterrupt::Report, &entries)
+            .await?;
+        start_with_files(&store, members[0]).await;
+        complete(&store, members[0]).await;
+        start_with_files(&store, members[1]).await;
+
+        // Every byte over the bound: only the finished run outside a
+        // running suite loses its files.
+        let pruned = store.prune_files(ALL_BYTES, crate::store::now_ms()).await?;
+        let ids: Vec<(i64, &str, &str, u64)> = pruned
+            .iter()
+            .map(|p| (p.run_id, p.kind.as_str(), p.rule.as_str(), p.bytes))
+            .collect();
+        assert_eq!(
+            ids,
+            vec![
+                (done, "samples", "keep-gb", 1000),
+                (done, "recording", "keep-gb", 1000)
+            ],
+            "{:?}",
+            db.backend
+        );
+        assert!(!store.samples_path(done).exists() && !store.recording_path(done).exists());
+        for id in [running, members[0], members[1]] {
+            assert!(kept(&store, id), "run {id} lost its files");
+        }
+        assert!(store.samples_path(queued).exists());
+        // Recorded in the store and shown in the run's view.
+        let view = store.get_run(done).await?.expect("run");
+        assert_eq!(view.pruned.len(), 2);
+        assert!(view.pruned.iter().all(|p| p.rule == "keep-gb"));
+        assert!(
+            store
+                .get_run(running)
+                .await?
+                .expect("run")
+                .pruned
+                .is_empty()
+        );
+        assert_eq!(store.pruned_files(10).await?.len(), 2);
+
+        // The suite done: its runs go too; the running run still stays.
+        complete(&store, members[1]).await;
+        let pruned = store.prune_files(ALL_BYTES, crate::store::now_ms()).await?;
+        let runs: std::collections::BTreeSet<i64> = pruned.iter().map(|p| p.run_id).collect();
+        assert_eq!(runs, [members[0], members[1]].into_iter().collect());
+        assert!(kept(&store, running));
+        // Nothing left to prune: a second pass removes nothing.
+        assert!(
+            store
+                .prune_files(ALL_BYTES, crate::store::now_ms())
+                .await?
+                .is_empty()
+        );
+    }
+    Ok(())
+}
+
+#[tokio::test]
+async fn keep_days_removes_only_runs_finished_longer_ago_and_says_so() -> anyhow::Result<()> {
+    for db in test_dbs().await {
+        let dir = tempfile::tempdir()?;
+        let store = Store::open(&db.url, dir.path(), "rig-1").await?;
+        let id = insert(&store, &request()).await;
+        start_with_files(&store, id).await;
+        complete(&store, id).await;
+        let one_day = FileBounds {
+            keep_days: Some(1.0),
+            keep_bytes: None,
+        };
+        let now = crate::store::now_ms();
+        assert!(store.prune_files(one_day, now).await?.is_empty());
+        assert!(kept(&store, id));
+        // Two days later.
+        let later = now + 2 * 86_400_000;
+        let pruned = store.prune_files(one_day, later).await?;
+        assert_eq!(pruned.len(), 2, "{:?}", db.backend);
+        assert!(
+            pruned
+                .iter()
+                .all(|p| p.rule == "keep-days" && p.run_id == id)
+        );
+        assert!(!store.samples_path(id).exists());
     }
     Ok(())
 }
