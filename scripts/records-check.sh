@@ -44,7 +44,7 @@ fi
 for b in ankle-emulator ankle-daemon; do
     [ -x "$bin/$b" ] || { echo "build the binaries first: cargo build --bins" >&2; exit 2; }
 done
-# $work, its cleanup at exit, free_port.
+# $work, its cleanup at exit, free_port, start_max_speed_daemon.
 # shellcheck source=daemon-work.sh
 source "$repo_root/scripts/daemon-work.sh"
 
@@ -56,16 +56,7 @@ $check parquet "$work/sim.csv" "$work/sim.parquet" common
 $check mcap "$work/sim.csv" "$work/sim.mcap" 1
 
 echo "-- a daemon on the emulated bench: a suite of two runs"
-port="$(free_port)"
-api="http://127.0.0.1:$port/api/v1"
-"$bin/ankle-daemon" --emulate --emulate-speed max --data-dir "$work/data" --listen "127.0.0.1:$port" \
-    --profiles "$repo_root/bench-configs" --emulator-bin "$bin/ankle-emulator" \
-    --heartbeat-timeout-ms 300 2>"$work/daemon.log" &
-daemon_pid=$!
-for _ in $(seq 1 300); do
-    curl -fsS "$api/health" 2>/dev/null | grep -q '"bench_connected":true' && break
-    sleep 0.1
-done
+start_max_speed_daemon "$bin"
 curl -fsS "http://127.0.0.1:$port/metrics" >"$work/metrics-before.txt"
 suite="$(curl -fsS -X POST "$api/suites" -H 'content-type: application/json' -d '{
   "name": "records-check",

@@ -14,19 +14,10 @@ bin="${CARGO_TARGET_DIR:-$repo_root/target}/debug"
 for b in ankle-emulator ankle-daemon; do
     [ -x "$bin/$b" ] || { echo "build the binaries first: cargo build --bins" >&2; exit 2; }
 done
-# $work, its cleanup at exit, free_port.
+# $work, its cleanup at exit, free_port, start_max_speed_daemon.
 # shellcheck source=daemon-work.sh
 source "$repo_root/scripts/daemon-work.sh"
-port="$(free_port)"
-api="http://127.0.0.1:$port/api/v1"
-"$bin/ankle-daemon" --emulate --emulate-speed max --data-dir "$work/data" --listen "127.0.0.1:$port" \
-    --profiles "$repo_root/bench-configs" --emulator-bin "$bin/ankle-emulator" \
-    --heartbeat-timeout-ms 300 2>"$work/daemon.log" &
-daemon_pid=$!
-for _ in $(seq 1 300); do
-    curl -fsS "$api/health" 2>/dev/null | grep -q '"bench_connected":true' && break
-    sleep 0.1
-done
+start_max_speed_daemon "$bin"
 start=$(date +%s.%N)
 id="$(curl -fsS -X POST "$api/runs" -H 'content-type: application/json' -d "{
   \"profile\": \"multi-pma-4\",

@@ -66,6 +66,15 @@ async fn insert(store: &Store, request: &RunRequest) -> i64 {
         .expect("insert")
 }
 
+/// A suite's two entries, `one` and `two`, both `req` on any bench.
+fn one_and_two(req: &RunRequest) -> [NewEntry<'_>; 2] {
+    ["one", "two"].map(|name| NewEntry {
+        name,
+        request: req,
+        bench_id: None,
+    })
+}
+
 fn beat() -> Heartbeat {
     Heartbeat {
         profile: "multi-pma-4".into(),
@@ -472,18 +481,7 @@ async fn an_interrupted_suite_run_is_requeued_once_per_attempt_or_reported() -> 
         let dir = tempfile::tempdir()?;
         let store = Store::open(&db.url, dir.path(), "rig-a").await?;
         let req = request();
-        let entries = [
-            NewEntry {
-                name: "one",
-                request: &req,
-                bench_id: None,
-            },
-            NewEntry {
-                name: "two",
-                request: &req,
-                bench_id: None,
-            },
-        ];
+        let entries = one_and_two(&req);
         let (requeue, runs) = store
             .create_suite("paper", OnInterrupt::Requeue, &entries)
             .await?;
@@ -575,18 +573,7 @@ async fn retention_spares_runs_in_progress_and_the_runs_a_running_suite_needs() 
         fs::write(store.samples_path(queued), b"q")?;
         fs::write(store.recording_path(queued), b"q")?;
         let req = request();
-        let entries = [
-            NewEntry {
-                name: "one",
-                request: &req,
-                bench_id: None,
-            },
-            NewEntry {
-                name: "two",
-                request: &req,
-                bench_id: None,
-            },
-        ];
+        let entries = one_and_two(&req);
         let (_suite, members) = store
             .create_suite("s", OnInterrupt::Report, &entries)
             .await?;
