@@ -103,8 +103,19 @@ fn encode_err(e: impl std::fmt::Display) -> TwinRecordingError {
     TwinRecordingError::Encode(e.to_string())
 }
 
-/// The twin's chunks (one per entity, every sample a row on `bench_time`).
+/// The twin's chunks: per entity one chunk of every
+/// [`crate::recorder::FILE_BATCH_SAMPLES`] samples (as the recorder chunks
+/// the bench's signals in the file), every sample a row on `bench_time`.
 fn twin_chunks(samples: &[TwinSample]) -> Result<Vec<Chunk>, TwinRecordingError> {
+    let mut chunks = Vec::new();
+    for part in samples.chunks(crate::recorder::FILE_BATCH_SAMPLES) {
+        chunks.extend(twin_chunks_of(part)?);
+    }
+    Ok(chunks)
+}
+
+/// One chunk per entity of `samples`.
+fn twin_chunks_of(samples: &[TwinSample]) -> Result<Vec<Chunk>, TwinRecordingError> {
     let bench_ns: Vec<i64> = samples
         .iter()
         .map(|s| i64::try_from(s.bench_time_us.saturating_mul(1000)).unwrap_or(i64::MAX))
