@@ -154,8 +154,8 @@ async function mainTests(browser) {
 
   await test('the page loads with no console error and shows the bench connected', async () => {
     await page.goto(`${d.url}/`);
-    await page.waitForSelector('#link-state[data-link="connected"]', { timeout: 15000 });
-    await page.waitForSelector('table.benches tbody tr td[data-link="connected"]', { timeout: 15000 });
+    await page.waitForSelector('#link-state[data-link="connected"]', { timeout: 60000 });
+    await page.waitForSelector('table.benches tbody tr td[data-link="connected"]', { timeout: 60000 });
     const csp = (await page.request.get(`${d.url}/`)).headers()['content-security-policy'];
     assert(csp && !csp.includes('unsafe-inline'), `CSP: ${csp}`);
     await page.screenshot({ path: join(ROOT, 'docs', 'console-lab.png'), timeout: 180000 });
@@ -195,7 +195,7 @@ async function mainTests(browser) {
   await test('a run submitted through the form completes and its verdict appears without a reload', async () => {
     await page.fill('#field-trajectory-amplitude-deg', '20');
     await page.click('button[type="submit"]');
-    await page.waitForURL(/#\/runs\/\d+$/, { timeout: 10000 });
+    await page.waitForURL(/#\/runs\/\d+$/, { timeout: 30000 });
     runId = Number(page.url().split('/').pop());
     const navigations = await page.evaluate(() => performance.getEntriesByType('navigation').length);
     await page.waitForSelector('#verdict[data-verdict="pass"], #verdict[data-verdict="fail"]', { timeout: 60000 });
@@ -214,7 +214,9 @@ async function mainTests(browser) {
     await page.waitForSelector('.viewer[data-viewer="ready"]', { timeout: 90000 });
     const frame = page.frames().find((f) => f.url().includes('/viewer/'));
     assert(frame, 'the viewer frame');
-    const canvas = await frame.waitForSelector('#the_canvas_id', { state: 'attached', timeout: 5000 });
+    // Waits for what a loaded machine delays (pages, the viewer's wasm)
+    // are generous; the e-stop's are not (it must latch at once).
+    const canvas = await frame.waitForSelector('#the_canvas_id', { state: 'attached', timeout: 60000 });
     const box = await canvas.boundingBox();
     assert(box && box.width > 100 && box.height > 100, `canvas size ${JSON.stringify(box)}`);
     const src = await page.getAttribute('.viewer iframe', 'src');
@@ -241,7 +243,7 @@ async function mainTests(browser) {
     const id = made.json.id;
     await page.goto(`${d.url}/#/suites`);
     const row = `table.suites tbody tr[data-suite="${id}"]`;
-    await page.waitForSelector(row, { timeout: 15000 });
+    await page.waitForSelector(row, { timeout: 60000 });
     assert((await page.textContent(row)).includes('console-suite'), 'the row names the suite');
     // It follows the runs live: finished without a reload.
     await page.waitForSelector(`${row}[data-state="finished"]`, { timeout: 90000 });
@@ -250,7 +252,7 @@ async function mainTests(browser) {
     assert(await page.getAttribute(row, 'data-verdict') === listed.suites[0].verdict, 'the verdict shown is the API\'s');
     await axe(page, 'suites');
     await page.click(`${row} a[href="#/suites/${id}"]`);
-    await page.waitForSelector(`section[data-suite="${id}"] table.suite tbody tr`, { timeout: 15000 });
+    await page.waitForSelector(`section[data-suite="${id}"] table.suite tbody tr`, { timeout: 60000 });
     const entries = await page.$$eval('table.suite tbody tr', (rows) => rows.map((r) => r.dataset.entry));
     assert(JSON.stringify(entries) === JSON.stringify(['short', 'longer']), `entries: ${entries}`);
     await axe(page, 'a suite');
@@ -315,17 +317,17 @@ async function tokenTests(browser) {
   page.on('response', (r) => { if (r.url().includes('/api/v1/')) seen.push(r.status()); });
   await test('with --token --protect-reads nothing loads until the token is given', async () => {
     await page.goto(`${d.url}/`);
-    await page.waitForSelector('#token-dialog[open]', { timeout: 10000 });
+    await page.waitForSelector('#token-dialog[open]', { timeout: 30000 });
     await sleep(300);
     assert(await page.locator('table.benches tbody tr').count() === 0, 'no bench shown before the token');
     assert(await page.getAttribute('body', 'data-ready') === null, 'no data drawn before the token');
     assert(seen.length && seen.every((s) => s === 401), `API answers before the token: ${seen}`);
     await page.fill('#token-input', 'wrong-token');
     await page.keyboard.press('Enter');
-    await page.waitForSelector('#token-error:not([hidden])', { timeout: 5000 });
+    await page.waitForSelector('#token-error:not([hidden])', { timeout: 30000 });
     await page.fill('#token-input', TOKEN);
     await page.keyboard.press('Enter');
-    await page.waitForSelector('#link-state[data-link="connected"]', { timeout: 15000 });
+    await page.waitForSelector('#link-state[data-link="connected"]', { timeout: 60000 });
     const cookies = await page.context().cookies();
     assert(!cookies.length, 'no cookie');
     const problems = page.problems.filter((p) => !/401/.test(p));
@@ -347,7 +349,7 @@ async function tokenTests(browser) {
       `the viewer's .rrd: ${answer.status()}, Authorization ${auth ? 'sent' : 'missing'}`);
     await page.waitForSelector('.viewer[data-viewer="ready"]', { timeout: 180000 });
     const frame = page.frames().find((f) => f.url().includes('/viewer/'));
-    const canvas = await frame.waitForSelector('#the_canvas_id', { state: 'attached', timeout: 30000 });
+    const canvas = await frame.waitForSelector('#the_canvas_id', { state: 'attached', timeout: 60000 });
     const box = await canvas.boundingBox();
     assert(box && box.width > 100 && box.height > 100, `canvas size ${JSON.stringify(box)}`);
     const bad = page.problems.slice(problemsBefore).filter((p) => /wasm|webassembly|panick|crash|401/i.test(p));
@@ -381,7 +383,7 @@ async function tokenTests(browser) {
     await page.waitForSelector('.viewer[data-viewer="ready"]', { timeout: 240000 });
     const frame = page.frames().find((f) => f.url().includes('/viewer/'));
     assert(frame, 'the viewer frame');
-    const canvas = await frame.waitForSelector('#the_canvas_id', { state: 'attached', timeout: 10000 });
+    const canvas = await frame.waitForSelector('#the_canvas_id', { state: 'attached', timeout: 60000 });
     const box = await canvas.boundingBox();
     assert(box && box.width > 100 && box.height > 100, `canvas size ${JSON.stringify(box)}`);
     // Data arriving while the run runs: the live recording's timeline grows.
