@@ -95,7 +95,10 @@ fn daemon_killed_mid_run_leaves_a_safe_bench_and_an_interrupted_record() {
     );
     // The `State` trace comes after the `Fault` one (its own event).
     wait_for(Duration::from_secs(15), "the safe state's event", || {
-        emulator.events("state").iter().any(|e| e["state"] == "SafeState")
+        emulator
+            .events("state")
+            .iter()
+            .any(|e| e["state"] == "SafeState")
     });
     let safe = emulator
         .events("state")

@@ -90,7 +90,10 @@ fn a_dead_host_leaves_the_pil_bench_safe_within_100_ms_of_bench_time() {
     );
     // The `State` trace comes after the `Fault` one (its own event).
     wait_for(Duration::from_secs(15), "the safe state's event", || {
-        bench.events("state").iter().any(|e| e["state"] == "SafeState")
+        bench
+            .events("state")
+            .iter()
+            .any(|e| e["state"] == "SafeState")
     });
     let safe = bench
         .events("state")
