@@ -201,7 +201,7 @@ fn threads_of(daemon: &Daemon) -> usize {
 
 /// Every run's recording threads are joined at its end: after the first
 /// run (which may start the process's one-time ones) the thread count
-/// stays where it is — give or take one tokio worker that `block_in_place`
+/// comes back to where it was — give or take one tokio worker that `block_in_place`
 /// may have replaced and not yet retired (a leak of the old kind was 2 per
 /// run: 8 here).
 #[test]
@@ -213,7 +213,15 @@ fn runs_leave_no_threads_behind() {
     for _ in 0..4 {
         let _ = completed_run(&daemon, 0.3);
     }
-    let now = threads_of(&daemon);
+    // Idle threads of tokio's blocking pool (the twin's file work) retire
+    // after its 10 s keep-alive: a leaked thread never does. So the count
+    // may settle for up to 15 s (a loaded machine runs more of them at once).
+    let settle_until = std::time::Instant::now() + Duration::from_secs(15);
+    let mut now = threads_of(&daemon);
+    while now > after_first + 1 && std::time::Instant::now() < settle_until {
+        std::thread::sleep(Duration::from_millis(250));
+        now = threads_of(&daemon);
+    }
     assert!(
         now <= after_first + 1,
         "threads grew over 4 runs: {after_first} → {now}"
