@@ -9,7 +9,7 @@ pub const HOST_RX_BYTES: usize = 2048;
 
 /// The bench link's receiver: UART0's 16-byte FIFO emptied into a RAM ring
 /// whenever the firmware waits (for the plant, see
-/// [`crate::plant::PlantLink::request`]) or reads — what the STM32 board's
+/// [`crate::plant::PlantLink::await_go`]) or reads — what the STM32 board's
 /// ring-buffered DMA receiver does in hardware. Without it the host's bytes
 /// would move only 16 at a time, once per control period: a heartbeat
 /// (about 20 bytes) took two periods, and when periods slowed down (a loaded
@@ -37,7 +37,7 @@ impl core::fmt::Debug for HostRx {
 }
 
 impl HostRx {
-    /// The receiver of `uart` (initialised by [`crate::link::BenchOut::new`]).
+    /// The receiver of `uart` (initialised by `main`).
     pub fn new(uart: Uart) -> Self {
         Self {
             uart,
@@ -58,6 +58,11 @@ impl HostRx {
             self.received = self.received.wrapping_add(1);
         }
         self.ring.is_full()
+    }
+
+    /// Whether bytes from the host wait in the ring.
+    pub fn has_bytes(&self) -> bool {
+        !self.ring.is_empty()
     }
 
     /// The next byte from the host, if one has arrived.

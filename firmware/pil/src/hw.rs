@@ -1,7 +1,7 @@
 //! The LM3S6965's registers as QEMU's `lm3s6965evb` models them: the only
 //! `unsafe` of the PIL binary lives here.
 //!
-//! * UART0 (bench link) and UART1 (plant link): Stellaris UARTs, PL011
+//! * UART0 (bench link) and UART1 (the plant link's doorbell): Stellaris UARTs, PL011
 //!   compatible; 8N1 with the 16-byte FIFOs on, polled (QEMU holds bytes in
 //!   its character device while the receive FIFO is full, so polling loses
 //!   nothing). The `lm3s6965` crate gives the vector table only, so the
@@ -10,6 +10,8 @@
 //!   200 MHz of virtual time; under `-icount shift=0` (one instruction per
 //!   virtual nanosecond) one SysTick count is five instructions.
 //! * SYSRESETREQ for a real MCU reset (`FaultInjection::McuReset`).
+//! * Semihosting files ([`HostFile`]): the plant link's data path, two
+//!   FIFOs of the plant's, one host `read`/`write` per frame.
 
 #![allow(unsafe_code)]
 
@@ -25,7 +27,6 @@ const UART_IMSC: usize = 0x038;
 const IMSC_RXIM: u32 = 1 << 4;
 const IMSC_RTIM: u32 = 1 << 6;
 const FR_RXFE: u32 = 1 << 4;
-const FR_TXFF: u32 = 1 << 5;
 const LCRH_WLEN_8: u32 = 0b11 << 5;
 const LCRH_FEN: u32 = 1 << 4;
 const CTL_UARTEN: u32 = 1 << 0;
@@ -52,7 +53,7 @@ pub const UART0: Uart = Uart {
     base: UART0_BASE,
     irq: lm3s6965::Interrupt::UART0,
 };
-/// The plant link.
+/// The plant link's doorbell (see `plant.rs`).
 pub const UART1: Uart = Uart {
     base: UART1_BASE,
     irq: lm3s6965::Interrupt::UART1,
@@ -109,35 +110,15 @@ impl Uart {
         }
     }
 
-    /// Keep this UART's receive interrupt from ending a WFI (while another is awaited).
-    pub fn mute(self) {
-        cortex_m::peripheral::NVIC::mask(self.irq);
-    }
-
     /// Forget a pending receive interrupt (after emptying the FIFO, whose
     /// request line is then low; while bytes wait it pends again at once).
     pub fn unpend(self) {
         cortex_m::peripheral::NVIC::unpend(self.irq);
     }
 
-    /// Let it end a WFI again.
-    pub fn unmute(self) {
-        cortex_m::peripheral::NVIC::unpend(self.irq);
-        // SAFETY: as in `init` (PRIMASK is set: the handler never runs).
-        unsafe { cortex_m::peripheral::NVIC::unmask(self.irq) };
-    }
-
     /// Whether a received byte is waiting (without taking it).
     pub fn try_read_pending(self) -> bool {
         read(self.base + UART_FR) & FR_RXFE == 0
-    }
-
-    /// Send `bytes`, waiting while the transmit FIFO is full.
-    pub fn write_all(self, bytes: &[u8]) {
-        for &b in bytes {
-            while read(self.base + UART_FR) & FR_TXFF != 0 {}
-            write(self.base + UART_DR, u32::from(b));
-        }
     }
 }
 
@@ -184,7 +165,7 @@ pub fn reset() -> ! {
 /// host's stdout is a pipe to the plant, which is gone — QEMU would spin
 /// on `EPIPE` for ever instead of exiting (an orphan burning a core).
 pub fn exit_plant_gone() -> ! {
-    const MESSAGE: &[u8] = b"ankle-pil: the plant link is silent; exiting\n\0";
+    const MESSAGE: &[u8] = b"ankle-pil: the plant link is gone; exiting\n\0";
     // SAFETY: SYS_WRITE0 reads the NUL-terminated string at the pointer,
     // a static here; the call has no other effect on the target.
     unsafe {
@@ -193,6 +174,59 @@ pub fn exit_plant_gone() -> ! {
     cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
     #[allow(clippy::empty_loop)]
     loop {}
+}
+
+/// A file of the host, opened through semihosting (`SYS_OPEN`, relative to
+/// QEMU's working directory): one host `write(2)` per [`HostFile::write_all`]
+/// chunk and one `read(2)` per [`HostFile::read`], however many bytes —
+/// where a UART moves one byte per round of QEMU's I/O thread.
+///
+/// QEMU executes a semihosting call holding its big lock, so a read that
+/// blocks stops QEMU's device I/O (UART0's bytes) until it returns: the plant
+/// answers every request at once and never holds one.
+#[derive(Debug, Clone, Copy)]
+pub struct HostFile(usize);
+
+impl HostFile {
+    /// Open `name` (NUL-terminated) for writing (`write`) or reading.
+    pub fn open(name: &'static [u8], write: bool) -> Option<Self> {
+        use cortex_m_semihosting::nr::open;
+        let mode = if write {
+            open::W_TRUNC_BINARY
+        } else {
+            open::R_BINARY
+        };
+        // SAFETY: SYS_OPEN reads `name.len() - 1` bytes at the pointer, a
+        // static NUL-terminated string; the call has no other effect on the target.
+        let handle =
+            unsafe { cortex_m_semihosting::syscall!(OPEN, name.as_ptr(), mode, name.len() - 1) };
+        (handle as isize >= 0).then_some(Self(handle))
+    }
+
+    /// Write all of `bytes`; false if the host refused (the plant is gone).
+    pub fn write_all(self, mut bytes: &[u8]) -> bool {
+        while !bytes.is_empty() {
+            // SAFETY: SYS_WRITE reads `bytes.len()` bytes at the pointer.
+            let left = unsafe {
+                cortex_m_semihosting::syscall!(WRITE, self.0, bytes.as_ptr(), bytes.len())
+            };
+            if left >= bytes.len() {
+                return false;
+            }
+            bytes = &bytes[bytes.len() - left..];
+        }
+        true
+    }
+
+    /// Read what the host has (waiting for at least one byte) into `buf`;
+    /// the count, 0 at the end of the file (the plant is gone).
+    pub fn read(self, buf: &mut [u8]) -> usize {
+        // SAFETY: SYS_READ writes at most `buf.len()` bytes at the pointer,
+        // an exclusive borrow.
+        let left =
+            unsafe { cortex_m_semihosting::syscall!(READ, self.0, buf.as_mut_ptr(), buf.len()) };
+        buf.len().saturating_sub(left)
+    }
 }
 
 /// Fill word of the unused stack.

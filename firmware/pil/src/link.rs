@@ -1,4 +1,5 @@
-//! The bench link (UART0): frames to the host, with the link faults a host
+//! The bench link's outgoing side (the plant's `mcu-to-host` FIFO, see
+//! `plant.rs`; the host's bytes come in on UART0): frames to the host, with the link faults a host
 //! may inject into a virtual bench (corrupt / drop outgoing frames), and the
 //! copies of supervisor events and the end-of-run report for the plant.
 
@@ -6,7 +7,7 @@ use ankle_firmware::wire::Outbox;
 use ankle_protocol::plant_link::{PlantToMcu, RunReport, TraceEvent};
 use ankle_protocol::{Envelope, MAX_FRAME_LEN, McuToHost, McuToPlant, PlantReport, encode_frame};
 
-use crate::hw::Uart;
+use crate::hw::{self, HostFile};
 use crate::plant::PlantLink;
 
 /// Outgoing-frame faults requested by the host (`CorruptFrames`, `DropFrames`).
@@ -18,22 +19,21 @@ pub struct LinkFaults {
     pub drop_per_million: u32,
 }
 
-/// UART0 and its fault decisions (xorshift32 from a fixed seed: the same
-/// frames are hit on every run of the same sequence).
+/// The outgoing bench link and its fault decisions (xorshift32 from a
+/// fixed seed: the same frames are hit on every run of the same sequence).
 #[derive(Debug)]
 pub struct BenchOut {
-    uart: Uart,
+    out: HostFile,
     /// Faults in force.
     pub faults: LinkFaults,
     rng: u32,
 }
 
 impl BenchOut {
-    /// The link on `uart` (initialised), no faults.
-    pub fn new(uart: Uart) -> Self {
-        uart.init();
+    /// The link writing to `out`, no faults.
+    pub fn new(out: HostFile) -> Self {
         Self {
-            uart,
+            out,
             faults: LinkFaults::default(),
             rng: 0x2545_F491,
         }
@@ -54,7 +54,8 @@ impl BenchOut {
             return;
         };
         let len = frame.len();
-        if self.faults.drop_per_million > 0 && self.next_per_million() < self.faults.drop_per_million
+        if self.faults.drop_per_million > 0
+            && self.next_per_million() < self.faults.drop_per_million
         {
             return;
         }
@@ -69,12 +70,14 @@ impl BenchOut {
                 buf[i] = flipped;
             }
         }
-        self.uart.write_all(&buf[..len]);
+        if !self.out.write_all(&buf[..len]) {
+            hw::exit_plant_gone();
+        }
     }
 
     /// An [`Outbox`] for one call into the `Mcu`, at MCU time `now_us`;
     /// its messages go out at [`Sink::flush`] (after the call, so that the
-    /// cost of a control step does not include the UART).
+    /// cost of a control step does not include the link).
     pub fn sink<'a>(
         &'a mut self,
         plant: &'a mut PlantLink,
@@ -94,7 +97,7 @@ impl BenchOut {
 }
 
 /// Messages of one call into the `Mcu`, sent by [`Sink::flush`]: frames to
-/// UART0; state changes, faults and the end of a run also traced to the
+/// the host; state changes, faults and the end of a run also traced to the
 /// plant. The plant's report for `PlantReport` is fetched at once.
 pub struct Sink<'a> {
     out: &'a mut BenchOut,

@@ -2,12 +2,14 @@
 //! QEMU's `lm3s6965evb` (Cortex-M3, the STM32F103's core and instruction
 //! set, soft-float), with its sensors and valves on the host.
 //!
-//! * UART0 — the bench link: the host protocol, answered by the same
+//! * The bench link: the host protocol, answered by the same
 //!   `ankle_firmware::wire::Mcu` as on the STM32F103 board and in the
-//!   emulator.
-//! * UART1 — the plant link (`ankle_protocol::plant_link`) to
-//!   `ankle-emulator plant`: per control period `Sense` (what the pins would
-//!   read) → the control step → `Actuate` (the valve outputs).
+//!   emulator; the host's bytes arrive on UART0, the answers leave through
+//!   the plant (`plant.rs`).
+//! * The plant link (`ankle_protocol::plant_link`) to `ankle-emulator
+//!   plant`: per control period `Sense` (what the pins would read) → the
+//!   control step → `Actuate` (the valve outputs); its frames go through
+//!   semihosting files, UART1 only wakes the firmware (`plant.rs`).
 //! * Bench time comes from the plant, so a run is as fast as QEMU executes
 //!   and deterministic for a seed.
 //! * SysTick under `-icount shift=0` counts the instructions of every
@@ -34,7 +36,7 @@ use lm3s6965 as _;
 
 use board::PilBoard;
 use link::BenchOut;
-use plant::PlantLink;
+use plant::{PlantFiles, PlantLink};
 
 /// Who this firmware is (`HelloReply`).
 const IDENTITY: Identity = Identity {
@@ -65,7 +67,14 @@ fn main() -> ! {
     let mut core = cortex_m::Peripherals::take().unwrap_or_else(|| hw::exit_plant_gone());
     hw::init_clocks();
     hw::start_cycle_counter(&mut core.SYST);
-    let mut plant = PlantLink::new(hw::UART1, host_rx::HostRx::new(hw::UART0));
+    let files = PlantFiles::open();
+    hw::UART0.init();
+    let mut plant = PlantLink::new(
+        files.requests,
+        files.replies,
+        hw::UART1,
+        host_rx::HostRx::new(hw::UART0),
+    );
     let (epoch_bench_us, previous_boots) = match plant.request(McuToPlant::boot()) {
         PlantToMcu::Booted {
             bench_time_us,
@@ -76,7 +85,7 @@ fn main() -> ! {
     let mut pil = Pil {
         mcu: Mcu::new(IDENTITY),
         plant,
-        out: BenchOut::new(hw::UART0),
+        out: BenchOut::new(files.to_host),
         decoder: McuDecoder::new(),
         epoch_bench_us,
         mcu_time_us: 0,
@@ -91,7 +100,7 @@ fn main() -> ! {
     }
     loop {
         pil.host_frames();
-        pil.period();
+        pil.period(true);
     }
 }
 
@@ -112,7 +121,9 @@ impl Pil {
             self.last_heartbeat_mcu_us = now;
         }
         let was_running = self.mcu.run_in_progress();
-        let mut sink = self.out.sink(&mut self.plant, now, self.last_heartbeat_mcu_us);
+        let mut sink = self
+            .out
+            .sink(&mut self.plant, now, self.last_heartbeat_mcu_us);
         let dispatch = self.mcu.handle(seq, msg, now, &mut sink);
         sink.flush();
         if !was_running && self.mcu.run_in_progress() {
@@ -145,7 +156,10 @@ impl Pil {
             }
             other => match self.plant.request(McuToPlant::Emulator(other)) {
                 PlantToMcu::Done => {
-                    if matches!(other, EmulatorCommand::InjectFault(FaultInjection::ClearFaults)) {
+                    if matches!(
+                        other,
+                        EmulatorCommand::InjectFault(FaultInjection::ClearFaults)
+                    ) {
                         self.out.faults = link::LinkFaults::default();
                     }
                     Ok(())
@@ -158,15 +172,18 @@ impl Pil {
         self.mcu.answer(seq, result, &mut sink);
         sink.flush();
         if result.is_ok() && matches!(command, EmulatorCommand::ResetPlant { .. }) {
+            // Settled as one block, as the virtual bench does: the host's
+            // next commands (sent on the answer above) wait until it is done.
             for _ in 0..SETTLE_PERIODS {
-                self.period();
+                self.period(false);
             }
         }
     }
 
-    /// One control period: `Sense` (waiting, and answering the host, while
-    /// the plant's pacing holds it), the step, `Actuate`.
-    fn period(&mut self) {
+    /// One control period: `Sense` (waiting for the plant's doorbell, and
+    /// answering the host if `host`, while the plant's pacing holds it), the
+    /// step, `Actuate`.
+    fn period(&mut self, host: bool) {
         let period_us = self.mcu.control_period_us();
         let readings = loop {
             let pacing = Pacing {
@@ -177,7 +194,12 @@ impl Pil {
             };
             match self.plant.request(McuToPlant::Sense(pacing)) {
                 PlantToMcu::Sensors(r) => break r,
-                _ => self.host_frames(),
+                _ => {
+                    self.plant.await_go(host);
+                    if host {
+                        self.host_frames();
+                    }
+                }
             }
         };
         let mut board = PilBoard {
@@ -192,12 +214,18 @@ impl Pil {
             self.pwm_ratio(),
         );
         let now = board.readings.bench_time_us - self.epoch_bench_us;
-        let mut sink = self.out.sink(&mut self.plant, now, self.last_heartbeat_mcu_us);
+        let mut sink = self
+            .out
+            .sink(&mut self.plant, now, self.last_heartbeat_mcu_us);
         let t0 = hw::cycle_counter_now();
         self.mcu.step(&mut board, &mut sink);
         let ticks = t0.wrapping_sub(hw::cycle_counter_now()) & 0x00FF_FFFF;
         // The period that ends a run waited for the plant's report: not a cost.
-        let kind = if sink.plant_io { PeriodKind::Idle } else { kind };
+        let kind = if sink.plant_io {
+            PeriodKind::Idle
+        } else {
+            kind
+        };
         sink.flush();
         if kind != PeriodKind::Idle {
             self.run_periods = self.run_periods.wrapping_add(1);
@@ -220,10 +248,9 @@ impl Pil {
 
     /// Control periods per PWM period (the recruitment period), 50 by default.
     fn pwm_ratio(&self) -> u32 {
-        self.mcu
-            .controller()
-            .config()
-            .map_or(50, |c| (c.pwm_period_us / c.control_period_us.max(1)).max(1))
+        self.mcu.controller().config().map_or(50, |c| {
+            (c.pwm_period_us / c.control_period_us.max(1)).max(1)
+        })
     }
 }
 

@@ -2,10 +2,14 @@
 //! firmware (`firmware/pil`, compiled for the Cortex-M3) under QEMU's
 //! `lm3s6965evb`, and the `ankle-model` plant here, in lockstep.
 //!
-//! This process starts `qemu-system-arm` with both UARTs on Unix sockets
-//! of its own (QEMU's `socket` character device): UART1 is the plant link
-//! (`ankle_protocol::plant_link`), answered here; UART0 is the bench link
-//! (the host protocol), bridged to a pseudo-terminal (`--link PATH`
+//! This process starts `qemu-system-arm` in a private directory of its own
+//! with both UARTs on Unix sockets there (QEMU's `socket` character
+//! device). The plant link (`ankle_protocol::plant_link`), answered here,
+//! carries its frames through two FIFOs of that directory that the firmware
+//! opens by semihosting (`mcu-to-plant`, `plant-to-mcu`: one host `read` or
+//! `write` per frame, where QEMU's UART moves one byte per round of its I/O
+//! thread), and UART1 is its doorbell ([`Doorbell`]). UART0 is the bench
+//! link (the host protocol), bridged to a pseudo-terminal (`--link PATH`
 //! symlinks it, so `ankle-daemon --serial PATH` talks to the compiled
 //! firmware as it would to the STM32F103 board) or, with `--tcp ADDR`, to
 //! a loopback TCP listener (`ankle-daemon --tcp ADDR`; `--emulate-pil`
@@ -13,9 +17,11 @@
 //! QEMU and this process: a terminal's bytes reach their reader only after
 //! the kernel's tty receive work (a kworker at the normal priority) has run,
 //! once per direction and hop — the plant link's two exchanges per control
-//! period paid that four times, and on a loaded machine each time late. The plant answers the firmware's requests
-//! ([`Station`]) and paces bench time like `serve --speed max` (during a run
-//! within 80 ms of the host's acknowledgement, otherwise the wall clock).
+//! period paid that four times, and on a loaded machine each time late. The
+//! plant answers the firmware's requests ([`Station`]) at once and paces
+//! bench time like `serve --speed max` (during a run within 80 ms of the
+//! host's acknowledgement, otherwise the wall clock): a period the pacing
+//! holds is answered `Wait`, and the doorbell rings when it may start.
 //!
 //! Events go to stderr as JSON lines like `serve`'s: `serving`, `booted`,
 //! `pacing`, `state`, `fault` (each with `bench_time_us`, `mcu_time_us` and
@@ -26,13 +32,15 @@
 pub mod cost;
 pub mod station;
 
+use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, ErrorKind, Read, Write};
 use std::net::{TcpListener, TcpStream};
+use std::os::unix::fs::OpenOptionsExt;
 use std::os::unix::net::{UnixListener, UnixStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use ankle_profile::BenchProfile;
@@ -48,8 +56,8 @@ use crate::serve::SpeedArg;
 use crate::serve::pacing::{Pace, Pacer, Speed};
 pub use station::Station;
 
-/// Longest a `Sense` is held before the plant answers `Wait` (the firmware
-/// then handles the host's frames and asks again).
+/// Longest the firmware sleeps after a `Wait` before the doorbell rings (it
+/// then asks again; the host's bytes wake it earlier).
 pub const MAX_HOLD: Duration = Duration::from_millis(1);
 
 /// Options of `ankle-emulator plant`.
@@ -130,22 +138,24 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
             firmware.display()
         );
     }
+    let firmware = firmware
+        .canonicalize()
+        .with_context(|| format!("resolving {}", firmware.display()))?;
     let station = Station::new(plant_params(&profile), args.seed)?;
 
-    let sockets = SocketDir::new()?;
-    let uart0_listener = sockets.listen("uart0")?;
-    let plant_listener = sockets.listen("plant")?;
+    // Kept for the whole run: the firmware opens the FIFOs again after a reset.
+    let dir = LinkDir::new()?;
+    let uart0_listener = dir.listen("uart0")?;
+    let doorbell_listener = dir.listen("doorbell")?;
+    let requests = dir.reader(REQUESTS_FIFO)?;
+    let from_mcu = dir.reader(HOST_OUT_FIFO)?;
     let qemu = Arc::new(Mutex::new(None));
-    start_qemu(
-        args,
-        &firmware,
-        &sockets.path("uart0"),
-        &sockets.path("plant"),
-        &qemu,
-    )?;
+    start_qemu(args, &firmware, &dir, &qemu)?;
     let uart0 = accept_from_qemu(&uart0_listener, &qemu, "UART0")?;
-    let plant = accept_from_qemu(&plant_listener, &qemu, "UART1 (the plant link)")?;
-    drop((uart0_listener, plant_listener, sockets));
+    let doorbell = accept_from_qemu(&doorbell_listener, &qemu, "UART1 (the doorbell)")?;
+    drop((uart0_listener, doorbell_listener));
+    // Open once the firmware has opened all three (the replies last).
+    let replies = dir.replies(&qemu)?;
     let to_host = Arc::new(BridgeCounters::default());
     let to_mcu = Arc::new(BridgeCounters::default());
     // Kept open for the run (a PTY's slave, so the host may close and reopen it).
@@ -155,7 +165,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
             let listener =
                 TcpListener::bind(addr).with_context(|| format!("listening on {addr}"))?;
             let local = listener.local_addr()?.to_string();
-            serve_tcp(listener, uart0, to_host.clone(), to_mcu.clone())?;
+            serve_tcp(listener, from_mcu, uart0, to_host.clone(), to_mcu.clone())?;
             local
         }
         None => {
@@ -163,11 +173,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
             let bench_tty = host_slave
                 .name()
                 .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
-            bridge(
-                uart0.try_clone()?,
-                host_master.try_clone_native()?,
-                to_host.clone(),
-            )?;
+            bridge(from_mcu, host_master.try_clone_native()?, to_host.clone())?;
             bridge(host_master, uart0, to_mcu.clone())?;
             if let Some(link) = &args.link {
                 make_symlink(Path::new(&bench_tty), link)?;
@@ -179,7 +185,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     println!("{link}");
     std::io::stdout().flush()?;
     event(json!({
-        "event": "serving", "link": link, "plant_link": "socket",
+        "event": "serving", "link": link, "plant_link": "semihosting",
         "firmware": firmware.display().to_string(), "profile": profile.name(),
     }));
     if args.exit_with_parent {
@@ -200,16 +206,29 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
         SpeedArg::Max => Speed::Max,
     };
     let bridges = [to_host, to_mcu];
-    let result = serve_plant(plant, station, speed, &qemu, &bridges);
+    let link = PlantFiles {
+        requests,
+        replies,
+        doorbell: Doorbell::start(doorbell),
+    };
+    let result = serve_plant(link, station, speed, &qemu, &bridges);
     kill_qemu(&qemu);
+    drop(dir);
     result
 }
 
-/// A private directory for the two sockets QEMU connects to (removed when
-/// dropped: the connected sockets need no file).
-struct SocketDir(PathBuf);
+/// The private directory QEMU runs in: its two UART sockets and the plant
+/// link's two FIFOs (removed when dropped).
+struct LinkDir(PathBuf);
 
-impl SocketDir {
+/// The FIFO of the firmware's requests (its name is in `firmware/pil/src/plant.rs`).
+const REQUESTS_FIFO: &str = "mcu-to-plant";
+/// The FIFO of the plant's replies.
+const REPLIES_FIFO: &str = "plant-to-mcu";
+/// The FIFO of the firmware's frames to the host (the bench link's outgoing side).
+const HOST_OUT_FIFO: &str = "mcu-to-host";
+
+impl LinkDir {
     fn new() -> anyhow::Result<Self> {
         static NEXT: AtomicU64 = AtomicU64::new(0);
         let dir = std::env::temp_dir().join(format!(
@@ -219,23 +238,143 @@ impl SocketDir {
         ));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        for fifo in [REQUESTS_FIFO, REPLIES_FIFO, HOST_OUT_FIFO] {
+            let path = dir.join(fifo);
+            rustix::fs::mkfifoat(
+                rustix::fs::CWD,
+                &path,
+                rustix::fs::Mode::RUSR | rustix::fs::Mode::WUSR,
+            )
+            .with_context(|| format!("creating the FIFO {}", path.display()))?;
+        }
         Ok(Self(dir))
     }
 
-    fn path(&self, name: &str) -> PathBuf {
+    fn socket(&self, name: &str) -> PathBuf {
         self.0.join(format!("{name}.sock"))
     }
 
     fn listen(&self, name: &str) -> anyhow::Result<UnixListener> {
-        let path = self.path(name);
+        let path = self.socket(name);
         UnixListener::bind(&path).with_context(|| format!("listening on {}", path.display()))
+    }
+
+    /// The read end of the FIFO `name`, opened before QEMU starts (so the
+    /// firmware's open for writing does not wait), then made blocking.
+    fn reader(&self, name: &str) -> anyhow::Result<File> {
+        let path = self.0.join(name);
+        let file = OpenOptions::new()
+            .read(true)
+            .custom_flags(rustix::fs::OFlags::NONBLOCK.bits() as i32)
+            .open(&path)
+            .with_context(|| format!("opening {}", path.display()))?;
+        rustix::fs::fcntl_setfl(&file, rustix::fs::OFlags::empty())
+            .with_context(|| format!("making {} blocking", path.display()))?;
+        Ok(file)
+    }
+
+    /// The write end of the replies FIFO, once the firmware has opened it
+    /// for reading (within 10 s of QEMU's start).
+    fn replies(&self, qemu: &QemuSlot) -> anyhow::Result<File> {
+        let path = self.0.join(REPLIES_FIFO);
+        let deadline = Instant::now() + Duration::from_secs(10);
+        loop {
+            // Without a reader, a non-blocking open for writing fails with ENXIO.
+            match OpenOptions::new()
+                .write(true)
+                .custom_flags(rustix::fs::OFlags::NONBLOCK.bits() as i32)
+                .open(&path)
+            {
+                Ok(file) => {
+                    rustix::fs::fcntl_setfl(&file, rustix::fs::OFlags::empty())
+                        .context("making the replies FIFO blocking")?;
+                    return Ok(file);
+                }
+                Err(e) if e.raw_os_error() == Some(rustix::io::Errno::NXIO.raw_os_error()) => {}
+                Err(e) => return Err(e).with_context(|| format!("opening {}", path.display())),
+            }
+            if qemu_exited(qemu) {
+                bail!("QEMU exited before the firmware opened the plant link");
+            }
+            if Instant::now() > deadline {
+                bail!("the firmware did not open the plant link within 10 s");
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
     }
 }
 
-impl Drop for SocketDir {
+impl Drop for LinkDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
+}
+
+/// UART1, the plant link's doorbell: one byte ends the firmware's sleep
+/// after a `Wait` when the pacing lets the period start ([`MAX_HOLD`] at
+/// the latest). A request from the firmware cancels a ring not yet sent
+/// (the firmware is awake); a ring that crosses a request only makes the
+/// firmware ask once more.
+struct Doorbell {
+    due: Mutex<Option<Instant>>,
+    changed: Condvar,
+}
+
+impl Doorbell {
+    /// The doorbell on `uart1`, rung by a thread of its own.
+    fn start(mut uart1: UnixStream) -> Arc<Self> {
+        let bell = Arc::new(Self {
+            due: Mutex::new(None),
+            changed: Condvar::new(),
+        });
+        let ringer = bell.clone();
+        std::thread::spawn(move || {
+            let mut due = ringer.due.lock().unwrap_or_else(|e| e.into_inner());
+            loop {
+                match *due {
+                    None => {
+                        due = ringer.changed.wait(due).unwrap_or_else(|e| e.into_inner());
+                    }
+                    Some(at) => {
+                        let now = Instant::now();
+                        if now >= at {
+                            *due = None;
+                            drop(due);
+                            if uart1.write_all(b"!").is_err() {
+                                return;
+                            }
+                            due = ringer.due.lock().unwrap_or_else(|e| e.into_inner());
+                        } else {
+                            due = ringer
+                                .changed
+                                .wait_timeout(due, at - now)
+                                .unwrap_or_else(|e| e.into_inner())
+                                .0;
+                        }
+                    }
+                }
+            }
+        });
+        bell
+    }
+
+    /// Ring at `at`.
+    fn ring_at(&self, at: Instant) {
+        *self.due.lock().unwrap_or_else(|e| e.into_inner()) = Some(at);
+        self.changed.notify_one();
+    }
+
+    /// The firmware is awake: no ring due.
+    fn cancel(&self) {
+        *self.due.lock().unwrap_or_else(|e| e.into_inner()) = None;
+    }
+}
+
+/// The plant's end of the plant link.
+struct PlantFiles {
+    requests: File,
+    replies: File,
+    doorbell: Arc<Doorbell>,
 }
 
 /// QEMU's connection to `listener` (it connects at start-up), within 10 s.
@@ -266,22 +405,29 @@ fn accept_from_qemu(
 }
 
 /// The bench link on TCP: one host at a time (a new connection replaces the
-/// old one, as a re-plugged serial cable). UART0's bytes go to the host
-/// connected (none connected: they are lost, as on an unplugged line).
+/// old one, as a re-plugged serial cable). The firmware's frames
+/// (`from_mcu`) go to the host connected (none connected: they are lost, as
+/// on an unplugged line); the host's bytes go to UART0.
 fn serve_tcp(
     listener: TcpListener,
+    mut from_mcu: File,
     uart0: UnixStream,
     to_host: Arc<BridgeCounters>,
     to_mcu: Arc<BridgeCounters>,
 ) -> anyhow::Result<()> {
     let current: Arc<Mutex<Option<TcpStream>>> = Arc::new(Mutex::new(None));
-    let mut from_mcu = uart0.try_clone()?;
     let host = current.clone();
     std::thread::spawn(move || {
         let mut buf = [0u8; 512];
         loop {
             let n = match from_mcu.read(&mut buf) {
-                Ok(0) | Err(_) => return,
+                // No writer (QEMU gone, or the firmware reset and not yet back).
+                Ok(0) => {
+                    std::thread::sleep(Duration::from_millis(1));
+                    continue;
+                }
+                Err(e) if e.kind() == ErrorKind::Interrupted => continue,
+                Err(_) => return,
                 Ok(n) => n,
             };
             let started = Instant::now();
@@ -333,7 +479,7 @@ fn serve_tcp(
     Ok(())
 }
 
-/// What one direction of the UART0 bridge did (for the `link_stats` event).
+/// What one direction of the bench-link bridge did (for the `link_stats` event).
 #[derive(Debug, Default)]
 struct BridgeCounters {
     /// Bytes copied.
@@ -342,8 +488,8 @@ struct BridgeCounters {
     blocked_us: AtomicU64,
 }
 
-/// A byte stream the UART0 bridge copies between (QEMU's socket, the host's
-/// pseudo-terminal).
+/// A byte stream the bench-link bridge copies between (the firmware's FIFO,
+/// QEMU's UART0 socket, the host's pseudo-terminal).
 trait BridgeEnd: Read + Write + Send + 'static {
     /// Reads and writes give up after `timeout` (and are retried).
     fn set_io_timeout(&mut self, timeout: Duration) -> std::io::Result<()>;
@@ -352,6 +498,13 @@ trait BridgeEnd: Read + Write + Send + 'static {
 impl BridgeEnd for TTYPort {
     fn set_io_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
         self.set_timeout(timeout).map_err(std::io::Error::other)
+    }
+}
+
+impl BridgeEnd for File {
+    /// A FIFO: reads wait for the firmware's frames (no timeout needed).
+    fn set_io_timeout(&mut self, _timeout: Duration) -> std::io::Result<()> {
+        Ok(())
     }
 }
 
@@ -374,7 +527,8 @@ fn bridge(
         let mut buf = [0u8; 512];
         loop {
             match from.read(&mut buf) {
-                Ok(0) => std::thread::sleep(Duration::from_millis(10)),
+                // End of file (a FIFO without a writer): wait for one.
+                Ok(0) => std::thread::sleep(Duration::from_millis(1)),
                 Ok(n) => {
                     // A full terminal buffer (a slow reader) times the write
                     // out: wait and go on, never drop or give up.
@@ -413,17 +567,18 @@ fn bridge(
     Ok(())
 }
 
-/// Start QEMU with UART0 and UART1 connecting to the Unix sockets
-/// `uart0_socket` and `plant_socket`; QEMU's output becomes `firmware` events.
+/// Start QEMU in `dir` with UART0 and UART1 connecting to its sockets
+/// `uart0` and `doorbell`; QEMU's output becomes `firmware` events.
 fn start_qemu(
     args: &PlantArgs,
     firmware: &Path,
-    uart0_socket: &Path,
-    plant_socket: &Path,
+    dir: &LinkDir,
     slot: &QemuSlot,
 ) -> anyhow::Result<()> {
-    let chardev = |id: &str, path: &Path| format!("socket,id={id},path={}", path.display());
+    let chardev = |id: &str| format!("socket,id={id},path={}", dir.socket(id).display());
     let mut child = Command::new(&args.qemu)
+        // The firmware opens the plant link's FIFOs by name, relative to here.
+        .current_dir(&dir.0)
         .args(["-machine", "lm3s6965evb", "-cpu", "cortex-m3"])
         .args(["-nodefaults", "-display", "none", "-monitor", "none"])
         .args(["-semihosting-config", "enable=on,target=native"])
@@ -431,10 +586,10 @@ fn start_qemu(
         // instructions (the on-target cost figures).
         .args(["-icount", "shift=0"])
         .arg("-chardev")
-        .arg(chardev("uart0", uart0_socket))
+        .arg(chardev("uart0"))
         .arg("-chardev")
-        .arg(chardev("plant", plant_socket))
-        .args(["-serial", "chardev:uart0", "-serial", "chardev:plant"])
+        .arg(chardev("doorbell"))
+        .args(["-serial", "chardev:uart0", "-serial", "chardev:doorbell"])
         .arg("-kernel")
         .arg(firmware)
         .stdin(Stdio::null())
@@ -501,10 +656,11 @@ struct LoopStats {
     sensors: u64,
     /// `Sense` answered `Wait` (the pacing held the period).
     waits: u64,
-    /// Wall time `Sense` requests were held by the pacing, µs.
+    /// Wall time the pacing held periods (the doorbell's delays after `Wait`), µs.
     hold_us: u64,
     /// Wall time between a reply and the firmware's next request, µs
-    /// (the firmware's turnaround: QEMU, its UARTs and the host frames).
+    /// (the firmware's turnaround: QEMU, its step, UART0, the host frames
+    /// and, after a `Wait`, the doorbell).
     turnaround_us: u64,
     /// Longest such turnaround, µs.
     turnaround_max_us: u64,
@@ -514,15 +670,17 @@ struct LoopStats {
 
 /// Answer the firmware's requests until QEMU exits.
 fn serve_plant(
-    link: UnixStream,
+    link: PlantFiles,
     mut station: Station,
     speed: Speed,
     qemu: &QemuSlot,
     bridges: &[Arc<BridgeCounters>; 2],
 ) -> anyhow::Result<()> {
-    let mut reader = link.try_clone()?;
-    reader.set_read_timeout(Some(Duration::from_millis(100)))?;
-    let mut writer = link;
+    let PlantFiles {
+        mut requests,
+        mut replies,
+        doorbell,
+    } = link;
     let mut decoder = FrameDecoder::<McuToPlant>::new();
     let mut seq = SeqCounter::new();
     let mut pacer = Pacer::new(speed, 0, Instant::now());
@@ -536,21 +694,21 @@ fn serve_plant(
             stats_event(&mut view, station.bench_time_us(), bridges);
             stats_at = Instant::now();
         }
-        let n = match reader.read(&mut buf) {
+        let n = match requests.read(&mut buf) {
+            // No writer: QEMU has exited (or the firmware, reset, has not
+            // opened the FIFO again yet).
             Ok(0) => {
                 if qemu_exited(qemu) {
                     return Ok(());
                 }
-                bail!("QEMU closed the plant link");
+                std::thread::sleep(Duration::from_millis(1));
+                continue;
             }
             Ok(n) => n,
-            Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => 0,
-            Err(e) if e.kind() == ErrorKind::Interrupted => 0,
+            Err(e) if e.kind() == ErrorKind::Interrupted => continue,
             Err(e) => return Err(e).context("reading the plant link"),
         };
-        if n == 0 && qemu_exited(qemu) {
-            return Ok(());
-        }
+        doorbell.cancel();
         for &byte in &buf[..n] {
             let Some(Ok(envelope)) = decoder.feed(byte) else {
                 continue;
@@ -561,10 +719,18 @@ fn serve_plant(
                 view.stats.turnaround_max_us = view.stats.turnaround_max_us.max(us);
             }
             view.stats.requests += 1;
-            let reply = handle(&mut station, &mut pacer, &mut view, &envelope.msg);
+            let (reply, ring) = handle(&mut station, &mut pacer, &mut view, &envelope.msg);
             let bytes = encode_frame(&seq.envelope(reply), &mut frame)
                 .context("encoding a plant-link reply")?;
-            writer.write_all(bytes).context("writing the plant link")?;
+            if let Err(e) = replies.write_all(bytes) {
+                if qemu_exited(qemu) {
+                    return Ok(());
+                }
+                return Err(e).context("writing the plant link");
+            }
+            if let Some(at) = ring {
+                doorbell.ring_at(at);
+            }
             replied = Some(Instant::now());
         }
     }
@@ -573,7 +739,7 @@ fn serve_plant(
 /// How often the `link_stats` event is written (wall time).
 const STATS_EVERY: Duration = Duration::from_secs(1);
 
-/// The `link_stats` event: the plant loop's and the UART0 bridge's counters
+/// The `link_stats` event: the plant loop's and the bench-link bridge's counters
 /// since the last one.
 fn stats_event(view: &mut McuView, bench_time_us: u64, bridges: &[Arc<BridgeCounters>; 2]) {
     let s = std::mem::take(&mut view.stats);
@@ -588,7 +754,7 @@ fn stats_event(view: &mut McuView, bench_time_us: u64, bridges: &[Arc<BridgeCoun
         "requests": s.requests, "sensors": s.sensors, "waits": s.waits,
         "hold_us": s.hold_us, "turnaround_us": s.turnaround_us,
         "turnaround_max_us": s.turnaround_max_us, "ack_lead_max_us": s.ack_lead_max_us,
-        "uart0_to_host": take(&bridges[0]), "uart0_to_mcu": take(&bridges[1]),
+        "to_host": take(&bridges[0]), "to_mcu": take(&bridges[1]),
     }));
 }
 
@@ -606,14 +772,17 @@ fn qemu_exited(slot: &QemuSlot) -> bool {
     }
 }
 
-/// One request → its one reply.
+/// One request → its one reply, and when a `Wait` is to end (the doorbell).
 fn handle(
     station: &mut Station,
     pacer: &mut Pacer,
     view: &mut McuView,
     msg: &McuToPlant,
-) -> PlantToMcu {
-    match msg {
+) -> (PlantToMcu, Option<Instant>) {
+    if let McuToPlant::Sense(pacing) = msg {
+        return sense(station, pacer, view, pacing);
+    }
+    let reply = match msg {
         McuToPlant::Boot { fingerprint } => match station.boot(*fingerprint) {
             Ok((bench_time_us, previous_boots)) => {
                 view.epoch_bench_us = bench_time_us;
@@ -631,7 +800,7 @@ fn handle(
                 PlantToMcu::Refused { code }
             }
         },
-        McuToPlant::Sense(pacing) => sense(station, pacer, view, pacing),
+        McuToPlant::Sense(_) => unreachable!("answered above"),
         McuToPlant::Actuate(a) => PlantToMcu::Advanced {
             bench_time_us: station.actuate(a),
         },
@@ -672,59 +841,54 @@ fn handle(
             Ok(()) => PlantToMcu::Done,
             Err(code) => PlantToMcu::Refused { code },
         },
-    }
+    };
+    (reply, None)
 }
 
-/// `Sense`: the readings if the pacing lets the next period start within
-/// [`MAX_HOLD`], else `Wait`.
+/// `Sense`: the readings if the pacing lets the period start now, else
+/// `Wait` and when to ring the doorbell (when it may start, [`MAX_HOLD`] at
+/// the latest). Never held: the firmware waits for its reply inside a
+/// semihosting call, which holds QEMU's big lock (see `firmware/pil/src/plant.rs`).
 fn sense(
     station: &mut Station,
     pacer: &mut Pacer,
     view: &mut McuView,
     pacing: &Pacing,
-) -> PlantToMcu {
-    let held_since = Instant::now();
-    let deadline = held_since + MAX_HOLD;
-    pacer.on_ack(pacing.host_ack_mcu_time_us, held_since);
+) -> (PlantToMcu, Option<Instant>) {
+    let now = Instant::now();
+    pacer.on_ack(pacing.host_ack_mcu_time_us, now);
     view.stats.ack_lead_max_us = view.stats.ack_lead_max_us.max(
         pacing
             .mcu_time_us
             .saturating_sub(pacing.host_ack_mcu_time_us),
     );
-    let reply = loop {
-        let now = Instant::now();
-        let pace = pacer.next(
-            now,
-            station.bench_time_us(),
-            pacing.mcu_time_us,
-            u64::from(pacing.period_us),
-            pacing.run_in_progress,
-        );
-        let host_pacing = pacer.host_pacing();
-        if view.host_pacing != Some(host_pacing) {
-            view.host_pacing = Some(host_pacing);
-            event(json!({
-                "event": "pacing", "mode": if host_pacing { "host" } else { "wall" },
-                "bench_time_us": station.bench_time_us(),
-            }));
+    let pace = pacer.next(
+        now,
+        station.bench_time_us(),
+        pacing.mcu_time_us,
+        u64::from(pacing.period_us),
+        pacing.run_in_progress,
+    );
+    let host_pacing = pacer.host_pacing();
+    if view.host_pacing != Some(host_pacing) {
+        view.host_pacing = Some(host_pacing);
+        event(json!({
+            "event": "pacing", "mode": if host_pacing { "host" } else { "wall" },
+            "bench_time_us": station.bench_time_us(),
+        }));
+    }
+    match pace {
+        Pace::Step { .. } => {
+            view.stats.sensors += 1;
+            (PlantToMcu::Sensors(station.sense()), None)
         }
-        match pace {
-            Pace::Step { .. } => {
-                view.stats.sensors += 1;
-                break PlantToMcu::Sensors(station.sense());
-            }
-            Pace::Wait(d) => {
-                let left = deadline.saturating_duration_since(now);
-                if left.is_zero() {
-                    view.stats.waits += 1;
-                    break PlantToMcu::Wait;
-                }
-                std::thread::sleep(d.min(left));
-            }
+        Pace::Wait(d) => {
+            let hold = d.min(MAX_HOLD);
+            view.stats.waits += 1;
+            view.stats.hold_us += hold.as_micros() as u64;
+            (PlantToMcu::Wait, Some(now + hold))
         }
-    };
-    view.stats.hold_us += held_since.elapsed().as_micros() as u64;
-    reply
+    }
 }
 
 /// The `run_finished` event: the firmware's end of run with the plant's
