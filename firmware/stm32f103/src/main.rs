@@ -102,9 +102,9 @@ impl Outbox for QueueOut<'_> {
 
 /// Control periods per PWM period in force (the recruitment period), 50 by default.
 fn pwm_ratio(mcu: &Mcu) -> u32 {
-    mcu.controller().config().map_or(50, |c| {
-        (c.pwm_period_us / c.control_period_us.max(1)).max(1)
-    })
+    mcu.controller()
+        .config()
+        .map_or(50, |c| (c.pwm_period_us / c.control_period_us.max(1)).max(1))
 }
 
 fn rcc_config() -> embassy_stm32::Config {

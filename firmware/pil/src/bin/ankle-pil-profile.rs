@@ -73,14 +73,8 @@ fn primitives() {
         line("  libm::sinf", cost(|| libm::sinf(black_box(v))));
         line("  libm::cosf", cost(|| libm::cosf(black_box(v))));
         line("  libm::sincosf", cost(|| libm::sincosf(black_box(v))));
-        line(
-            "  trig::sin",
-            cost(|| ankle_firmware::trig::sin(black_box(v))),
-        );
-        line(
-            "  trig::sincos",
-            cost(|| ankle_firmware::trig::sincos(black_box(v))),
-        );
+        line("  trig::sin", cost(|| ankle_firmware::trig::sin(black_box(v))));
+        line("  trig::sincos", cost(|| ankle_firmware::trig::sincos(black_box(v))));
     }
 }
 
@@ -250,8 +244,8 @@ fn controller_run(kind: ControllerKind, label: &str) {
         board.advance();
         let t0 = hw::cycle_counter_now();
         let out = ctl.step(&mut board);
-        let ins =
-            (t0.wrapping_sub(hw::cycle_counter_now()) & 0x00FF_FFFF) * hw::INSTRUCTIONS_PER_TICK;
+        let ins = (t0.wrapping_sub(hw::cycle_counter_now()) & 0x00FF_FFFF)
+            * hw::INSTRUCTIONS_PER_TICK;
         black_box(&out);
         if !out.sample.state.is_controlling() {
             break;
@@ -282,10 +276,7 @@ fn controller_run(kind: ControllerKind, label: &str) {
         rx,
         nr
     );
-    hprintln!(
-        "    most per phase of the PWM period (0 = recruitment): {:?}",
-        phase_max
-    );
+    hprintln!("    most per phase of the PWM period (0 = recruitment): {:?}", phase_max);
 }
 
 /// The two sample buffers, handed out as `&mut` (the only `unsafe` here).
