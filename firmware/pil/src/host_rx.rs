@@ -1,73 +1,51 @@
-//! The bench link's receiver (UART0 → a RAM ring).
+//! The bench link's receiver: the host's bytes, held in RAM until the
+//! firmware handles them (between control periods).
 
-use crate::hw::Uart;
-
-/// Bytes from the host held in RAM until the firmware handles them (between
-/// control periods): room for about a hundred heartbeats or a few point
-/// chunks.
+/// Room for about a hundred heartbeats or a few point chunks.
 pub const HOST_RX_BYTES: usize = 2048;
 
-/// The bench link's receiver: UART0's 16-byte FIFO emptied into a RAM ring
-/// whenever the firmware waits (for the plant, see
-/// [`crate::plant::PlantLink::await_go`]) or reads — what the STM32 board's
-/// ring-buffered DMA receiver does in hardware. Without it the host's bytes
-/// would move only 16 at a time, once per control period: a heartbeat
-/// (about 20 bytes) took two periods, and when periods slowed down (a loaded
-/// machine, the plant holding `Sense` for the host's acknowledgements) the
-/// host's frames queued up in the terminal, their answers came late, the
-/// acknowledgements that pace the plant came later still — the PIL bench
-/// crawled and the host declared the link lost.
-///
-/// Nothing is dropped: when the ring is full the FIFO stays full and QEMU
-/// keeps the rest in its terminal (flow control back to the host).
+/// The host's bytes as the plant passes them on: appended to its replies
+/// ([`crate::plant::PlantLink::request`]), never more than the room this
+/// ring announces in each request — what the STM32 board's ring-buffered
+/// DMA receiver does in hardware. Nothing is dropped: while the ring is
+/// full the plant keeps the host's bytes (and the host waits on its link).
 pub struct HostRx {
-    uart: Uart,
     ring: heapless::Deque<u8, HOST_RX_BYTES>,
-    /// Bytes taken from the UART since boot (wraps).
-    pub received: u32,
 }
 
 impl core::fmt::Debug for HostRx {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("HostRx")
-            .field("uart", &self.uart)
             .field("held", &self.ring.len())
             .finish()
     }
 }
 
 impl HostRx {
-    /// The receiver of `uart` (initialised by `main`).
-    pub fn new(uart: Uart) -> Self {
+    /// An empty receiver.
+    pub fn new() -> Self {
         Self {
-            uart,
             ring: heapless::Deque::new(),
-            received: 0,
         }
     }
 
-    /// Move what the UART holds into the ring, as far as there is room;
-    /// returns whether the ring is full.
-    pub fn pump(&mut self) -> bool {
-        while !self.ring.is_full() {
-            let Some(byte) = self.uart.try_read() else {
-                break;
-            };
-            // Cannot fail: the ring is not full.
-            let _ = self.ring.push_back(byte);
-            self.received = self.received.wrapping_add(1);
-        }
-        self.ring.is_full()
+    /// Free bytes of the ring (what the plant may send).
+    pub fn room(&self) -> usize {
+        HOST_RX_BYTES - self.ring.len()
     }
 
-    /// Whether bytes from the host wait in the ring.
-    pub fn has_bytes(&self) -> bool {
-        !self.ring.is_empty()
+    /// Take `bytes` (at most [`HostRx::room`]; any excess is a plant fault
+    /// and dropped).
+    pub fn extend(&mut self, bytes: &[u8]) {
+        for &byte in bytes {
+            if self.ring.push_back(byte).is_err() {
+                return;
+            }
+        }
     }
 
     /// The next byte from the host, if one has arrived.
     pub fn next_byte(&mut self) -> Option<u8> {
-        self.pump();
         self.ring.pop_front()
     }
 }

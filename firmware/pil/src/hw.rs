@@ -1,9 +1,9 @@
 //! The LM3S6965's registers as QEMU's `lm3s6965evb` models them: the only
 //! `unsafe` of the PIL binary lives here.
 //!
-//! * UART0 (bench link) and UART1 (the plant link's doorbell): Stellaris UARTs, PL011
-//!   compatible; 8N1 with the 16-byte FIFOs on, polled (QEMU holds bytes in
-//!   its character device while the receive FIFO is full, so polling loses
+//! * UART1, the plant link's doorbell: a Stellaris UART, PL011 compatible;
+//!   8N1 with the 16-byte FIFOs on, polled (QEMU holds bytes in its
+//!   character device while the receive FIFO is full, so polling loses
 //!   nothing). The `lm3s6965` crate gives the vector table only, so the
 //!   handful of registers used is written here.
 //! * The system clock: RCC's SYSDIV = 0 makes QEMU's SysTick count at
@@ -17,7 +17,6 @@
 
 use core::ptr::{read_volatile, write_volatile};
 
-const UART0_BASE: usize = 0x4000_C000;
 const UART1_BASE: usize = 0x4000_D000;
 const UART_DR: usize = 0x000;
 const UART_FR: usize = 0x018;
@@ -41,18 +40,13 @@ const RCC_USESYSDIV: u32 = 1 << 22;
 /// Instructions per SysTick count with SYSDIV = 0 (200 MHz) under `-icount shift=0`.
 pub const INSTRUCTIONS_PER_TICK: u32 = 5;
 
-/// One of the two UARTs.
+/// A UART.
 #[derive(Clone, Copy)]
 pub struct Uart {
     base: usize,
     irq: lm3s6965::Interrupt,
 }
 
-/// The bench link (host protocol).
-pub const UART0: Uart = Uart {
-    base: UART0_BASE,
-    irq: lm3s6965::Interrupt::UART0,
-};
 /// The plant link's doorbell (see `plant.rs`).
 pub const UART1: Uart = Uart {
     base: UART1_BASE,
@@ -110,12 +104,6 @@ impl Uart {
         }
     }
 
-    /// Forget a pending receive interrupt (after emptying the FIFO, whose
-    /// request line is then low; while bytes wait it pends again at once).
-    pub fn unpend(self) {
-        cortex_m::peripheral::NVIC::unpend(self.irq);
-    }
-
     /// Whether a received byte is waiting (without taking it).
     pub fn try_read_pending(self) -> bool {
         read(self.base + UART_FR) & FR_RXFE == 0
@@ -123,10 +111,10 @@ impl Uart {
 }
 
 /// Interrupts masked for good (PRIMASK: pending interrupts only wake WFI);
-/// clocks on for both UARTs; system clock divider 1 (see the module docs).
+/// clocks on for UART1; system clock divider 1 (see the module docs).
 pub fn init_clocks() {
     cortex_m::interrupt::disable();
-    write(SYSCTL_RCGC1, read(SYSCTL_RCGC1) | 0b11);
+    write(SYSCTL_RCGC1, read(SYSCTL_RCGC1) | 0b10);
     let rcc = read(SYSCTL_RCC) & !RCC_SYSDIV_MASK;
     write(SYSCTL_RCC, rcc | RCC_USESYSDIV);
 }
@@ -182,7 +170,7 @@ pub fn exit_plant_gone() -> ! {
 /// where a UART moves one byte per round of QEMU's I/O thread.
 ///
 /// QEMU executes a semihosting call holding its big lock, so a read that
-/// blocks stops QEMU's device I/O (UART0's bytes) until it returns: the plant
+/// blocks stops QEMU's device I/O (the doorbell) until it returns: the plant
 /// answers every request at once and never holds one.
 #[derive(Debug, Clone, Copy)]
 pub struct HostFile(usize);

@@ -1,5 +1,5 @@
 //! The bench link's outgoing side (the plant's `mcu-to-host` FIFO, see
-//! `plant.rs`; the host's bytes come in on UART0): frames to the host, with the link faults a host
+//! `plant.rs`): frames to the host, with the link faults a host
 //! may inject into a virtual bench (corrupt / drop outgoing frames), and the
 //! copies of supervisor events and the end-of-run report for the plant.
 

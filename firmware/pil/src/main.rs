@@ -4,12 +4,11 @@
 //!
 //! * The bench link: the host protocol, answered by the same
 //!   `ankle_firmware::wire::Mcu` as on the STM32F103 board and in the
-//!   emulator; the host's bytes arrive on UART0, the answers leave through
-//!   the plant (`plant.rs`).
+//!   emulator, carried by the plant (`plant.rs`).
 //! * The plant link (`ankle_protocol::plant_link`) to `ankle-emulator
 //!   plant`: per control period `Sense` (what the pins would read) → the
 //!   control step → `Actuate` (the valve outputs); its frames go through
-//!   semihosting files, UART1 only wakes the firmware (`plant.rs`).
+//!   semihosting files, UART1 only wakes the firmware.
 //! * Bench time comes from the plant, so a run is as fast as QEMU executes
 //!   and deterministic for a seed.
 //! * SysTick under `-icount shift=0` counts the instructions of every
@@ -68,13 +67,7 @@ fn main() -> ! {
     hw::init_clocks();
     hw::start_cycle_counter(&mut core.SYST);
     let files = PlantFiles::open();
-    hw::UART0.init();
-    let mut plant = PlantLink::new(
-        files.requests,
-        files.replies,
-        hw::UART1,
-        host_rx::HostRx::new(hw::UART0),
-    );
+    let mut plant = PlantLink::new(files.requests, files.replies, hw::UART1);
     let (epoch_bench_us, previous_boots) = match plant.request(McuToPlant::boot()) {
         PlantToMcu::Booted {
             bench_time_us,
@@ -105,7 +98,7 @@ fn main() -> ! {
 }
 
 impl Pil {
-    /// Handle every complete host frame waiting on UART0.
+    /// Handle every complete host frame received.
     fn host_frames(&mut self) {
         while let Some(byte) = self.plant.host_rx.next_byte() {
             let Some(Ok(envelope)) = self.decoder.feed(byte) else {
@@ -195,7 +188,7 @@ impl Pil {
             match self.plant.request(McuToPlant::Sense(pacing)) {
                 PlantToMcu::Sensors(r) => break r,
                 _ => {
-                    self.plant.await_go(host);
+                    self.plant.await_go();
                     if host {
                         self.host_frames();
                     }

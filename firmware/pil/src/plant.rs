@@ -1,16 +1,23 @@
-//! The plant link: lockstep requests to `ankle-emulator plant`.
+//! The plant link: lockstep requests to `ankle-emulator plant`, which also
+//! carries the bench link (the firmware sees no UART of the host's).
 //!
 //! * Data: FIFOs of the plant's working directory, through semihosting
-//!   ([`HostFile`]): `mcu-to-plant` (requests) and `plant-to-mcu` (replies),
-//!   one host call per frame and direction; and `mcu-to-host`, the bench
-//!   link's outgoing frames, which the plant passes on to the host
-//!   (UART0's transmitter would cost QEMU a host `sendmsg` and a wake-up of
-//!   the plant per byte, most of a period's wall time).
+//!   ([`HostFile`]), one host call per record and direction:
+//!   - `mcu-to-plant`: requests, each `room: u16 LE` (free bytes of the
+//!     host receiver, [`HostRx::room`]) then the COBS frame;
+//!   - `plant-to-mcu`: replies, each the COBS frame, then `n: u16 LE` and
+//!     `n ≤ room` bytes from the host;
+//!   - `mcu-to-host`: the bench link's outgoing frames, which the plant
+//!     passes on to the host.
+//!
+//!   QEMU's UARTs move one byte per round of its I/O thread, each round a
+//!   few system calls and a wake-up of the vCPU: at a few bytes per control
+//!   period that was most of a period's wall time.
 //! * Wake-up: UART1. The plant answers every request at once (a blocked
-//!   semihosting read would hold QEMU's big lock, and with it UART0's
-//!   bytes); when its pacing holds a period it answers `Wait` and later
-//!   sends one byte on UART1, the doorbell, which ends the firmware's WFI
-//!   ([`PlantLink::await_go`]).
+//!   semihosting read would hold QEMU's big lock); when its pacing holds a
+//!   period it answers `Wait` and later sends one byte on UART1, the
+//!   doorbell — when the period may start, or when the host's bytes arrive —
+//!   which ends the firmware's WFI ([`PlantLink::await_go`]).
 
 use ankle_protocol::plant_link::{McuToPlant, PLANT_LINK_MAX_FRAME_LEN, PlantToMcu};
 use ankle_protocol::{FrameDecoder, SeqCounter, encode_frame};
@@ -18,13 +25,16 @@ use ankle_protocol::{FrameDecoder, SeqCounter, encode_frame};
 use crate::host_rx::HostRx;
 use crate::hw::{self, HostFile, Uart};
 
-/// Wake-ups without a doorbell, a host byte or a request answered after
-/// which the plant counts as gone and the firmware ends QEMU (semihosting
-/// exit). Each such wake-up is a SysTick wrap, 84 ms of virtual time (with
-/// `-icount` sleep, about as much wall time while the CPU sleeps): the plant
-/// rings within a millisecond, so 120 of them (≈ 10 s) only pass when the
-/// plant process died and QEMU would otherwise run on as an orphan.
+/// Wake-ups without a doorbell after which the plant counts as gone and the
+/// firmware ends QEMU (semihosting exit). Each such wake-up is a SysTick
+/// wrap, 84 ms of virtual time (with `-icount` sleep, about as much wall
+/// time while the CPU sleeps): the plant rings within a millisecond, so 120
+/// of them (≈ 10 s) only pass when the plant process died and QEMU would
+/// otherwise run on as an orphan.
 const PLANT_SILENT_WAKEUPS: u32 = 120;
+
+/// Most host bytes one reply carries (the plant's side of the same bound).
+const HOST_BYTES_PER_REPLY: usize = 512;
 
 /// The plant's FIFOs, opened in the order the plant expects: the two the
 /// plant reads first (it has them open already, so these opens return at
@@ -56,72 +66,124 @@ impl PlantFiles {
     }
 }
 
+/// Where the reading of a reply record is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Part {
+    /// The COBS frame.
+    Frame,
+    /// The host byte count (`u16` LE), so many bytes of it read.
+    Count(u8),
+    /// The host bytes, so many left.
+    Host(usize),
+}
+
 /// The firmware's end of the plant link.
 #[derive(Debug)]
 pub struct PlantLink {
     requests: HostFile,
     replies: HostFile,
-    /// Bytes read from `replies` and not decoded yet (`[at..len]`).
-    buf: [u8; PLANT_LINK_MAX_FRAME_LEN],
+    /// Bytes read from `replies` and not consumed yet (`[at..len]`).
+    buf: [u8; PLANT_LINK_MAX_FRAME_LEN + 2 + HOST_BYTES_PER_REPLY],
     at: usize,
     len: usize,
     doorbell: Uart,
     decoder: FrameDecoder<PlantToMcu, PLANT_LINK_MAX_FRAME_LEN>,
     seq: SeqCounter,
-    /// The bench link's receiver, kept draining while the plant is awaited.
+    /// The host's bytes, as the replies bring them.
     pub host_rx: HostRx,
 }
 
 impl PlantLink {
     /// The link on the plant's `requests` and `replies`, its doorbell on
-    /// `doorbell` (UART1, initialised here); `host_rx` is drained while the
-    /// plant is awaited.
-    pub fn new(requests: HostFile, replies: HostFile, doorbell: Uart, host_rx: HostRx) -> Self {
+    /// `doorbell` (UART1, initialised here).
+    pub fn new(requests: HostFile, replies: HostFile, doorbell: Uart) -> Self {
         doorbell.init();
         Self {
             requests,
             replies,
-            buf: [0; PLANT_LINK_MAX_FRAME_LEN],
+            buf: [0; PLANT_LINK_MAX_FRAME_LEN + 2 + HOST_BYTES_PER_REPLY],
             at: 0,
             len: 0,
             doorbell,
             decoder: FrameDecoder::new(),
             seq: SeqCounter::new(),
-            host_rx,
+            host_rx: HostRx::new(),
         }
     }
 
-    /// Send `msg` and wait for the plant's one reply (answered at once).
+    /// Read from the replies FIFO if nothing is left of the last read
+    /// (waiting for the plant's write).
+    fn fill(&mut self) {
+        if self.at == self.len {
+            self.at = 0;
+            self.len = self.replies.read(&mut self.buf);
+            if self.len == 0 {
+                hw::exit_plant_gone();
+            }
+        }
+    }
+
+    /// The next byte of the replies FIFO.
+    fn next_reply_byte(&mut self) -> u8 {
+        self.fill();
+        let byte = self.buf[self.at];
+        self.at += 1;
+        byte
+    }
+
+    /// Send `msg` and wait for the plant's one reply (answered at once);
+    /// the host's bytes that came with it go to [`PlantLink::host_rx`].
     pub fn request(&mut self, msg: McuToPlant) -> PlantToMcu {
-        let mut frame = [0u8; PLANT_LINK_MAX_FRAME_LEN];
-        if let Ok(frame) = encode_frame(&self.seq.envelope(msg), &mut frame)
-            && !self.requests.write_all(frame)
-        {
+        let mut record = [0u8; 2 + PLANT_LINK_MAX_FRAME_LEN];
+        let room = self.host_rx.room().min(HOST_BYTES_PER_REPLY) as u16;
+        record[..2].copy_from_slice(&room.to_le_bytes());
+        let Ok(frame) = encode_frame(&self.seq.envelope(msg), &mut record[2..]) else {
+            hw::exit_plant_gone();
+        };
+        let len = 2 + frame.len();
+        if !self.requests.write_all(&record[..len]) {
             hw::exit_plant_gone();
         }
+        let mut part = Part::Frame;
+        let mut reply = None;
+        let mut count = [0u8; 2];
         loop {
-            if self.at == self.len {
-                self.at = 0;
-                self.len = self.replies.read(&mut self.buf);
-                if self.len == 0 {
-                    hw::exit_plant_gone();
+            match part {
+                Part::Frame => {
+                    let byte = self.next_reply_byte();
+                    if let Some(Ok(envelope)) = self.decoder.feed(byte) {
+                        reply = Some(envelope.msg);
+                        part = Part::Count(0);
+                    }
+                }
+                Part::Count(i) => {
+                    count[usize::from(i)] = self.next_reply_byte();
+                    part = if i == 0 {
+                        Part::Count(1)
+                    } else {
+                        Part::Host(usize::from(u16::from_le_bytes(count)))
+                    };
+                }
+                Part::Host(0) => break,
+                Part::Host(left) => {
+                    self.fill();
+                    let take = left.min(self.len - self.at);
+                    self.host_rx.extend(&self.buf[self.at..self.at + take]);
+                    self.at += take;
+                    part = Part::Host(left - take);
                 }
             }
-            while self.at < self.len {
-                let byte = self.buf[self.at];
-                self.at += 1;
-                if let Some(Ok(envelope)) = self.decoder.feed(byte) {
-                    return envelope.msg;
-                }
-            }
+        }
+        match reply {
+            Some(reply) => reply,
+            None => hw::exit_plant_gone(),
         }
     }
 
     /// After a `Wait`: sleep until the plant rings the doorbell (its pacing
-    /// lets the period start, or a millisecond passed) or, if `host`, the
-    /// host's bytes arrive, whichever comes first. The host's bytes go into
-    /// RAM as they come, so that they never wait in UART0's FIFO.
-    pub fn await_go(&mut self, host: bool) {
+    /// lets the period start, the host's bytes arrived, or a millisecond
+    /// passed).
+    pub fn await_go(&mut self) {
         let mut silent = 0u32;
         let _ = hw::systick_wrapped();
         loop {
@@ -129,12 +191,9 @@ impl PlantLink {
             while self.doorbell.try_read().is_some() {
                 rung = true;
             }
-            self.host_rx.pump();
-            if rung || (host && self.host_rx.has_bytes()) {
+            if rung {
                 return;
             }
-            // Drained: both request lines are low, their pending bits may go.
-            hw::UART0.unpend();
             self.doorbell.wait();
             if self.doorbell.try_read_pending() || !hw::systick_wrapped() {
                 continue;

@@ -145,15 +145,15 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
 
     // Kept for the whole run: the firmware opens the FIFOs again after a reset.
     let dir = LinkDir::new()?;
-    let uart0_listener = dir.listen("uart0")?;
     let doorbell_listener = dir.listen("doorbell")?;
     let requests = dir.reader(REQUESTS_FIFO)?;
     let from_mcu = dir.reader(HOST_OUT_FIFO)?;
     let qemu = Arc::new(Mutex::new(None));
     start_qemu(args, &firmware, &dir, &qemu)?;
-    let uart0 = accept_from_qemu(&uart0_listener, &qemu, "UART0")?;
     let doorbell = accept_from_qemu(&doorbell_listener, &qemu, "UART1 (the doorbell)")?;
-    drop((uart0_listener, doorbell_listener));
+    drop(doorbell_listener);
+    let doorbell = Doorbell::start(doorbell);
+    let inbox = HostInbox::new(doorbell.clone());
     // Open once the firmware has opened all three (the replies last).
     let replies = dir.replies(&qemu)?;
     let to_host = Arc::new(BridgeCounters::default());
@@ -165,7 +165,13 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
             let listener =
                 TcpListener::bind(addr).with_context(|| format!("listening on {addr}"))?;
             let local = listener.local_addr()?.to_string();
-            serve_tcp(listener, from_mcu, uart0, to_host.clone(), to_mcu.clone())?;
+            serve_tcp(
+                listener,
+                from_mcu,
+                inbox.clone(),
+                to_host.clone(),
+                to_mcu.clone(),
+            )?;
             local
         }
         None => {
@@ -174,7 +180,7 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
                 .name()
                 .ok_or_else(|| anyhow::anyhow!("the new pseudo-terminal has no name"))?;
             bridge(from_mcu, host_master.try_clone_native()?, to_host.clone())?;
-            bridge(host_master, uart0, to_mcu.clone())?;
+            from_host(host_master, inbox.clone(), to_mcu.clone())?;
             if let Some(link) = &args.link {
                 make_symlink(Path::new(&bench_tty), link)?;
             }
@@ -209,7 +215,8 @@ pub fn run(args: &PlantArgs) -> anyhow::Result<()> {
     let link = PlantFiles {
         requests,
         replies,
-        doorbell: Doorbell::start(doorbell),
+        doorbell,
+        inbox,
     };
     let result = serve_plant(link, station, speed, &qemu, &bridges);
     kill_qemu(&qemu);
@@ -375,6 +382,76 @@ struct PlantFiles {
     requests: File,
     replies: File,
     doorbell: Arc<Doorbell>,
+    inbox: Arc<HostInbox>,
+}
+
+/// The host's bytes on their way to the firmware, which takes them with the
+/// plant's replies (as many as the room its request announced). While the
+/// firmware sleeps after a `Wait`, bytes that arrive ring the doorbell.
+/// Bounded: a host that sends faster than the firmware takes waits.
+struct HostInbox {
+    state: Mutex<InboxState>,
+    room: Condvar,
+    doorbell: Arc<Doorbell>,
+}
+
+#[derive(Default)]
+struct InboxState {
+    bytes: std::collections::VecDeque<u8>,
+    /// The firmware sleeps until the doorbell (its last reply was `Wait`).
+    firmware_waiting: bool,
+}
+
+/// Most host bytes the inbox holds before the host's link waits.
+const INBOX_BYTES: usize = 8192;
+
+impl HostInbox {
+    fn new(doorbell: Arc<Doorbell>) -> Arc<Self> {
+        Arc::new(Self {
+            state: Mutex::new(InboxState::default()),
+            room: Condvar::new(),
+            doorbell,
+        })
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, InboxState> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Add the host's `bytes`, waiting while the inbox is full.
+    fn push(&self, bytes: &[u8]) {
+        let mut state = self.lock();
+        while state.bytes.len() >= INBOX_BYTES {
+            state = self.room.wait(state).unwrap_or_else(|e| e.into_inner());
+        }
+        state.bytes.extend(bytes);
+        if state.firmware_waiting {
+            state.firmware_waiting = false;
+            self.doorbell.ring_at(Instant::now());
+        }
+    }
+
+    /// A request came: the firmware is awake.
+    fn firmware_awake(&self) {
+        self.lock().firmware_waiting = false;
+        self.doorbell.cancel();
+    }
+
+    /// Move at most `room` bytes to `out`; `waiting`: the reply they go
+    /// with is `Wait` (bytes that come later ring the doorbell).
+    /// Returns whether bytes are left (the firmware must take them soon).
+    fn take(&self, room: usize, waiting: bool, out: &mut Vec<u8>) -> bool {
+        let mut state = self.lock();
+        let n = room.min(state.bytes.len());
+        out.extend(state.bytes.drain(..n));
+        state.firmware_waiting = waiting;
+        let left = !state.bytes.is_empty();
+        drop(state);
+        if n > 0 {
+            self.room.notify_all();
+        }
+        left
+    }
 }
 
 /// QEMU's connection to `listener` (it connects at start-up), within 10 s.
@@ -407,11 +484,11 @@ fn accept_from_qemu(
 /// The bench link on TCP: one host at a time (a new connection replaces the
 /// old one, as a re-plugged serial cable). The firmware's frames
 /// (`from_mcu`) go to the host connected (none connected: they are lost, as
-/// on an unplugged line); the host's bytes go to UART0.
+/// on an unplugged line); the host's bytes go to the `inbox`.
 fn serve_tcp(
     listener: TcpListener,
     mut from_mcu: File,
-    uart0: UnixStream,
+    inbox: Arc<HostInbox>,
     to_host: Arc<BridgeCounters>,
     to_mcu: Arc<BridgeCounters>,
 ) -> anyhow::Result<()> {
@@ -450,11 +527,12 @@ fn serve_tcp(
         for stream in listener.incoming() {
             let Ok(stream) = stream else { continue };
             let _ = stream.set_nodelay(true);
-            let (Ok(mut reader), Ok(mut to_uart0)) = (stream.try_clone(), uart0.try_clone()) else {
+            let Ok(mut reader) = stream.try_clone() else {
                 continue;
             };
             *current.lock().unwrap_or_else(|e| e.into_inner()) = Some(stream);
             let counters = to_mcu.clone();
+            let inbox = inbox.clone();
             std::thread::spawn(move || {
                 let mut buf = [0u8; 512];
                 loop {
@@ -462,9 +540,7 @@ fn serve_tcp(
                         Ok(0) | Err(_) => return,
                         Ok(n) => {
                             let started = Instant::now();
-                            if to_uart0.write_all(&buf[..n]).is_err() {
-                                return;
-                            }
+                            inbox.push(&buf[..n]);
                             counters.bytes.fetch_add(n as u64, Ordering::Relaxed);
                             let waited = started.elapsed().as_micros() as u64;
                             if waited > 1_000 {
@@ -567,8 +643,43 @@ fn bridge(
     Ok(())
 }
 
-/// Start QEMU in `dir` with UART0 and UART1 connecting to its sockets
-/// `uart0` and `doorbell`; QEMU's output becomes `firmware` events.
+/// Copy the host's bytes from its pseudo-terminal to the `inbox`, on a
+/// thread of its own.
+fn from_host(
+    mut host: TTYPort,
+    inbox: Arc<HostInbox>,
+    counters: Arc<BridgeCounters>,
+) -> anyhow::Result<()> {
+    host.set_io_timeout(Duration::from_millis(100))?;
+    std::thread::spawn(move || {
+        let mut buf = [0u8; 512];
+        loop {
+            match host.read(&mut buf) {
+                Ok(0) => std::thread::sleep(Duration::from_millis(1)),
+                Ok(n) => {
+                    let started = Instant::now();
+                    inbox.push(&buf[..n]);
+                    counters.bytes.fetch_add(n as u64, Ordering::Relaxed);
+                    let waited = started.elapsed().as_micros() as u64;
+                    if waited > 1_000 {
+                        counters.blocked_us.fetch_add(waited, Ordering::Relaxed);
+                    }
+                }
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                    ) => {}
+                Err(_) => std::thread::sleep(Duration::from_millis(10)),
+            }
+        }
+    });
+    Ok(())
+}
+
+/// Start QEMU in `dir` with UART1 connecting to its socket `doorbell`
+/// (UART0 unconnected: the bench link goes through the plant); QEMU's
+/// output becomes `firmware` events.
 fn start_qemu(
     args: &PlantArgs,
     firmware: &Path,
@@ -586,10 +697,8 @@ fn start_qemu(
         // instructions (the on-target cost figures).
         .args(["-icount", "shift=0"])
         .arg("-chardev")
-        .arg(chardev("uart0"))
-        .arg("-chardev")
         .arg(chardev("doorbell"))
-        .args(["-serial", "chardev:uart0", "-serial", "chardev:doorbell"])
+        .args(["-serial", "null", "-serial", "chardev:doorbell"])
         .arg("-kernel")
         .arg(firmware)
         .stdin(Stdio::null())
@@ -680,13 +789,14 @@ fn serve_plant(
         mut requests,
         mut replies,
         doorbell,
+        inbox,
     } = link;
-    let mut decoder = FrameDecoder::<McuToPlant>::new();
+    let mut reader = RequestReader::default();
     let mut seq = SeqCounter::new();
     let mut pacer = Pacer::new(speed, 0, Instant::now());
     let mut view = McuView::default();
     let mut buf = [0u8; 512];
-    let mut frame = [0u8; MAX_FRAME_LEN];
+    let mut record = Vec::with_capacity(MAX_FRAME_LEN + 2 + HOST_BYTES_PER_REPLY);
     let mut replied: Option<Instant> = None;
     let mut stats_at = Instant::now();
     loop {
@@ -708,9 +818,9 @@ fn serve_plant(
             Err(e) if e.kind() == ErrorKind::Interrupted => continue,
             Err(e) => return Err(e).context("reading the plant link"),
         };
-        doorbell.cancel();
+        inbox.firmware_awake();
         for &byte in &buf[..n] {
-            let Some(Ok(envelope)) = decoder.feed(byte) else {
+            let Some((room, msg)) = reader.feed(byte) else {
                 continue;
             };
             if let Some(at) = replied.take() {
@@ -719,19 +829,65 @@ fn serve_plant(
                 view.stats.turnaround_max_us = view.stats.turnaround_max_us.max(us);
             }
             view.stats.requests += 1;
-            let (reply, ring) = handle(&mut station, &mut pacer, &mut view, &envelope.msg);
-            let bytes = encode_frame(&seq.envelope(reply), &mut frame)
-                .context("encoding a plant-link reply")?;
-            if let Err(e) = replies.write_all(bytes) {
+            let (reply, ring) = handle(&mut station, &mut pacer, &mut view, &msg);
+            record.clear();
+            record.resize(MAX_FRAME_LEN, 0);
+            let len = encode_frame(&seq.envelope(reply), &mut record)
+                .context("encoding a plant-link reply")?
+                .len();
+            record.truncate(len);
+            record.extend_from_slice(&[0, 0]);
+            let room = usize::from(room).min(HOST_BYTES_PER_REPLY);
+            let left = inbox.take(room, ring.is_some(), &mut record);
+            let host_bytes = (record.len() - len - 2) as u16;
+            record[len..len + 2].copy_from_slice(&host_bytes.to_le_bytes());
+            if let Err(e) = replies.write_all(&record) {
                 if qemu_exited(qemu) {
                     return Ok(());
                 }
                 return Err(e).context("writing the plant link");
             }
             if let Some(at) = ring {
-                doorbell.ring_at(at);
+                // More of the host's bytes than the firmware had room for: at once.
+                doorbell.ring_at(if left { Instant::now() } else { at });
             }
             replied = Some(Instant::now());
+        }
+    }
+}
+
+/// Most host bytes one reply carries (the firmware's buffer is sized for it:
+/// `HOST_BYTES_PER_REPLY` in `firmware/pil/src/plant.rs`).
+const HOST_BYTES_PER_REPLY: usize = 512;
+
+/// The requests FIFO's records: `room: u16 LE` (what the firmware can take
+/// of the host's bytes), then the COBS frame.
+#[derive(Default)]
+struct RequestReader {
+    room: [u8; 2],
+    /// Bytes of `room` read for the record in progress.
+    got: usize,
+    decoder: FrameDecoder<McuToPlant>,
+}
+
+impl RequestReader {
+    /// The next byte; a complete record's room and request.
+    fn feed(&mut self, byte: u8) -> Option<(u16, McuToPlant)> {
+        if self.got < 2 {
+            self.room[self.got] = byte;
+            self.got += 1;
+            return None;
+        }
+        match self.decoder.feed(byte)? {
+            Ok(envelope) => {
+                self.got = 0;
+                Some((u16::from_le_bytes(self.room), envelope.msg))
+            }
+            // A damaged frame (never on a FIFO): the next record starts after it.
+            Err(_) => {
+                self.got = 0;
+                None
+            }
         }
     }
 }
