@@ -4,45 +4,13 @@
 
 use std::time::{Duration, Instant};
 
-use ankle_e2e::fake_mcu::{FakeMcu, Script};
-use ankle_e2e::{Daemon, RELAXED_WATCHDOG, csv_rows, sine_run, wait_for};
+use ankle_e2e::fake_mcu::{FakeBench, Script};
+use ankle_e2e::{csv_rows, sine_run, wait_for};
 use ankle_protocol::Reason;
 use serde_json::Value;
 
-struct Bench {
-    // The daemon first: it lets go of the PTY before the device goes.
-    daemon: Daemon,
-    fake: FakeMcu,
-    _dir: tempfile::TempDir,
-}
-
-fn bench(script: Script) -> Bench {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let fake = FakeMcu::start(script);
-    let daemon = Daemon::start(
-        &dir.path().join("data"),
-        &[
-            "--serial",
-            &fake.path,
-            RELAXED_WATCHDOG[0],
-            RELAXED_WATCHDOG[1],
-        ],
-    );
-    Bench {
-        daemon,
-        fake,
-        _dir: dir,
-    }
-}
-
-fn connected(script: Script) -> Bench {
-    let b = bench(script);
-    b.daemon.wait_connected(Duration::from_secs(15));
-    b
-}
-
 /// A 1 s run (the fake runs `Script::run_s` whatever the trajectory).
-fn one_run(b: &Bench) -> Value {
+fn one_run(b: &FakeBench) -> Value {
     let id = b.daemon.submit(&sine_run("multi-pma-4", 10.0, 1.0, 1.0));
     b.daemon.wait_finished(id, Duration::from_secs(30))
 }
@@ -74,7 +42,7 @@ fn events(run: &Value) -> Vec<String> {
 
 #[test]
 fn a_clean_device_passes_with_every_sample() {
-    let b = connected(Script::default());
+    let b = FakeBench::connected(Script::default());
     let run = one_run(&b);
     assert_eq!(run["state"], "completed", "{run}");
     assert_eq!(run["verdict"], "pass", "{run}");
@@ -87,7 +55,7 @@ fn a_clean_device_passes_with_every_sample() {
 
 #[test]
 fn a_lost_tail_is_missing_and_fails_the_verdict() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         tail_loss: 100,
         ..Script::default()
     });
@@ -103,7 +71,7 @@ fn a_lost_tail_is_missing_and_fails_the_verdict() {
 
 #[test]
 fn a_relaxed_limit_lets_a_lossy_run_pass_and_says_so() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         tail_loss: 10,
         ..Script::default()
     });
@@ -127,7 +95,7 @@ fn a_relaxed_limit_lets_a_lossy_run_pass_and_says_so() {
 
 #[test]
 fn duplicates_are_dropped_and_counted() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         duplicate_every: Some(50),
         ..Script::default()
     });
@@ -150,7 +118,7 @@ fn duplicates_are_dropped_and_counted() {
 
 #[test]
 fn swapped_pairs_are_reordered_not_missing() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         swap_every: Some(21),
         ..Script::default()
     });
@@ -178,7 +146,7 @@ fn swapped_pairs_are_reordered_not_missing() {
 /// each swap is one reordered sample, no dropped frame, no missing sample.
 #[test]
 fn frames_swapped_on_the_link_are_reordered_not_dropped() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         swap_frames_every: Some(21),
         ..Script::default()
     });
@@ -198,7 +166,7 @@ fn frames_swapped_on_the_link_are_reordered_not_dropped() {
 /// SPEC §6.1 describes, not a thousand duplicates.
 #[test]
 fn a_sample_sequence_jumping_back_is_an_mcu_reset_not_duplicates() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         sample_seq_back_at: Some((0.5, 1000)),
         ..Script::default()
     });
@@ -215,7 +183,7 @@ fn a_sample_sequence_jumping_back_is_an_mcu_reset_not_duplicates() {
 /// the MCU stayed unsafe, and no `Abort` (which the safe MCU refuses) is sent.
 #[test]
 fn a_fault_followed_by_the_safe_state_is_not_aborted() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         fault_then_safe_at: Some((0.5, Reason::SensorFault, 1)),
         ..Script::default()
     });
@@ -241,7 +209,7 @@ fn a_fault_followed_by_the_safe_state_is_not_aborted() {
 
 #[test]
 fn telemetry_ten_times_too_fast_is_a_protocol_violation() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         samples_per_period: 10,
         ..Script::default()
     });
@@ -260,7 +228,7 @@ fn telemetry_ten_times_too_fast_is_a_protocol_violation() {
 
 #[test]
 fn a_fault_without_a_safe_state_fails_the_run_in_words() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         fault_at: Some((0.5, Reason::SensorFault, 1)),
         ..Script::default()
     });
@@ -276,7 +244,7 @@ fn a_fault_without_a_safe_state_fails_the_run_in_words() {
 
 #[test]
 fn a_device_gone_quiet_is_stale_then_lost_and_fails_the_run_within_the_bound() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         run_s: 5.0,
         quiet_at: Some(0.5),
         ..Script::default()
@@ -306,7 +274,7 @@ fn a_device_gone_quiet_is_stale_then_lost_and_fails_the_run_within_the_bound() {
 
 #[test]
 fn a_silent_device_is_counted_not_a_dead_wire() {
-    let b = bench(Script {
+    let b = FakeBench::start(Script {
         silent: true,
         ..Script::default()
     });
@@ -334,7 +302,7 @@ fn a_silent_device_is_counted_not_a_dead_wire() {
 
 #[test]
 fn a_wrong_fingerprint_is_refused_and_counted() {
-    let b = bench(Script {
+    let b = FakeBench::start(Script {
         fingerprint: 0x0123_4567_89ab_cdef,
         ..Script::default()
     });
@@ -362,7 +330,7 @@ fn a_wrong_fingerprint_is_refused_and_counted() {
 
 #[test]
 fn garbage_during_the_handshake_is_counted_from_the_first_byte() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         garbage_before_hello: 100_000,
         ..Script::default()
     });
@@ -381,7 +349,7 @@ fn garbage_during_the_handshake_is_counted_from_the_first_byte() {
 
 #[test]
 fn corrupted_cut_and_glued_frames_are_counted_and_missing() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         corrupt_every: Some(100),
         cut_every: Some(150),
         glue_every: Some(250),
@@ -411,7 +379,7 @@ fn corrupted_cut_and_glued_frames_are_counted_and_missing() {
 
 #[test]
 fn a_log_flood_does_not_starve_the_heartbeat() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         run_s: 3.0,
         logs_per_sample: 2,
         ..Script::default()
@@ -457,7 +425,7 @@ fn a_log_flood_does_not_starve_the_heartbeat() {
 
 #[test]
 fn an_unannounced_reset_is_detected_and_followed_by_a_handshake() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         run_s: 3.0,
         reset_at: Some(0.5),
         ..Script::default()
@@ -497,7 +465,7 @@ fn an_unannounced_reset_is_detected_and_followed_by_a_handshake() {
 
 #[test]
 fn an_operator_estop_quickly_reset_is_recorded_as_the_estop() {
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         run_s: 5.0,
         lose_run_finished: true,
         ..Script::default()
@@ -536,7 +504,7 @@ fn a_bench_gone_quiet_mid_run_fails_it_and_is_brought_back_for_the_next_run() {
     // The device stops its telemetry 0.3 s into the first run but keeps
     // answering, and keeps that run going; it refuses what the protocol's
     // state machine refuses (Configure while running, Stop while stopping).
-    let b = connected(Script {
+    let b = FakeBench::connected(Script {
         telemetry_quiet_at: Some(0.3),
         ..Script::default()
     });

@@ -8,30 +8,19 @@
 
 use std::time::Duration;
 
-use ankle_e2e::fake_mcu::{FakeMcu, Script};
-use ankle_e2e::{Daemon, RELAXED_WATCHDOG, sine_run};
+use ankle_e2e::fake_mcu::{FakeBench, Script};
+use ankle_e2e::sine_run;
 
 #[test]
 fn back_to_back_runs_send_no_command_the_mcu_must_refuse() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let fake = FakeMcu::start(Script::default());
-    let daemon = Daemon::start(
-        &dir.path().join("data"),
-        &[
-            "--serial",
-            &fake.path,
-            RELAXED_WATCHDOG[0],
-            RELAXED_WATCHDOG[1],
-        ],
-    );
-    daemon.wait_connected(Duration::from_secs(15));
+    let b = FakeBench::connected(Script::default());
     for _ in 0..2 {
-        let id = daemon.submit(&sine_run("multi-pma-4", 10.0, 1.0, 1.0));
-        let run = daemon.wait_finished(id, Duration::from_secs(30));
+        let id = b.daemon.submit(&sine_run("multi-pma-4", 10.0, 1.0, 1.0));
+        let run = b.daemon.wait_finished(id, Duration::from_secs(30));
         assert_eq!(run["state"], "completed", "{run}");
         assert_eq!(run["verdict"], "pass", "{run}");
     }
-    let seen = fake.observed();
+    let seen = b.fake.observed();
     assert_eq!(seen.runs, 2);
     assert_eq!(seen.refusals, vec![], "commands: {:?}", seen.commands);
     let first_start = seen
@@ -45,5 +34,5 @@ fn back_to_back_runs_send_no_command_the_mcu_must_refuse() {
         "the second run's set-up: {:?}",
         seen.commands
     );
-    drop(daemon);
+    drop(b);
 }

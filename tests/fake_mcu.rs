@@ -36,6 +36,8 @@ use ankle_protocol::{
 };
 use serialport::{SerialPort, TTYPort};
 
+use crate::{Daemon, RELAXED_WATCHDOG};
+
 /// How the fake device behaves.
 #[derive(Debug, Clone)]
 pub struct Script {
@@ -201,6 +203,51 @@ impl Drop for FakeMcu {
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
+    }
+}
+
+/// A fake MCU and the real daemon on its PTY (`--serial`), with a data
+/// directory of their own: the set-up of every test against the fake.
+#[derive(Debug)]
+pub struct FakeBench {
+    // The daemon first: it lets go of the PTY before the device goes.
+    /// The daemon process.
+    pub daemon: Daemon,
+    /// The device.
+    pub fake: FakeMcu,
+    _dir: tempfile::TempDir,
+}
+
+impl FakeBench {
+    /// A fake MCU playing `script` and a daemon on it with the tests'
+    /// [`RELAXED_WATCHDOG`]; not waited for (the handshake may fail).
+    pub fn start(script: Script) -> Self {
+        Self::start_with(script, &RELAXED_WATCHDOG)
+    }
+
+    /// As [`FakeBench::start`], the daemon given `args` after `--serial PATH`.
+    pub fn start_with(script: Script, args: &[&str]) -> Self {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let fake = FakeMcu::start(script);
+        let mut all = vec!["--serial", fake.path.as_str()];
+        all.extend_from_slice(args);
+        let daemon = Daemon::start(&dir.path().join("data"), &all);
+        Self {
+            daemon,
+            fake,
+            _dir: dir,
+        }
+    }
+
+    /// As [`FakeBench::start`], and the daemon connected to the device.
+    pub fn connected(script: Script) -> Self {
+        Self::start(script).wait_connected()
+    }
+
+    /// The daemon connected to the device (within 15 s).
+    pub fn wait_connected(self) -> Self {
+        self.daemon.wait_connected(Duration::from_secs(15));
+        self
     }
 }
 

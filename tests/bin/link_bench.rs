@@ -22,7 +22,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use ankle_e2e::fake_mcu::{FakeMcu, Script};
+use ankle_e2e::fake_mcu::{FakeBench, Script};
 use ankle_e2e::{Daemon, sine_run};
 
 /// `/proc` figures of a process.
@@ -70,14 +70,16 @@ fn slope(ys: &[f64]) -> f64 {
 
 fn log_flood() {
     for logs_per_sample in [1, 2] {
-        let dir = tempfile::tempdir().expect("temp dir");
-        let fake = FakeMcu::start(Script {
-            run_s: 12.0,
-            logs_per_sample,
-            ..Script::default()
-        });
-        let daemon = Daemon::start(&dir.path().join("data"), &["--serial", &fake.path]);
-        daemon.wait_connected(Duration::from_secs(15));
+        let b = FakeBench::start_with(
+            Script {
+                run_s: 12.0,
+                logs_per_sample,
+                ..Script::default()
+            },
+            &[],
+        )
+        .wait_connected();
+        let (daemon, fake) = (&b.daemon, &b.fake);
         let pid = daemon.pid().expect("daemon pid");
         let before = usage(pid);
         let t0 = Instant::now();
