@@ -4,98 +4,24 @@
 //! each is checked against `ankle_protocol::contract::decide`
 //! (`conformance::check_command`), and the two must have sent the same
 //! messages (a `ChunkAck`'s window aside: the buffers differ) and be in the
-//! same state.
+//! same state. The sequences are the shared strategy of
+//! `ankle_firmware::host_ops` (the firmware's own contract test draws from
+//! it too).
 
 use ankle_e2e::fake_mcu::{InProcess, Script};
+use ankle_firmware::host_ops::{Mix, Op, message, op};
 use ankle_firmware::wire::{Identity, Mcu};
-use ankle_firmware::{ControlConfig, Mode};
 use ankle_protocol::conformance::check_command;
-use ankle_protocol::{
-    Envelope, HostToMcu, McuToHost, PROTOCOL_VERSION, SCHEMA_FINGERPRINT, TrajPoint, Trajectory,
-};
+use ankle_protocol::{Envelope, McuToHost};
 use proptest::prelude::*;
 
-#[derive(Debug, Clone)]
-enum Op {
-    Hello { good: bool },
-    Configure,
-    SetTrajectory,
-    BeginPoints { total: u32 },
-    PointsChunk { offset: u32, len: usize },
-    Arm,
-    Start,
-    Stop,
-    Abort,
-    Heartbeat,
-    EStop,
-    EStopReset,
-}
-
-fn op() -> impl Strategy<Value = Op> {
-    prop_oneof![
-        4 => Just(Op::Hello { good: true }),
-        1 => Just(Op::Hello { good: false }),
-        3 => Just(Op::Configure),
-        3 => Just(Op::SetTrajectory),
-        2 => prop_oneof![Just(2u32), Just(20), Just(40)].prop_map(|total| Op::BeginPoints { total }),
-        3 => (0u32..40, 0usize..=16).prop_map(|(offset, len)| Op::PointsChunk { offset, len }),
-        3 => Just(Op::Arm),
-        3 => Just(Op::Start),
-        2 => Just(Op::Stop),
-        1 => Just(Op::Abort),
-        2 => Just(Op::Heartbeat),
-        1 => Just(Op::EStop),
-        1 => Just(Op::EStopReset),
-    ]
-}
-
-fn message(op: &Op) -> HostToMcu {
-    match *op {
-        Op::Hello { good } => HostToMcu::Hello {
-            protocol_version: PROTOCOL_VERSION,
-            schema_fingerprint: if good {
-                SCHEMA_FINGERPRINT
-            } else {
-                !SCHEMA_FINGERPRINT
-            },
-        },
-        Op::Configure => {
-            let mut c = ControlConfig::paper(Mode::MultiPma, 4).wire;
-            c.heartbeat_timeout_ms = 0;
-            HostToMcu::Configure(c)
-        }
-        Op::SetTrajectory => HostToMcu::SetTrajectory(Trajectory::Sine {
-            amplitude_deg: 10.0,
-            omega_rad_s: 1.0,
-            offset_deg: 0.0,
-            duration_s: 0.05,
-        }),
-        Op::BeginPoints { total } => HostToMcu::BeginPoints {
-            total_points: total,
-            duration_s: 0.5,
-        },
-        Op::PointsChunk { offset, len } => {
-            let mut points = heapless::Vec::new();
-            for i in 0..len as u32 {
-                let _ = points.push(TrajPoint {
-                    t_ms: (offset + i) * 2,
-                    angle_mdeg: 0,
-                });
-            }
-            HostToMcu::PointsChunk { offset, points }
-        }
-        Op::Arm => HostToMcu::Arm,
-        Op::Start => HostToMcu::Start,
-        Op::Stop => HostToMcu::Stop,
-        Op::Abort => HostToMcu::Abort,
-        Op::Heartbeat => HostToMcu::Heartbeat {
-            host_time_us: 0,
-            ack_mcu_time_us: 0,
-        },
-        Op::EStop => HostToMcu::EStop,
-        Op::EStopReset => HostToMcu::EStopReset,
-    }
-}
+/// The fake trusts a `Configure`'s contents (the firmware validates them)
+/// and has no control periods: every command of the shared strategy but
+/// those.
+const AGREEMENT_MIX: Mix = Mix {
+    invalid_configure: false,
+    control_periods: false,
+};
 
 /// A message with what may differ between the two executions taken out.
 fn comparable(m: &McuToHost) -> McuToHost {
@@ -121,7 +47,9 @@ fn agree(ops: &[Op]) -> Result<(), TestCaseError> {
     let mut fake = InProcess::new(Script::default());
     for (seq, op) in ops.iter().enumerate() {
         let seq = seq as u32;
-        let msg = message(op);
+        let Some(msg) = message(op) else {
+            continue; // no control periods in this mix
+        };
         let (mcu_before, fake_before) = (mcu.view(), fake.view());
         prop_assert_eq!(mcu_before, fake_before, "the views differ before {:?}", op);
         let mut from_mcu = Vec::new();
@@ -156,7 +84,7 @@ fn agree(ops: &[Op]) -> Result<(), TestCaseError> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(400))]
     #[test]
-    fn the_firmware_and_the_fake_mcu_execute_one_contract(ops in prop::collection::vec(op(), 1..50)) {
+    fn the_firmware_and_the_fake_mcu_execute_one_contract(ops in prop::collection::vec(op(AGREEMENT_MIX), 1..50)) {
         agree(&ops)?;
     }
 }

@@ -83,6 +83,9 @@ pub mod wire;
 #[cfg(any(test, feature = "test-double"))]
 pub mod scripted_board;
 
+#[cfg(feature = "proptest")]
+pub mod host_ops;
+
 pub use ankle_protocol::CommandKind;
 pub use board::{Board, DEG_PER_COUNT, MAX_PMAS_PER_SIDE, Side, counts_to_deg};
 pub use config::{

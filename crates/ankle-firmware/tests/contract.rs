@@ -2,18 +2,18 @@
 //! command sequences (and control periods between them) through it get, at
 //! every step, exactly the answers, `State`s, run ends and next state that
 //! `ankle_protocol::contract::decide` decides
-//! (`ankle_protocol::conformance::check_command`).
+//! (`ankle_protocol::conformance::check_command`). The sequences are the
+//! shared strategy of `ankle_firmware::host_ops`, with refused `Configure`s
+//! and control periods.
 
+use ankle_firmware::BenchState;
+use ankle_firmware::host_ops::{Mix, Op, configure, message, op, sine};
 use ankle_firmware::scripted_board::ScriptedBoard;
 use ankle_firmware::wire::{Dispatch, Handshake, Identity, Mcu};
-use ankle_firmware::{BenchState, ControlConfig, Mode, TABLE_CAPACITY};
 use ankle_protocol::CommandKind;
 use ankle_protocol::conformance::check_command;
 use ankle_protocol::contract::{Rule, STATES, rule};
-use ankle_protocol::{
-    Configure, Envelope, HostToMcu, McuToHost, PROTOCOL_VERSION, SCHEMA_FINGERPRINT, TrajPoint,
-    Trajectory,
-};
+use ankle_protocol::{Envelope, HostToMcu, McuToHost};
 use proptest::prelude::*;
 
 const IDENTITY: Identity = Identity {
@@ -21,106 +21,6 @@ const IDENTITY: Identity = Identity {
     firmware_version: "0",
     is_virtual: false,
 };
-
-fn configure() -> Configure {
-    let mut c = ControlConfig::paper(Mode::MultiPma, 4).wire;
-    c.heartbeat_timeout_ms = 0;
-    c
-}
-
-fn sine() -> Trajectory {
-    Trajectory::Sine {
-        amplitude_deg: 10.0,
-        omega_rad_s: 1.0,
-        offset_deg: 0.0,
-        duration_s: 0.05,
-    }
-}
-
-/// A command the property test may send, with its payload.
-#[derive(Debug, Clone)]
-enum Op {
-    Hello { good: bool },
-    Configure { valid: bool },
-    SetTrajectory,
-    BeginPoints { total: u32 },
-    PointsChunk { offset: u32, len: usize },
-    Arm,
-    Start,
-    Stop,
-    Abort,
-    Heartbeat,
-    EStop,
-    EStopReset,
-    Step { periods: u8 },
-}
-
-fn op() -> impl Strategy<Value = Op> {
-    prop_oneof![
-        3 => Just(Op::Hello { good: true }),
-        1 => Just(Op::Hello { good: false }),
-        3 => any::<bool>().prop_map(|valid| Op::Configure { valid }),
-        3 => Just(Op::SetTrajectory),
-        2 => prop_oneof![Just(2u32), Just(40), Just(TABLE_CAPACITY as u32 + 20)]
-            .prop_map(|total| Op::BeginPoints { total }),
-        2 => (0u32..40, 1usize..=16).prop_map(|(offset, len)| Op::PointsChunk { offset, len }),
-        3 => Just(Op::Arm),
-        3 => Just(Op::Start),
-        2 => Just(Op::Stop),
-        1 => Just(Op::Abort),
-        2 => Just(Op::Heartbeat),
-        1 => Just(Op::EStop),
-        1 => Just(Op::EStopReset),
-        3 => (1u8..80).prop_map(|periods| Op::Step { periods }),
-    ]
-}
-
-/// The message of `op`; `None` for a step.
-fn message(op: &Op) -> Option<HostToMcu> {
-    Some(match *op {
-        Op::Hello { good } => HostToMcu::Hello {
-            protocol_version: PROTOCOL_VERSION,
-            schema_fingerprint: if good {
-                SCHEMA_FINGERPRINT
-            } else {
-                !SCHEMA_FINGERPRINT
-            },
-        },
-        Op::Configure { valid } => {
-            let mut c = configure();
-            if !valid {
-                c.pwm_period_us = c.control_period_us; // ratio 1: refused
-            }
-            HostToMcu::Configure(c)
-        }
-        Op::SetTrajectory => HostToMcu::SetTrajectory(sine()),
-        Op::BeginPoints { total } => HostToMcu::BeginPoints {
-            total_points: total,
-            duration_s: 0.5,
-        },
-        Op::PointsChunk { offset, len } => {
-            let mut points = heapless::Vec::new();
-            for i in 0..len as u32 {
-                let _ = points.push(TrajPoint {
-                    t_ms: (offset + i) * 2,
-                    angle_mdeg: 0,
-                });
-            }
-            HostToMcu::PointsChunk { offset, points }
-        }
-        Op::Arm => HostToMcu::Arm,
-        Op::Start => HostToMcu::Start,
-        Op::Stop => HostToMcu::Stop,
-        Op::Abort => HostToMcu::Abort,
-        Op::Heartbeat => HostToMcu::Heartbeat {
-            host_time_us: 0,
-            ack_mcu_time_us: 0,
-        },
-        Op::EStop => HostToMcu::EStop,
-        Op::EStopReset => HostToMcu::EStopReset,
-        Op::Step { .. } => return None,
-    })
-}
 
 fn check_sequence(ops: &[Op]) -> Result<(), TestCaseError> {
     let mut mcu = Mcu::new(IDENTITY);
@@ -175,10 +75,16 @@ fn check_sequence(ops: &[Op]) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Everything: the firmware validates a `Configure` and has control periods.
+const FIRMWARE_MIX: Mix = Mix {
+    invalid_configure: true,
+    control_periods: true,
+};
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(600))]
     #[test]
-    fn random_command_sequences_follow_the_contract(ops in prop::collection::vec(op(), 1..60)) {
+    fn random_command_sequences_follow_the_contract(ops in prop::collection::vec(op(FIRMWARE_MIX), 1..60)) {
         check_sequence(&ops)?;
     }
 }
