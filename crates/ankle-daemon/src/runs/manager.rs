@@ -12,17 +12,16 @@
 //! start — it stopped without finishing it).
 
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
 
 use tokio::sync::{Notify, mpsc, oneshot};
 
 use super::actor::BenchActor;
-pub use super::actor::QUEUE_RECHECK;
 use super::commands::Command;
 pub use super::commands::{BenchView, ManagerError};
-use super::plan::{PlanOptions, ProfileCatalog};
+pub use super::plan::Planning;
+pub use super::queue::QUEUE_RECHECK;
 use crate::events::EventBus;
-use crate::link::{BenchClient, LinkEvent};
+use crate::link::LinkEvent;
 use crate::observer::ObserverFactory;
 use crate::store::Store;
 use crate::store::disk::DiskGuard;
@@ -88,18 +87,6 @@ impl ManagerHandle {
     }
 }
 
-/// What the run manager plans runs with and which runs it takes.
-#[derive(Debug, Clone)]
-pub struct Planning {
-    /// The bench profiles.
-    pub profiles: Arc<ProfileCatalog>,
-    /// Daemon-wide plan options.
-    pub options: Arc<PlanOptions>,
-    /// The profiles this bench serves (runs for any bench of one of them
-    /// are taken here).
-    pub serves: Vec<String>,
-}
-
 /// Start the run manager.
 pub fn spawn_manager(
     store: Arc<Store>,
@@ -111,34 +98,9 @@ pub fn spawn_manager(
     planning: Planning,
 ) -> ManagerHandle {
     let (commands, command_rx) = mpsc::channel(64);
-    let view = Arc::new(Mutex::new(BenchView::default()));
-    let wake = Arc::new(Notify::new());
-    let manager = BenchActor {
-        store,
-        profiles: planning.profiles,
-        plan_options: planning.options,
-        serves: planning.serves,
-        wake: wake.clone(),
-        claim_due: true,
-        queue_view_due: true,
-        last_recheck: Instant::now(),
-        endings: Vec::new(),
-        bench: BenchClient::new(link),
-        bus,
-        observers,
-        view: view.clone(),
-        queued: Vec::new(),
-        active: None,
-        estop_latched: false,
-        latch_known: false,
-        connected: false,
-        mcu_state: None,
-        link_events,
-        disk,
-        shutting_down: false,
-        resync_due: None,
-    };
-    tokio::spawn(manager.run(command_rx));
+    let actor = BenchActor::new(store, link, link_events, bus, observers, disk, planning);
+    let (view, wake) = (actor.view(), actor.wake());
+    tokio::spawn(actor.run(command_rx));
     ManagerHandle {
         commands,
         view,

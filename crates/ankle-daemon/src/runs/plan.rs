@@ -1,6 +1,7 @@
 //! From a validated [`RunRequest`] to the messages the bench gets.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use ankle_analysis::RunInputs;
 use ankle_protocol::{Configure, EmulatorCommand, FaultInjection, Side, TrajPoint, Trajectory};
@@ -188,6 +189,18 @@ impl ProfileCatalog {
     pub fn names(&self) -> Vec<&str> {
         self.profiles.keys().map(String::as_str).collect()
     }
+}
+
+/// What the run manager plans runs with and which runs it takes.
+#[derive(Debug, Clone)]
+pub struct Planning {
+    /// The bench profiles.
+    pub profiles: Arc<ProfileCatalog>,
+    /// Daemon-wide plan options.
+    pub options: Arc<PlanOptions>,
+    /// The profiles this bench serves (runs for any bench of one of them
+    /// are taken here).
+    pub serves: Vec<String>,
 }
 
 /// Daemon-wide settings applied to every plan.
