@@ -10,15 +10,11 @@
 //! (an empty one is the window poll); and, when [`Mix::control_periods`],
 //! control periods between them.
 
-extern crate std;
-
-use std::vec;
-use std::vec::Vec;
-
 use ankle_protocol::{
     Configure, HostToMcu, PROTOCOL_VERSION, SCHEMA_FINGERPRINT, TrajPoint, Trajectory,
 };
 use proptest::prelude::*;
+use proptest::std_facade::Vec;
 use proptest::strategy::Union;
 
 use crate::{ControlConfig, Mode, TABLE_CAPACITY};
@@ -91,7 +87,8 @@ pub fn op(mix: Mix) -> impl Strategy<Value = Op> {
     } else {
         Just(true).boxed()
     };
-    let mut arms: Vec<(u32, BoxedStrategy<Op>)> = vec![
+    let mut arms: Vec<(u32, BoxedStrategy<Op>)> = Vec::new();
+    arms.extend([
         (3, Just(Op::Hello { good: true }).boxed()),
         (1, Just(Op::Hello { good: false }).boxed()),
         (
@@ -123,7 +120,7 @@ pub fn op(mix: Mix) -> impl Strategy<Value = Op> {
         (2, Just(Op::Heartbeat).boxed()),
         (1, Just(Op::EStop).boxed()),
         (1, Just(Op::EStopReset).boxed()),
-    ];
+    ]);
     if mix.control_periods {
         arms.push((
             3,
