@@ -523,7 +523,7 @@ impl BenchActor {
     /// bench: the actor may be behind the frames the link delivered (store
     /// writes under load). Take every frame the link has handed over (their
     /// arrival stamps are the link thread's); if the silence stays for
-    /// [`SILENCE_CONFIRM`] with the link's deliveries taken at every tick, no
+    /// [`super::rules::SILENCE_CONFIRM`] with the link's deliveries taken at every tick, no
     /// sample came off the wire: the run fails.
     fn check_silence(&mut self) {
         self.drain_link_events();

@@ -111,3 +111,40 @@ impl McuTracker {
         v.estop_latched = self.estop_latched;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_latch_is_learnt_from_the_first_sample_then_from_state_changes() {
+        let mut mcu = McuTracker::default();
+        mcu.on_connected();
+        mcu.on_telemetry_flags(StateFlags(StateFlags::ESTOP_LATCHED));
+        assert!(!mcu.can_start());
+        mcu.estop_reset_acknowledged();
+        // A sample queued before the reset does not latch it again.
+        mcu.on_telemetry_flags(StateFlags(StateFlags::ESTOP_LATCHED));
+        assert!(mcu.can_start());
+        mcu.on_state(BenchState::EStopLatched, Reason::EStop);
+        assert!(!mcu.can_start() && mcu.is_safe());
+        mcu.on_state(BenchState::Disarmed, Reason::EStopReset);
+        assert!(mcu.can_start());
+        // After a reconnect the next sample says again.
+        mcu.on_disconnected();
+        assert_eq!((mcu.connected(), mcu.state()), (false, None));
+        mcu.on_connected();
+        mcu.on_telemetry_flags(StateFlags(StateFlags::ESTOP_LATCHED));
+        assert!(!mcu.can_start());
+    }
+
+    #[test]
+    fn a_resync_is_due_until_done() {
+        let mut mcu = McuTracker::default();
+        assert_eq!(mcu.resync_due(), None);
+        mcu.resync_after(7);
+        assert_eq!(mcu.resync_due(), Some(7));
+        mcu.resynced();
+        assert_eq!(mcu.resync_due(), None);
+    }
+}

@@ -105,3 +105,22 @@ impl RunQueue {
         &self.queued
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_claim_is_due_once_per_change() {
+        let mut q = RunQueue::new(vec!["multi-pma-4".into()]);
+        assert!(q.take_claim(), "looked at first thing");
+        assert!(!q.take_claim());
+        q.recheck_if_due();
+        assert!(!q.take_claim(), "the re-check is {QUEUE_RECHECK:?} away");
+        q.changed();
+        assert!(q.take_claim());
+        q.claim_again();
+        assert!(q.take_claim());
+        assert!(!q.take_claim());
+    }
+}
