@@ -137,6 +137,7 @@ impl Pil {
                 let mut sink = self.out.sink(&mut self.plant, self.mcu_time_us, 0);
                 self.mcu.answer(seq, Ok(()), &mut sink);
                 sink.flush();
+                self.plant.read_posted();
                 hw::reset();
             }
             EmulatorCommand::InjectFault(FaultInjection::CorruptFrames { per_million }) => {
@@ -175,7 +176,7 @@ impl Pil {
 
     /// One control period: `Sense` (waiting for the plant's doorbell, and
     /// answering the host if `host`, while the plant's pacing holds it), the
-    /// step, `Actuate`.
+    /// step, `Actuate` (posted: its reply comes with the next request's).
     fn period(&mut self, host: bool) {
         let period_us = self.mcu.control_period_us();
         let readings = loop {
@@ -232,11 +233,13 @@ impl Pil {
             step_instructions: ticks * hw::INSTRUCTIONS_PER_TICK,
             kind,
         };
-        if let PlantToMcu::Advanced { bench_time_us } =
-            self.plant.request(McuToPlant::Actuate(actuation))
-        {
-            self.mcu_time_us = bench_time_us - self.epoch_bench_us;
-        }
+        // The plant advances bench time by the period; its reply says so
+        // and is read with the next request's.
+        self.mcu_time_us = now + u64::from(period_us);
+        let advanced = PlantToMcu::Advanced {
+            bench_time_us: self.epoch_bench_us + self.mcu_time_us,
+        };
+        self.plant.post(McuToPlant::Actuate(actuation), advanced);
     }
 
     /// Control periods per PWM period (the recruitment period), 50 by default.

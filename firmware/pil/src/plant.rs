@@ -91,6 +91,8 @@ pub struct PlantLink {
     seq: SeqCounter,
     /// The host's bytes, as the replies bring them.
     pub host_rx: HostRx,
+    /// The reply due to a request sent by [`PlantLink::post`], not read yet.
+    posted: Option<PlantToMcu>,
 }
 
 impl PlantLink {
@@ -108,6 +110,7 @@ impl PlantLink {
             decoder: FrameDecoder::new(),
             seq: SeqCounter::new(),
             host_rx: HostRx::new(),
+            posted: None,
         }
     }
 
@@ -132,10 +135,39 @@ impl PlantLink {
     }
 
     /// Send `msg` and wait for the plant's one reply (answered at once);
-    /// the host's bytes that came with it go to [`PlantLink::host_rx`].
+    /// the host's bytes that came with it go to [`PlantLink::host_rx`]. A
+    /// posted request's reply is read first (the plant answers in order).
     pub fn request(&mut self, msg: McuToPlant) -> PlantToMcu {
-        let mut record = [0u8; 2 + PLANT_LINK_MAX_FRAME_LEN];
         let room = self.host_rx.room().min(HOST_BYTES_PER_REPLY) as u16;
+        self.send(msg, room);
+        self.read_posted();
+        self.read_reply()
+    }
+
+    /// Send `msg` without waiting for its reply, which must be `expect` and
+    /// is read by the next [`PlantLink::request`]: one wait for two
+    /// exchanges (`Actuate`, whose reply the firmware knows beforehand, then
+    /// the next `Sense`). It announces no room, so the host's bytes come
+    /// with the next reply only.
+    pub fn post(&mut self, msg: McuToPlant, expect: PlantToMcu) {
+        self.read_posted();
+        self.send(msg, 0);
+        self.posted = Some(expect);
+    }
+
+    /// Read the reply to a posted request (before a reset: a reply left in
+    /// the FIFO would be read as the next boot's); any other than the one
+    /// expected ends QEMU (the plant broke the contract).
+    pub fn read_posted(&mut self) {
+        if let Some(expect) = self.posted.take()
+            && self.read_reply() != expect
+        {
+            hw::exit_plant_gone();
+        }
+    }
+
+    fn send(&mut self, msg: McuToPlant, room: u16) {
+        let mut record = [0u8; 2 + PLANT_LINK_MAX_FRAME_LEN];
         record[..2].copy_from_slice(&room.to_le_bytes());
         let Ok(frame) = encode_frame(&self.seq.envelope(msg), &mut record[2..]) else {
             hw::exit_plant_gone();
@@ -144,6 +176,10 @@ impl PlantLink {
         if !self.requests.write_all(&record[..len]) {
             hw::exit_plant_gone();
         }
+    }
+
+    /// The next reply record: its message, its host bytes to [`PlantLink::host_rx`].
+    fn read_reply(&mut self) -> PlantToMcu {
         let mut part = Part::Frame;
         let mut reply = None;
         let mut count = [0u8; 2];
