@@ -19,14 +19,30 @@ pub struct LinkFaults {
     pub drop_per_million: u32,
 }
 
+/// Control periods of telemetry gathered into one write at most (at max
+/// speed; a period the plant holds, and every frame but telemetry, sends
+/// what is gathered at once).
+pub const BATCH_PERIODS: u32 = 8;
+
+/// Bytes gathered at most (about twenty telemetry frames).
+const BATCH_BYTES: usize = 1024;
+
 /// The outgoing bench link and its fault decisions (xorshift32 from a
 /// fixed seed: the same frames are hit on every run of the same sequence).
+///
+/// Telemetry frames are gathered for up to [`BATCH_PERIODS`] control
+/// periods and written in one host call: each write costs QEMU a system
+/// call and wakes the plant and then the host — per period, that was a
+/// third of a period's wall time at max speed.
 #[derive(Debug)]
 pub struct BenchOut {
     out: HostFile,
     /// Faults in force.
     pub faults: LinkFaults,
     rng: u32,
+    batch: heapless::Vec<u8, BATCH_BYTES>,
+    /// Control periods since the batch was last written.
+    periods: u32,
 }
 
 impl BenchOut {
@@ -36,6 +52,25 @@ impl BenchOut {
             out,
             faults: LinkFaults::default(),
             rng: 0x2545_F491,
+            batch: heapless::Vec::new(),
+            periods: 0,
+        }
+    }
+
+    /// Write what is gathered.
+    pub fn send_batch(&mut self) {
+        if !self.batch.is_empty() && !self.out.write_all(&self.batch) {
+            hw::exit_plant_gone();
+        }
+        self.batch.clear();
+        self.periods = 0;
+    }
+
+    /// A control period ended: write the batch every [`BATCH_PERIODS`].
+    pub fn period_done(&mut self) {
+        self.periods += 1;
+        if self.periods >= BATCH_PERIODS {
+            self.send_batch();
         }
     }
 
@@ -70,8 +105,13 @@ impl BenchOut {
                 buf[i] = flipped;
             }
         }
-        if !self.out.write_all(&buf[..len]) {
-            hw::exit_plant_gone();
+        if self.batch.len() + len > BATCH_BYTES {
+            self.send_batch();
+        }
+        // Cannot fail: the batch has room for a frame (BATCH_BYTES ≥ MAX_FRAME_LEN).
+        let _ = self.batch.extend_from_slice(&buf[..len]);
+        if !matches!(envelope.msg, McuToHost::Telemetry(_)) {
+            self.send_batch();
         }
     }
 

@@ -137,6 +137,7 @@ impl Pil {
                 let mut sink = self.out.sink(&mut self.plant, self.mcu_time_us, 0);
                 self.mcu.answer(seq, Ok(()), &mut sink);
                 sink.flush();
+                self.out.send_batch();
                 self.plant.read_posted();
                 hw::reset();
             }
@@ -189,6 +190,7 @@ impl Pil {
             match self.plant.request(McuToPlant::Sense(pacing)) {
                 PlantToMcu::Sensors(r) => break r,
                 _ => {
+                    self.out.send_batch();
                     self.plant.await_go();
                     if host {
                         self.host_frames();
@@ -240,6 +242,7 @@ impl Pil {
             bench_time_us: self.epoch_bench_us + self.mcu_time_us,
         };
         self.plant.post(McuToPlant::Actuate(actuation), advanced);
+        self.out.period_done();
     }
 
     /// Control periods per PWM period (the recruitment period), 50 by default.

@@ -25,14 +25,6 @@ use ankle_protocol::{FrameDecoder, SeqCounter, encode_frame};
 use crate::host_rx::HostRx;
 use crate::hw::{self, HostFile, Uart};
 
-/// Wake-ups without a doorbell after which the plant counts as gone and the
-/// firmware ends QEMU (semihosting exit). Each such wake-up is a SysTick
-/// wrap, 84 ms of virtual time (with `-icount` sleep, about as much wall
-/// time while the CPU sleeps): the plant rings within a millisecond, so 120
-/// of them (≈ 10 s) only pass when the plant process died and QEMU would
-/// otherwise run on as an orphan.
-const PLANT_SILENT_WAKEUPS: u32 = 120;
-
 /// Most host bytes one reply carries (the plant's side of the same bound).
 const HOST_BYTES_PER_REPLY: usize = 512;
 
@@ -218,9 +210,12 @@ impl PlantLink {
 
     /// After a `Wait`: sleep until the plant rings the doorbell (its pacing
     /// lets the period start, the host's bytes arrived, or a millisecond
-    /// passed).
+    /// passed) or SysTick wraps (84 ms of virtual time; with `-icount`
+    /// sleep about as much wall time while the CPU sleeps). The caller then
+    /// asks the plant again: if the plant process died, that request fails
+    /// (its FIFO has no reader) and the firmware ends QEMU instead of running
+    /// on as an orphan.
     pub fn await_go(&mut self) {
-        let mut silent = 0u32;
         let _ = hw::systick_wrapped();
         loop {
             let mut rung = false;
@@ -231,12 +226,8 @@ impl PlantLink {
                 return;
             }
             self.doorbell.wait();
-            if self.doorbell.try_read_pending() || !hw::systick_wrapped() {
-                continue;
-            }
-            silent += 1;
-            if silent >= PLANT_SILENT_WAKEUPS {
-                hw::exit_plant_gone();
+            if !self.doorbell.try_read_pending() && hw::systick_wrapped() {
+                return;
             }
         }
     }
