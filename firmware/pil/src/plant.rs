@@ -85,6 +85,8 @@ pub struct PlantLink {
     pub host_rx: HostRx,
     /// The reply due to a request sent by [`PlantLink::post`], not read yet.
     posted: Option<PlantToMcu>,
+    /// Request records not written yet: a posted one goes with the next.
+    out: heapless::Vec<u8, { 2 * (2 + PLANT_LINK_MAX_FRAME_LEN) }>,
 }
 
 impl PlantLink {
@@ -103,6 +105,7 @@ impl PlantLink {
             seq: SeqCounter::new(),
             host_rx: HostRx::new(),
             posted: None,
+            out: heapless::Vec::new(),
         }
     }
 
@@ -131,26 +134,28 @@ impl PlantLink {
     /// posted request's reply is read first (the plant answers in order).
     pub fn request(&mut self, msg: McuToPlant) -> PlantToMcu {
         let room = self.host_rx.room().min(HOST_BYTES_PER_REPLY) as u16;
-        self.send(msg, room);
+        self.queue(msg, room);
         self.read_posted();
         self.read_reply()
     }
 
-    /// Send `msg` without waiting for its reply, which must be `expect` and
-    /// is read by the next [`PlantLink::request`]: one wait for two
-    /// exchanges (`Actuate`, whose reply the firmware knows beforehand, then
-    /// the next `Sense`). It announces no room, so the host's bytes come
-    /// with the next reply only.
+    /// Send `msg` with the next [`PlantLink::request`], in the same write,
+    /// whose wait then also reads its reply, which must be `expect`: one
+    /// write and one wait for two exchanges (`Actuate`, whose reply the
+    /// firmware knows beforehand, then the next `Sense`). It announces no
+    /// room, so the host's bytes come with the next reply only.
     pub fn post(&mut self, msg: McuToPlant, expect: PlantToMcu) {
         self.read_posted();
-        self.send(msg, 0);
+        self.queue(msg, 0);
         self.posted = Some(expect);
     }
 
-    /// Read the reply to a posted request (before a reset: a reply left in
-    /// the FIFO would be read as the next boot's); any other than the one
-    /// expected ends QEMU (the plant broke the contract).
+    /// Write what is queued and read the reply to a posted request (also
+    /// before a reset: a reply left in the FIFO would be read as the next
+    /// boot's); any other than the one expected ends QEMU (the plant broke
+    /// the contract).
     pub fn read_posted(&mut self) {
+        self.write_out();
         if let Some(expect) = self.posted.take()
             && self.read_reply() != expect
         {
@@ -158,16 +163,26 @@ impl PlantLink {
         }
     }
 
-    fn send(&mut self, msg: McuToPlant, room: u16) {
+    /// Add `msg`'s record (`room`, then the frame) to those not written yet.
+    fn queue(&mut self, msg: McuToPlant, room: u16) {
         let mut record = [0u8; 2 + PLANT_LINK_MAX_FRAME_LEN];
         record[..2].copy_from_slice(&room.to_le_bytes());
         let Ok(frame) = encode_frame(&self.seq.envelope(msg), &mut record[2..]) else {
             hw::exit_plant_gone();
         };
         let len = 2 + frame.len();
-        if !self.requests.write_all(&record[..len]) {
+        // Room for two records: at most one posted one waits.
+        if self.out.extend_from_slice(&record[..len]).is_err() {
             hw::exit_plant_gone();
         }
+    }
+
+    /// Write the records not written yet, in one host call.
+    fn write_out(&mut self) {
+        if !self.out.is_empty() && !self.requests.write_all(&self.out) {
+            hw::exit_plant_gone();
+        }
+        self.out.clear();
     }
 
     /// The next reply record: its message, its host bytes to [`PlantLink::host_rx`].

@@ -82,7 +82,10 @@ pub(super) fn serve_plant(
     let mut pacer = Pacer::new(speed, 0, Instant::now());
     let mut view = McuView::default();
     let mut buf = [0u8; 512];
-    let mut record = Vec::with_capacity(MAX_FRAME_LEN + 2 + HOST_BYTES_PER_REPLY);
+    // The replies to the requests of one read, written at once (the
+    // firmware sends a posted `Actuate` and the next `Sense` together).
+    let mut out = Vec::with_capacity(2 * (MAX_FRAME_LEN + 2) + HOST_BYTES_PER_REPLY);
+    let mut frame = [0u8; MAX_FRAME_LEN];
     let mut replied: Option<Instant> = None;
     let mut stats_at = Instant::now();
     loop {
@@ -105,6 +108,8 @@ pub(super) fn serve_plant(
             Err(e) => return Err(e).context("reading the plant link"),
         };
         inbox.firmware_awake();
+        out.clear();
+        let mut ring = None;
         for &byte in &buf[..n] {
             let Some((room, msg)) = reader.feed(byte) else {
                 continue;
@@ -115,30 +120,33 @@ pub(super) fn serve_plant(
                 view.stats.turnaround_max_us = view.stats.turnaround_max_us.max(us);
             }
             view.stats.requests += 1;
-            let (reply, ring) = handle(&mut station, &mut pacer, &mut view, &msg);
-            record.clear();
-            record.resize(MAX_FRAME_LEN, 0);
-            let len = encode_frame(&seq.envelope(reply), &mut record)
-                .context("encoding a plant-link reply")?
-                .len();
-            record.truncate(len);
-            record.extend_from_slice(&[0, 0]);
+            let (reply, wait_until) = handle(&mut station, &mut pacer, &mut view, &msg);
+            out.extend_from_slice(
+                encode_frame(&seq.envelope(reply), &mut frame)
+                    .context("encoding a plant-link reply")?,
+            );
+            let count_at = out.len();
+            out.extend_from_slice(&[0, 0]);
             let room = usize::from(room).min(HOST_BYTES_PER_REPLY);
-            let left = inbox.take(room, ring.is_some(), &mut record);
-            let host_bytes = (record.len() - len - 2) as u16;
-            record[len..len + 2].copy_from_slice(&host_bytes.to_le_bytes());
-            if let Err(e) = replies.write_all(&record) {
-                if qemu_exited(qemu) {
-                    return Ok(());
-                }
-                return Err(e).context("writing the plant link");
-            }
-            if let Some(at) = ring {
-                // More of the host's bytes than the firmware had room for: at once.
-                doorbell.ring_at(if left { Instant::now() } else { at });
-            }
-            replied = Some(Instant::now());
+            let left = inbox.take(room, wait_until.is_some(), &mut out);
+            let host_bytes = (out.len() - count_at - 2) as u16;
+            out[count_at..count_at + 2].copy_from_slice(&host_bytes.to_le_bytes());
+            // More of the host's bytes than the firmware had room for: at once.
+            ring = wait_until.map(|at| if left { Instant::now() } else { at });
         }
+        if out.is_empty() {
+            continue;
+        }
+        if let Err(e) = replies.write_all(&out) {
+            if qemu_exited(qemu) {
+                return Ok(());
+            }
+            return Err(e).context("writing the plant link");
+        }
+        if let Some(at) = ring {
+            doorbell.ring_at(at);
+        }
+        replied = Some(Instant::now());
     }
 }
 
