@@ -92,30 +92,5 @@ fn an_mcu_reset_mid_run_fails_the_run_and_the_link_handshakes_again() {
     let dir = tempfile::tempdir().expect("temp dir");
     let daemon = Daemon::start(dir.path(), &["--emulate", "--emulate-speed", "max"]);
     daemon.wait_connected(Duration::from_secs(15));
-    let mut body = sine_run("multi-pma-4", 20.0, 1.0, 6.0);
-    body["faults"] = json!([{"at_s": 1.0, "fault": {"kind": "mcu_reset"}}]);
-    let run = daemon.wait_finished(daemon.submit(&body), Duration::from_secs(60));
-    assert_eq!(run["state"], "failed", "{run}");
-    assert!(
-        run["reason"]
-            .as_str()
-            .unwrap_or_default()
-            .contains("MCU reset"),
-        "{run}"
-    );
-    let samples = run["metrics"]["samples"].as_u64().unwrap_or(0);
-    assert!(
-        (900..6000).contains(&samples),
-        "samples up to the reset kept: {run}"
-    );
-    let bench = daemon.wait_connected(Duration::from_secs(15));
-    assert!(
-        bench["link"]["connects"].as_u64().unwrap_or(0) >= 2,
-        "{bench}"
-    );
-    let next = daemon.wait_finished(
-        daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 2.0)),
-        Duration::from_secs(60),
-    );
-    assert_eq!(next["state"], "completed", "{next}");
+    daemon.check_mcu_reset_mid_run(6.0);
 }

@@ -30,7 +30,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use ankle_e2e::paper_cases::{PaperCase, cases_of};
-use ankle_e2e::{Daemon, csv_rows, pil_firmware, profile_path};
+use ankle_e2e::{Daemon, csv_rows, profile_path};
 use serde_json::Value;
 
 const SEED: u64 = 1;
@@ -127,7 +127,6 @@ const NO_PROGRESS: Duration = Duration::from_secs(20);
 
 #[test]
 fn the_seven_paper_cases_on_the_cortex_m3_equal_simulate() {
-    let firmware = pil_firmware().display().to_string();
     let scratch = tempfile::tempdir().expect("temp dir");
     for profile in ["s-pma", "d-pma", "multi-pma-2", "multi-pma-4"] {
         let dir = tempfile::tempdir().expect("temp dir");
@@ -135,17 +134,7 @@ fn the_seven_paper_cases_on_the_cortex_m3_equal_simulate() {
             "--emulator-arg=--profile={}",
             profile_path(profile).display()
         );
-        let daemon = Daemon::start(
-            dir.path(),
-            &[
-                "--emulate-pil",
-                "--pil-firmware",
-                &firmware,
-                "--emulate-speed",
-                "max",
-                &plant_profile,
-            ],
-        );
+        let daemon = Daemon::start_pil_max_speed(dir.path(), &[&plant_profile]);
         let bench = daemon.wait_connected(Duration::from_secs(30));
         let text = bench.to_string();
         assert!(

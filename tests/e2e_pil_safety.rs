@@ -8,7 +8,7 @@
 use std::time::Duration;
 
 use ankle_e2e::{Daemon, PilBench, pil_firmware, sine_run, wait_for};
-use serde_json::{Value, json};
+use serde_json::Value;
 
 fn event_texts(run: &Value) -> Vec<String> {
     run["events"]
@@ -66,45 +66,9 @@ fn abort_and_estop_on_the_pil_bench_reach_the_safe_state() {
 #[test]
 fn an_mcu_reset_on_the_pil_bench_fails_the_run_and_the_firmware_comes_back() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let firmware = pil_firmware().display().to_string();
-    let daemon = Daemon::start(
-        dir.path(),
-        &[
-            "--emulate-pil",
-            "--pil-firmware",
-            &firmware,
-            "--emulate-speed",
-            "max",
-        ],
-    );
+    let daemon = Daemon::start_pil_max_speed(dir.path(), &[]);
     daemon.wait_connected(Duration::from_secs(30));
-    let mut body = sine_run("multi-pma-4", 20.0, 1.0, 4.0);
-    body["faults"] = json!([{"at_s": 1.0, "fault": {"kind": "mcu_reset"}}]);
-    let run = daemon.wait_finished(daemon.submit(&body), Duration::from_secs(60));
-    assert_eq!(run["state"], "failed", "{run}");
-    assert!(
-        run["reason"]
-            .as_str()
-            .unwrap_or_default()
-            .contains("MCU reset"),
-        "{run}"
-    );
-    let samples = run["metrics"]["samples"].as_u64().unwrap_or(0);
-    assert!(
-        (900..4000).contains(&samples),
-        "samples up to the reset kept: {run}"
-    );
-    let bench = daemon.wait_connected(Duration::from_secs(30));
-    assert!(
-        bench["link"]["connects"].as_u64().unwrap_or(0) >= 2,
-        "{bench}"
-    );
-    let next = daemon.wait_finished(
-        daemon.submit(&sine_run("multi-pma-4", 20.0, 1.0, 1.0)),
-        Duration::from_secs(60),
-    );
-    assert_eq!(next["state"], "completed", "{next}");
-    assert_eq!(next["metrics"]["samples"], 1000, "{next}");
+    daemon.check_mcu_reset_mid_run(4.0);
 }
 
 #[test]

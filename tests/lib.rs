@@ -268,6 +268,55 @@ impl Daemon {
         Self::start_with_env(data_dir, args, &[])
     }
 
+    /// A daemon on the PIL bench at max speed (`--emulate-pil --pil-firmware
+    /// <ELF> --emulate-speed max`) plus `args`.
+    pub fn start_pil_max_speed(data_dir: &Path, args: &[&str]) -> Self {
+        let firmware = pil_firmware().display().to_string();
+        let mut all = vec![
+            "--emulate-pil",
+            "--pil-firmware",
+            &firmware,
+            "--emulate-speed",
+            "max",
+        ];
+        all.extend_from_slice(args);
+        Self::start(data_dir, &all)
+    }
+
+    /// An MCU reset 1 s into a `run_s` run on multi-pma-4 fails the run
+    /// ("MCU reset") and keeps its samples up to the reset; the link
+    /// handshakes again (a second connect) and a 1 s run then completes
+    /// with all its 1000 samples. The daemon's bench is connected.
+    pub fn check_mcu_reset_mid_run(&self, run_s: f64) {
+        let mut body = sine_run("multi-pma-4", 20.0, 1.0, run_s);
+        body["faults"] = serde_json::json!([{"at_s": 1.0, "fault": {"kind": "mcu_reset"}}]);
+        let run = self.wait_finished(self.submit(&body), Duration::from_secs(60));
+        assert_eq!(run["state"], "failed", "{run}");
+        assert!(
+            run["reason"]
+                .as_str()
+                .unwrap_or_default()
+                .contains("MCU reset"),
+            "{run}"
+        );
+        let samples = run["metrics"]["samples"].as_u64().unwrap_or(0);
+        assert!(
+            (900..(run_s * 1000.0) as u64).contains(&samples),
+            "samples up to the reset kept: {run}"
+        );
+        let bench = self.wait_connected(Duration::from_secs(30));
+        assert!(
+            bench["link"]["connects"].as_u64().unwrap_or(0) >= 2,
+            "{bench}"
+        );
+        let next = self.wait_finished(
+            self.submit(&sine_run("multi-pma-4", 20.0, 1.0, 1.0)),
+            Duration::from_secs(60),
+        );
+        assert_eq!(next["state"], "completed", "{next}");
+        assert_eq!(next["metrics"]["samples"], 1000, "{next}");
+    }
+
     /// [`Daemon::start`] with extra environment variables.
     ///
     /// The port comes from [`free_port`], which gives the port back before

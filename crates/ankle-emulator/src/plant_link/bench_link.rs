@@ -21,42 +21,25 @@ use super::inbox::HostInbox;
 /// on an unplugged line); the host's bytes go to the `inbox`.
 pub(super) fn serve_tcp(
     listener: TcpListener,
-    mut from_mcu: File,
+    from_mcu: File,
     inbox: Arc<HostInbox>,
     to_host: Arc<BridgeCounters>,
     to_mcu: Arc<BridgeCounters>,
 ) -> anyhow::Result<()> {
     let current: Arc<Mutex<Option<TcpStream>>> = Arc::new(Mutex::new(None));
     let host = current.clone();
-    std::thread::spawn(move || {
-        let mut buf = [0u8; 512];
-        loop {
-            let n = match from_mcu.read(&mut buf) {
-                // No writer (QEMU gone, or the firmware reset and not yet back).
-                Ok(0) => {
-                    std::thread::sleep(Duration::from_millis(1));
-                    continue;
-                }
-                Err(e) if e.kind() == ErrorKind::Interrupted => continue,
-                Err(_) => return,
-                Ok(n) => n,
-            };
-            let started = Instant::now();
-            let mut guard = host.lock().unwrap_or_else(|e| e.into_inner());
-            if let Some(stream) = guard.as_mut() {
-                if stream.write_all(&buf[..n]).is_ok() {
-                    to_host.bytes.fetch_add(n as u64, Ordering::Relaxed);
-                } else {
-                    *guard = None;
-                }
-            }
-            drop(guard);
-            let waited = started.elapsed().as_micros() as u64;
-            if waited > 1_000 {
-                to_host.blocked_us.fetch_add(waited, Ordering::Relaxed);
-            }
+    pump(from_mcu, to_host, move |bytes| {
+        let mut guard = host.lock().unwrap_or_else(|e| e.into_inner());
+        let Some(stream) = guard.as_mut() else {
+            return Some(0);
+        };
+        if stream.write_all(bytes).is_ok() {
+            Some(bytes.len())
+        } else {
+            *guard = None;
+            Some(0)
         }
-    });
+    })?;
     std::thread::spawn(move || {
         for stream in listener.incoming() {
             let Ok(stream) = stream else { continue };
@@ -118,51 +101,42 @@ impl BridgeEnd for File {
     }
 }
 
-/// Copy every byte from `from` to `to` on a thread of its own.
-pub(super) fn bridge(
+/// Whether an I/O error only means "try again" (a timeout on a terminal).
+fn retry(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+    )
+}
+
+/// On a thread of its own: read `from` for ever (the end of a file — a FIFO
+/// without a writer: QEMU gone, or the firmware reset and not back yet —
+/// and timeouts are waited out) and give each chunk to `deliver`, counting
+/// the bytes it passed on and the time it waited; `None` from `deliver`
+/// ends the thread.
+fn pump(
     mut from: impl BridgeEnd,
-    mut to: impl BridgeEnd,
     counters: Arc<BridgeCounters>,
+    mut deliver: impl FnMut(&[u8]) -> Option<usize> + Send + 'static,
 ) -> anyhow::Result<()> {
     from.set_io_timeout(Duration::from_millis(100))?;
-    to.set_io_timeout(Duration::from_millis(100))?;
     std::thread::spawn(move || {
         let mut buf = [0u8; 512];
         loop {
             match from.read(&mut buf) {
-                // End of file (a FIFO without a writer): wait for one.
                 Ok(0) => std::thread::sleep(Duration::from_millis(1)),
                 Ok(n) => {
-                    // A full terminal buffer (a slow reader) times the write
-                    // out: wait and go on, never drop or give up.
-                    let mut rest = &buf[..n];
                     let started = Instant::now();
-                    while !rest.is_empty() {
-                        match to.write(rest) {
-                            Ok(k) => {
-                                counters.bytes.fetch_add(k as u64, Ordering::Relaxed);
-                                rest = &rest[k..];
-                            }
-                            Err(e)
-                                if matches!(
-                                    e.kind(),
-                                    ErrorKind::TimedOut
-                                        | ErrorKind::WouldBlock
-                                        | ErrorKind::Interrupted
-                                ) => {}
-                            Err(_) => return,
-                        }
-                    }
+                    let Some(passed) = deliver(&buf[..n]) else {
+                        return;
+                    };
+                    counters.bytes.fetch_add(passed as u64, Ordering::Relaxed);
                     let waited = started.elapsed().as_micros() as u64;
                     if waited > 1_000 {
                         counters.blocked_us.fetch_add(waited, Ordering::Relaxed);
                     }
                 }
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                    ) => {}
+                Err(e) if retry(&e) => {}
                 Err(_) => std::thread::sleep(Duration::from_millis(10)),
             }
         }
@@ -170,38 +144,39 @@ pub(super) fn bridge(
     Ok(())
 }
 
+/// Copy every byte from `from` to `to` on a thread of its own. A full
+/// terminal buffer (a slow reader) times the write out: wait and go on,
+/// never drop or give up.
+pub(super) fn bridge(
+    from: impl BridgeEnd,
+    mut to: impl BridgeEnd,
+    counters: Arc<BridgeCounters>,
+) -> anyhow::Result<()> {
+    to.set_io_timeout(Duration::from_millis(100))?;
+    pump(from, counters, move |bytes| {
+        let mut rest = bytes;
+        while !rest.is_empty() {
+            match to.write(rest) {
+                Ok(k) => rest = &rest[k..],
+                Err(e) if retry(&e) => {}
+                Err(_) => return None,
+            }
+        }
+        Some(bytes.len())
+    })
+}
+
 /// Copy the host's bytes from its pseudo-terminal to the `inbox`, on a
 /// thread of its own.
 pub(super) fn from_host(
-    mut host: TTYPort,
+    host: TTYPort,
     inbox: Arc<HostInbox>,
     counters: Arc<BridgeCounters>,
 ) -> anyhow::Result<()> {
-    host.set_io_timeout(Duration::from_millis(100))?;
-    std::thread::spawn(move || {
-        let mut buf = [0u8; 512];
-        loop {
-            match host.read(&mut buf) {
-                Ok(0) => std::thread::sleep(Duration::from_millis(1)),
-                Ok(n) => {
-                    let started = Instant::now();
-                    inbox.push(&buf[..n]);
-                    counters.bytes.fetch_add(n as u64, Ordering::Relaxed);
-                    let waited = started.elapsed().as_micros() as u64;
-                    if waited > 1_000 {
-                        counters.blocked_us.fetch_add(waited, Ordering::Relaxed);
-                    }
-                }
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                    ) => {}
-                Err(_) => std::thread::sleep(Duration::from_millis(10)),
-            }
-        }
-    });
-    Ok(())
+    pump(host, counters, move |bytes| {
+        inbox.push(bytes);
+        Some(bytes.len())
+    })
 }
 
 pub(super) fn make_symlink(target: &Path, link: &Path) -> anyhow::Result<()> {
