@@ -190,11 +190,13 @@ impl Pil {
             match self.plant.request(McuToPlant::Sense(pacing)) {
                 PlantToMcu::Sensors(r) => break r,
                 _ => {
-                    self.out.send_batch();
-                    self.plant.await_go();
+                    // The host's bytes that came with the `Wait` first,
+                    // then sleep until the doorbell.
                     if host {
                         self.host_frames();
                     }
+                    self.out.send_batch();
+                    self.plant.await_go();
                 }
             }
         };
