@@ -215,9 +215,6 @@ fn handle(
     view: &mut McuView,
     msg: &McuToPlant,
 ) -> (PlantToMcu, Option<Instant>) {
-    if let McuToPlant::Sense(pacing) = msg {
-        return sense(station, pacer, view, pacing);
-    }
     let reply = match msg {
         McuToPlant::Boot { fingerprint } => match station.boot(*fingerprint) {
             Ok((bench_time_us, previous_boots)) => {
@@ -236,7 +233,7 @@ fn handle(
                 PlantToMcu::Refused { code }
             }
         },
-        McuToPlant::Sense(_) => unreachable!("answered above"),
+        McuToPlant::Sense(pacing) => return sense(station, pacer, view, pacing),
         McuToPlant::Actuate(a) => PlantToMcu::Advanced {
             bench_time_us: station.actuate(a),
         },
