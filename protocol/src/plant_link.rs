@@ -248,6 +248,16 @@ pub const PLANT_LINK_MAX_FRAME_LEN: usize = {
 
 const _: () = assert!(PLANT_LINK_MAX_FRAME_LEN <= crate::framing::MAX_FRAME_LEN);
 
+/// The transport's FIFO of the firmware's requests (SPEC §10), in QEMU's
+/// working directory, opened by semihosting (NUL-terminated for `SYS_OPEN`).
+pub const REQUESTS_FIFO: &core::ffi::CStr = c"mcu-to-plant";
+/// The transport's FIFO of the plant's replies.
+pub const REPLIES_FIFO: &core::ffi::CStr = c"plant-to-mcu";
+/// The transport's FIFO of the firmware's host-protocol frames.
+pub const HOST_OUT_FIFO: &core::ffi::CStr = c"mcu-to-host";
+/// Most of the host's bytes one reply record carries (SPEC §10).
+pub const HOST_BYTES_PER_REPLY: usize = 512;
+
 impl McuToPlant {
     /// Name of the variant (for logs).
     pub fn kind(&self) -> &'static str {

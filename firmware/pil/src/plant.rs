@@ -19,14 +19,15 @@
 //!   doorbell — when the period may start, or when the host's bytes arrive —
 //!   which ends the firmware's WFI ([`PlantLink::await_go`]).
 
-use ankle_protocol::plant_link::{McuToPlant, PLANT_LINK_MAX_FRAME_LEN, PlantToMcu};
+use ankle_protocol::plant_link::{
+    HOST_BYTES_PER_REPLY, HOST_OUT_FIFO, McuToPlant, PLANT_LINK_MAX_FRAME_LEN, PlantToMcu,
+    REPLIES_FIFO, REQUESTS_FIFO,
+};
 use ankle_protocol::{FrameDecoder, SeqCounter, encode_frame};
 
 use crate::host_rx::HostRx;
 use crate::hw::{self, HostFile, Uart};
 
-/// Most host bytes one reply carries (the plant's side of the same bound).
-const HOST_BYTES_PER_REPLY: usize = 512;
 
 /// The plant's FIFOs, opened in the order the plant expects: the two the
 /// plant reads first (it has them open already, so these opens return at
@@ -44,12 +45,12 @@ pub struct PlantFiles {
 impl PlantFiles {
     /// Open the three (the firmware ends QEMU if the plant has none).
     pub fn open() -> Self {
-        let open = |name: &'static [u8], write: bool| {
-            HostFile::open(name, write).unwrap_or_else(|| hw::exit_plant_gone())
+        let open = |name: &'static core::ffi::CStr, write: bool| {
+            HostFile::open(name.to_bytes_with_nul(), write).unwrap_or_else(|| hw::exit_plant_gone())
         };
-        let requests = open(b"mcu-to-plant\0", true);
-        let to_host = open(b"mcu-to-host\0", true);
-        let replies = open(b"plant-to-mcu\0", false);
+        let requests = open(REQUESTS_FIFO, true);
+        let to_host = open(HOST_OUT_FIFO, true);
+        let replies = open(REPLIES_FIFO, false);
         Self {
             requests,
             to_host,

@@ -1,25 +1,26 @@
 //! The private directory QEMU runs in: the doorbell's socket and the plant
 //! link's FIFOs.
 
+use std::ffi::{CStr, OsStr};
 use std::fs::{File, OpenOptions};
+use std::os::unix::ffi::OsStrExt;
 use std::os::unix::fs::OpenOptionsExt;
 use std::os::unix::net::UnixListener;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+use ankle_protocol::plant_link::{HOST_OUT_FIFO, REPLIES_FIFO, REQUESTS_FIFO};
 use anyhow::{Context, bail};
 
 /// The private directory QEMU runs in: the doorbell's socket and the plant
 /// link's three FIFOs (removed when dropped).
 pub(super) struct LinkDir(pub(super) PathBuf);
 
-/// The FIFO of the firmware's requests (its name is in `firmware/pil/src/plant.rs`).
-pub(super) const REQUESTS_FIFO: &str = "mcu-to-plant";
-/// The FIFO of the plant's replies.
-const REPLIES_FIFO: &str = "plant-to-mcu";
-/// The FIFO of the firmware's frames to the host (the bench link's outgoing side).
-pub(super) const HOST_OUT_FIFO: &str = "mcu-to-host";
+/// The name of one of the plant link's FIFOs (`ankle_protocol::plant_link`).
+fn fifo_name(name: &CStr) -> &Path {
+    Path::new(OsStr::from_bytes(name.to_bytes()))
+}
 
 impl LinkDir {
     pub(super) fn new() -> anyhow::Result<Self> {
@@ -32,7 +33,7 @@ impl LinkDir {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         for fifo in [REQUESTS_FIFO, REPLIES_FIFO, HOST_OUT_FIFO] {
-            let path = dir.join(fifo);
+            let path = dir.join(fifo_name(fifo));
             rustix::fs::mkfifoat(
                 rustix::fs::CWD,
                 &path,
@@ -54,8 +55,8 @@ impl LinkDir {
 
     /// The read end of the FIFO `name`, opened before QEMU starts (so the
     /// firmware's open for writing does not wait), then made blocking.
-    pub(super) fn reader(&self, name: &str) -> anyhow::Result<File> {
-        let path = self.0.join(name);
+    pub(super) fn reader(&self, name: &CStr) -> anyhow::Result<File> {
+        let path = self.0.join(fifo_name(name));
         let file = OpenOptions::new()
             .read(true)
             .custom_flags(rustix::fs::OFlags::NONBLOCK.bits() as i32)
@@ -69,7 +70,7 @@ impl LinkDir {
     /// The write end of the replies FIFO, once the firmware has opened it
     /// for reading (within 10 s of QEMU's start, unless `qemu_exited`).
     pub(super) fn replies(&self, qemu_exited: impl Fn() -> bool) -> anyhow::Result<File> {
-        let path = self.0.join(REPLIES_FIFO);
+        let path = self.0.join(fifo_name(REPLIES_FIFO));
         let deadline = Instant::now() + Duration::from_secs(10);
         loop {
             // Without a reader, a non-blocking open for writing fails with ENXIO.

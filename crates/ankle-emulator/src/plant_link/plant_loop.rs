@@ -7,7 +7,9 @@ use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
-use ankle_protocol::plant_link::{McuToPlant, Pacing, PlantToMcu, RunReport, TraceEvent};
+use ankle_protocol::plant_link::{
+    HOST_BYTES_PER_REPLY, McuToPlant, Pacing, PlantToMcu, RunReport, TraceEvent,
+};
 use ankle_protocol::{FrameDecoder, MAX_FRAME_LEN, SeqCounter, encode_frame};
 use anyhow::Context;
 use serde_json::{Value, json};
@@ -149,10 +151,6 @@ pub(super) fn serve_plant(
         replied = Some(Instant::now());
     }
 }
-
-/// Most host bytes one reply carries (the firmware's buffer is sized for it:
-/// `HOST_BYTES_PER_REPLY` in `firmware/pil/src/plant.rs`).
-const HOST_BYTES_PER_REPLY: usize = 512;
 
 /// The requests FIFO's records: `room: u16 LE` (what the firmware can take
 /// of the host's bytes), then the COBS frame.
